@@ -1,0 +1,1 @@
+"""The command line and the pygame front end (the only package that touches screen, keyboard and clock)."""

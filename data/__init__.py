@@ -1,0 +1,1 @@
+"""Record types, the SQLite study store and its exports."""

@@ -1,0 +1,1 @@
+"""The ICREATe learner (Celemin & Kober), its ablations and baselines."""

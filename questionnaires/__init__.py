@@ -1,0 +1,1 @@
+"""SUS, raw NASA-TLX and the Van der Laan acceptance scale: items as data, validation, scoring."""

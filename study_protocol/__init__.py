@@ -1,0 +1,1 @@
+"""Study configuration, counterbalanced condition orders, the phase plan and resuming."""

@@ -1,0 +1,1 @@
+"""Environments, their oracle experts, key maps and decision rates."""
