@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Union
 
 from learner.errors import FeedbackError
 
@@ -60,7 +59,7 @@ HOLD_ON = Hold(True)
 HOLD_OFF = Hold(False)
 UNSURE = Unsure()
 
-Feedback = Union[Correction, Evaluation, Hold, Unsure]
+Feedback = Correction | Evaluation | Hold | Unsure
 
 
 def as_feedback_tuple(feedback: Feedback | Iterable[Feedback] | None) -> tuple[Feedback, ...]:

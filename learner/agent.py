@@ -1,0 +1,578 @@
+"""The agent: one pass of Algorithm 3 per ``step``, the episodic updates in ``end_episode``.
+
+``result = agent.step(obs, feedback, now)``:
+
+1. (lines 5-8) evaluate the ensemble at s_t: a_t = pi(s_t) (Eq. 3), u_e = G(s_t),
+   u_a = A(s_t);
+2. (lines 9-14) decide the query from th_e and th_a, as the condition allows;
+3. hold / unsure signals update the passive-rewarding state (Sect. 3.3);
+4. (lines 15-20) a correction replaces a_t by a_h and aggregates (s_t, a_h, +1);
+5. (lines 21-25) an evaluation h aggregates (s_{t-1}, a_{t-1}, h), the previous
+   step's state and executed action;
+6. (lines 27-31) passive rewarding aggregates (s_t, a_t, +1) once silent queries
+   have lasted longer than the grace period t_g (Eq. 8);
+7. (lines 32-34) every b steps, unless the condition is episodic, a bounded update
+   of pi.
+
+The caller then executes ``result.action`` (line 26). ``end_episode()`` runs lines
+36-37: a bounded update of pi, then of A. With ``background=True`` that update
+trains a copy of the networks in a worker thread while ``step`` keeps deciding
+with the current weights; the trained weights are swapped in at the start of the
+first ``step`` after the update finished (per-step updates pause meanwhile).
+
+The agent never reads the wall clock or touches files: ``now`` is the caller's
+clock in seconds, and ``to_bytes`` / ``from_bytes`` leave storage to the caller.
+"""
+
+from __future__ import annotations
+
+import copy
+import io
+from collections import deque
+from collections.abc import Iterable
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import asdict, dataclass, replace
+
+import numpy as np
+import torch
+
+from learner.conditions import Condition, ModelKind, get_condition
+from learner.dataset import FeedbackDataset, SampleSource
+from learner.errors import FeedbackError, ObservationError, SettingsError
+from learner.feedback import Correction, Evaluation, Feedback, Hold, Unsure, as_feedback_tuple
+from learner.grace import grace_period
+from learner.network import EnsembleNetwork
+from learner.passive import PassiveRewardTimer, passive_reward_step
+from learner.queries import QueryDecision, QueryThresholds, decide_query, target_rate_threshold
+from learner.settings import LearnerSettings, default_architecture, make_settings
+from learner.training import UpdateReport, as_input, mistake_update, policy_update
+from learner.uncertainty import ensemble_mean, epistemic_uncertainty, normalised_head_weights
+
+FORMAT_VERSION = 1
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """What the agent thinks of a state, without acting on it."""
+
+    policy_action: int
+    """pi(s) of Eq. (3)."""
+    probabilities: np.ndarray
+    """The weighted ensemble mean (C,); for Deep TAMER the softmax of the mean H(s, .)."""
+    head_outputs: np.ndarray
+    """Every head's output (K, C): probabilities, or H(s, a) values for Deep TAMER."""
+    epistemic_uncertainty: float
+    """u_e = G(s)."""
+    aleatoric_uncertainty: float
+    """u_a = A(s), the predicted probability of a policy mistake."""
+    query: QueryDecision
+    """Which uncertainties exceed their thresholds, as the condition allows."""
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """What to execute and what to show after one pass of Algorithm 3."""
+
+    episode: int
+    """Episode index, from 0."""
+    t: int
+    """Step index within the episode, from 0."""
+    policy_action: int
+    """a_t = pi(s_t) before any correction."""
+    action: int
+    """The action to execute: the correction a_h if one came, else the policy action."""
+    probabilities: np.ndarray
+    epistemic_uncertainty: float
+    aleatoric_uncertainty: float
+    query_epistemic: bool
+    """u_e > th_e with EQ enabled."""
+    query_aleatoric: bool
+    """u_a > th_a with AQ enabled."""
+    corrected: bool
+    """A correction was given at this step (and executed)."""
+    evaluation: int
+    """The evaluation given at this step: +1, -1, or 0 for none."""
+    evaluation_credited: bool
+    """The evaluation was aggregated for (s_{t-1}, a_{t-1}); False at an episode's first step."""
+    passive_reward: bool
+    """(s_t, a_t, +1) was aggregated by passive rewarding."""
+    updated: bool
+    """A per-step update of pi ran at this step."""
+    on_hold: bool
+    unsure: bool
+
+    @property
+    def query(self) -> bool:
+        """Whether to show the query (the smiley)."""
+        return self.query_epistemic or self.query_aleatoric
+
+    @property
+    def query_cause(self) -> str | None:
+        """'epistemic', 'aleatoric', 'both' or None."""
+        return QueryDecision(self.query_epistemic, self.query_aleatoric).cause
+
+
+@dataclass(frozen=True)
+class EpisodeSummary:
+    """Counts of one episode, returned by ``end_episode``."""
+
+    episode: int
+    steps: int
+    corrections: int
+    rewards: int
+    punishments: int
+    passive_rewards: int
+    queries: int
+    """Steps with any query."""
+    queries_epistemic: int
+    queries_aleatoric: int
+    uncertain_epistemic_ratio: float
+    """Share of steps with u_e > th_e (whether or not EQ is on): Fig. 6."""
+    uncertain_aleatoric_ratio: float
+    """Share of steps with u_a > th_a (whether or not AQ is on): Fig. 6."""
+    dataset_size: int
+    update_started: bool
+    """An end-of-episode update ran (or, in the background, started)."""
+    thresholds: QueryThresholds
+    """th_e, th_a in force during the episode."""
+
+
+@dataclass
+class _EpisodeCounts:
+    steps: int = 0
+    corrections: int = 0
+    rewards: int = 0
+    punishments: int = 0
+    passive_rewards: int = 0
+    queries: int = 0
+    queries_epistemic: int = 0
+    queries_aleatoric: int = 0
+    uncertain_epistemic: int = 0
+    uncertain_aleatoric: int = 0
+
+
+class Agent:
+    """An ICREATe learner (or one of its ablations / baselines, by ``condition``)."""
+
+    def __init__(
+        self,
+        obs_shape: tuple[int, ...] | int,
+        n_actions: int,
+        condition: Condition | str,
+        seed: int = 0,
+        **settings,
+    ) -> None:
+        obs_shape = (obs_shape,) if isinstance(obs_shape, int) else tuple(int(d) for d in obs_shape)
+        if not obs_shape or any(d < 1 for d in obs_shape):
+            raise ObservationError(f"obs_shape must be positive dimensions, got {obs_shape}")
+        if isinstance(n_actions, bool) or not isinstance(n_actions, int) or n_actions < 2:
+            raise SettingsError(f"n_actions must be an int >= 2, got {n_actions!r}")
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise SettingsError(f"seed must be an int >= 0, got {seed!r}")
+        self.obs_shape = obs_shape
+        self.n_actions = n_actions
+        self.condition = get_condition(condition)
+        self.settings: LearnerSettings = make_settings(**settings)
+        self.seed = seed
+        s = self.settings
+        self.architecture = s.architecture or default_architecture(obs_shape, s.ensemble_size)
+        if len(self.architecture.head_layers) != s.ensemble_size:
+            raise SettingsError(
+                f"the architecture has {len(self.architecture.head_layers)} heads but ensemble_size is {s.ensemble_size}"
+            )
+        init_seed, sampling_seed = np.random.SeedSequence(seed).generate_state(2)
+        self._rng = np.random.default_rng(int(sampling_seed))
+        self._net = EnsembleNetwork(
+            obs_shape,
+            n_actions,
+            self.architecture,
+            seed=int(init_seed),
+            head_bias_std=s.head_bias_std,
+            mistake_bias=s.mistake_bias,
+            prior_scale=s.prior_scale,
+        ).to(s.device)
+        self._policy_optimizer, self._mistake_optimizer = self._make_optimizers(self._net)
+        self._weights_np = normalised_head_weights(
+            None if s.head_weights is None else np.asarray(s.head_weights), s.ensemble_size
+        )
+        self._weights = torch.as_tensor(self._weights_np, dtype=torch.float32, device=s.device)
+        self.grace_period = grace_period(s.response_time, s.grace_coverage)
+        epistemic = (
+            s.reward_model_epistemic_threshold
+            if self.condition.model is ModelKind.HUMAN_REWARD
+            else s.epistemic_threshold
+        )
+        self.thresholds = QueryThresholds(epistemic, s.aleatoric_threshold)
+        self.dataset: FeedbackDataset | None = None
+        self.episode = 0
+        self.t = 0
+        self.total_steps = 0
+        self.updates = 0
+        self._previous: tuple[np.ndarray, int] | None = None
+        self._on_hold = False
+        self._timer = PassiveRewardTimer(self.grace_period)
+        self._last_now: float | None = None
+        self._counts = _EpisodeCounts()
+        self._recent_epistemic: deque[float] = deque(maxlen=s.query_rate_window)
+        self._recent_aleatoric: deque[float] = deque(maxlen=s.query_rate_window)
+        self._executor: ThreadPoolExecutor | None = None
+        self._pending: Future | None = None
+        self.last_update: UpdateReport | None = None
+
+    # ----------------------------------------------------------------- helpers
+    def _make_optimizers(self, net: EnsembleNetwork) -> tuple[torch.optim.Optimizer, torch.optim.Optimizer]:
+        s = self.settings
+        return (
+            torch.optim.Adam(net.policy_parameters, lr=s.learning_rate, weight_decay=s.weight_decay),
+            torch.optim.Adam(net.mistake_parameters, lr=s.learning_rate, weight_decay=s.weight_decay),
+        )
+
+    def _check_observation(self, obs) -> np.ndarray:
+        array = np.asarray(obs)
+        if array.shape != self.obs_shape:
+            raise ObservationError(f"expected an observation of shape {self.obs_shape}, got shape {array.shape}")
+        if array.dtype.kind not in "biuf":
+            raise ObservationError(f"expected a numeric observation, got dtype {array.dtype}")
+        if array.dtype.kind == "f" and not np.isfinite(array).all():
+            raise ObservationError("expected a finite observation, got NaN or infinity")
+        return array
+
+    def _evaluate(self, obs: np.ndarray) -> Prediction:
+        with torch.inference_mode():
+            observations = as_input(obs[None], self.settings.device)
+            features = self._net.features(observations)
+            outputs = self._net.head_outputs(features, observations)[0]
+            aleatoric = float(torch.sigmoid(self._net.mistake_logit(features))[0])
+            if self.condition.model is ModelKind.POLICY:
+                heads = outputs.softmax(-1).cpu().numpy()
+            else:
+                heads = outputs.cpu().numpy()
+        mean = ensemble_mean(heads, self._weights_np)
+        policy_action = int(np.argmax(mean))
+        if self.condition.model is ModelKind.POLICY:
+            probabilities = mean
+        else:
+            probabilities = np.exp(mean - mean.max())
+            probabilities /= probabilities.sum()
+        epistemic = float(epistemic_uncertainty(heads))
+        query = decide_query(
+            epistemic,
+            aleatoric,
+            self.thresholds,
+            epistemic_queries=self.condition.epistemic_queries,
+            aleatoric_queries=self.condition.aleatoric_queries,
+        )
+        return Prediction(policy_action, probabilities, heads, epistemic, aleatoric, query)
+
+    def _aggregate(self, obs: np.ndarray, action: int, h: int, source: SampleSource) -> None:
+        if self.dataset is None:
+            self.dataset = FeedbackDataset(self.obs_shape, obs.dtype)
+        self.dataset.aggregate(obs, action, h, source)
+
+    def _learns(self, feedback: Correction | Evaluation) -> bool:
+        c = self.condition
+        if isinstance(feedback, Correction):
+            return c.corrections
+        return c.evaluations and (feedback.h > 0 or c.negative_evaluations)
+
+    def _collect_finished_update(self) -> None:
+        if self._pending is not None and self._pending.done():
+            net, policy_optimizer, mistake_optimizer, report = self._pending.result()
+            self._net, self._policy_optimizer, self._mistake_optimizer = net, policy_optimizer, mistake_optimizer
+            self.last_update = report
+            self._pending = None
+
+    # -------------------------------------------------------------- public API
+    @property
+    def dataset_size(self) -> int:
+        """|D|, the number of aggregated triples."""
+        return 0 if self.dataset is None else len(self.dataset)
+
+    @property
+    def update_pending(self) -> bool:
+        """A background episode update is still training."""
+        return self._pending is not None and not self._pending.done()
+
+    def predict(self, obs) -> Prediction:
+        """pi(s), G(s), A(s) and the query decision for ``obs``; changes nothing."""
+        self._collect_finished_update()
+        return self._evaluate(self._check_observation(obs))
+
+    def step(self, obs, feedback: Feedback | Iterable[Feedback] | None = None, now: float = 0.0) -> StepResult:
+        """One pass of Algorithm 3 at state ``obs`` with the feedback gathered since the last step."""
+        now = float(now)
+        if not np.isfinite(now):
+            raise SettingsError(f"now must be a finite time in seconds, got {now}")
+        if self._last_now is not None and now < self._last_now:
+            raise SettingsError(f"now must not decrease: the previous step was at {self._last_now} s, got {now} s")
+        obs = self._check_observation(obs)
+        signals = as_feedback_tuple(feedback)
+        correction: Correction | None = None
+        evaluation: Evaluation | None = None
+        unsure = False
+        for signal in signals:
+            if isinstance(signal, Correction):
+                if not 0 <= signal.action < self.n_actions:
+                    raise FeedbackError(
+                        f"a correction must name an action in 0..{self.n_actions - 1}, got {signal.action}"
+                    )
+                correction = signal
+            elif isinstance(signal, Evaluation):
+                evaluation = signal
+            elif isinstance(signal, Hold):
+                self._on_hold = signal.active
+            elif isinstance(signal, Unsure):
+                unsure = True
+
+        self._collect_finished_update()
+        prediction = self._evaluate(obs)
+        self._last_now = now
+        counts = self._counts
+        counts.steps += 1
+        counts.uncertain_epistemic += prediction.epistemic_uncertainty > self.thresholds.epistemic
+        counts.uncertain_aleatoric += prediction.aleatoric_uncertainty > self.thresholds.aleatoric
+        counts.queries += prediction.query.query
+        counts.queries_epistemic += prediction.query.epistemic
+        counts.queries_aleatoric += prediction.query.aleatoric
+        self._recent_epistemic.append(prediction.epistemic_uncertainty)
+        self._recent_aleatoric.append(prediction.aleatoric_uncertainty)
+
+        action = prediction.policy_action
+        if correction is not None:
+            action = correction.action
+            counts.corrections += 1
+            if self._learns(correction):
+                self._aggregate(obs, action, 1, SampleSource.CORRECTION)
+        credited = False
+        if evaluation is not None:
+            if evaluation.h > 0:
+                counts.rewards += 1
+            else:
+                counts.punishments += 1
+            if self._previous is not None and self._learns(evaluation):
+                previous_obs, previous_action = self._previous
+                self._aggregate(previous_obs, previous_action, evaluation.h, SampleSource.EVALUATION)
+                credited = True
+
+        passive = False
+        if self.condition.passive_reward:
+            decision = passive_reward_step(
+                self._timer,
+                now=now,
+                querying=prediction.query.query,
+                feedback_given=correction is not None or evaluation is not None,
+                on_hold=self._on_hold,
+                unsure=unsure,
+            )
+            self._timer, passive = decision.timer, decision.reward
+            if passive:
+                self._aggregate(obs, action, 1, SampleSource.PASSIVE)
+                counts.passive_rewards += 1
+
+        self._previous = (obs.copy(), action)
+        updated = False
+        self.total_steps += 1
+        if (
+            not self.condition.episodic_update
+            and self.total_steps % self.settings.update_every == 0
+            and self.dataset_size > 0
+            and self._pending is None
+        ):
+            self._run_update(policy_steps=self.settings.step_update_steps, mistake_steps=0)
+            updated = True
+        result = StepResult(
+            episode=self.episode,
+            t=self.t,
+            policy_action=prediction.policy_action,
+            action=action,
+            probabilities=prediction.probabilities,
+            epistemic_uncertainty=prediction.epistemic_uncertainty,
+            aleatoric_uncertainty=prediction.aleatoric_uncertainty,
+            query_epistemic=prediction.query.epistemic,
+            query_aleatoric=prediction.query.aleatoric,
+            corrected=correction is not None,
+            evaluation=0 if evaluation is None else evaluation.h,
+            evaluation_credited=credited,
+            passive_reward=passive,
+            updated=updated,
+            on_hold=self._on_hold,
+            unsure=unsure,
+        )
+        self.t += 1
+        return result
+
+    def _update_job(self, net, policy_optimizer, mistake_optimizer, data, rng, policy_steps, mistake_steps):
+        s = self.settings
+        with torch.enable_grad():
+            policy_loss = policy_update(
+                net,
+                policy_optimizer,
+                data,
+                rng,
+                steps=policy_steps,
+                batch_size=s.batch_size,
+                model=self.condition.model,
+                device=s.device,
+            )
+            mistake_loss = None
+            if mistake_steps:
+                mistake_loss = mistake_update(
+                    net,
+                    mistake_optimizer,
+                    data,
+                    rng,
+                    steps=mistake_steps,
+                    batch_size=s.batch_size,
+                    model=self.condition.model,
+                    weights=self._weights,
+                    device=s.device,
+                )
+        report = UpdateReport(policy_steps, mistake_steps, policy_loss, mistake_loss, data.size)
+        return net, policy_optimizer, mistake_optimizer, report
+
+    def _run_update(self, *, policy_steps: int, mistake_steps: int, background: bool = False) -> None:
+        data = self.dataset.view()
+        rng = np.random.default_rng(self._rng.integers(2**63))
+        self.updates += 1
+        if not background:
+            *_, self.last_update = self._update_job(
+                self._net, self._policy_optimizer, self._mistake_optimizer, data, rng, policy_steps, mistake_steps
+            )
+            return
+        net, policy_optimizer, mistake_optimizer = copy.deepcopy(
+            (self._net, self._policy_optimizer, self._mistake_optimizer)
+        )
+        if self._executor is None:
+            self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="icreate-update")
+        self._pending = self._executor.submit(
+            self._update_job, net, policy_optimizer, mistake_optimizer, data, rng, policy_steps, mistake_steps
+        )
+
+    def wait(self) -> None:
+        """Block until a background update has finished and swap its weights in."""
+        if self._pending is not None:
+            self._pending.result()
+            self._collect_finished_update()
+
+    def end_episode(self, background: bool = False) -> EpisodeSummary:
+        """Algorithm 3 lines 36-37: update pi, then A (when AQ is on), and start a new episode.
+
+        With ``background=True`` the update trains a copy in a worker thread and
+        this call returns at once; the weights are swapped in by a later ``step``.
+        A previous background update is waited for first, so updates never overlap.
+        """
+        self.wait()
+        c = self._counts
+        steps = max(c.steps, 1)
+        s = self.settings
+        start = self.dataset_size > 0 and s.episode_update_steps > 0
+        summary = EpisodeSummary(
+            episode=self.episode,
+            steps=c.steps,
+            corrections=c.corrections,
+            rewards=c.rewards,
+            punishments=c.punishments,
+            passive_rewards=c.passive_rewards,
+            queries=c.queries,
+            queries_epistemic=c.queries_epistemic,
+            queries_aleatoric=c.queries_aleatoric,
+            uncertain_epistemic_ratio=c.uncertain_epistemic / steps,
+            uncertain_aleatoric_ratio=c.uncertain_aleatoric / steps,
+            dataset_size=self.dataset_size,
+            update_started=start,
+            thresholds=self.thresholds,
+        )
+        if start:
+            mistake_steps = s.episode_update_steps if self.condition.needs_mistake_model else 0
+            self._run_update(policy_steps=s.episode_update_steps, mistake_steps=mistake_steps, background=background)
+        if s.target_query_rate is not None and self._recent_epistemic:
+            self.thresholds = QueryThresholds(
+                target_rate_threshold(np.fromiter(self._recent_epistemic, float), s.target_query_rate),
+                target_rate_threshold(np.fromiter(self._recent_aleatoric, float), s.target_query_rate),
+            )
+        self.episode += 1
+        self.t = 0
+        self._previous = None
+        self._timer = PassiveRewardTimer(self.grace_period)
+        self._counts = _EpisodeCounts()
+        return summary
+
+    # ------------------------------------------------------------ persistence
+    def state_dict(self) -> dict:
+        """Everything needed to resume: weights, optimisers, D, random state, timers, counters."""
+        self.wait()
+        return {
+            "format_version": FORMAT_VERSION,
+            "obs_shape": self.obs_shape,
+            "n_actions": self.n_actions,
+            "condition": asdict(self.condition) | {"model": self.condition.model.value},
+            "settings": self.settings,
+            "seed": self.seed,
+            "network": self._net.state_dict(),
+            "policy_optimizer": self._policy_optimizer.state_dict(),
+            "mistake_optimizer": self._mistake_optimizer.state_dict(),
+            "dataset": None if self.dataset is None else self.dataset.state_dict(),
+            "rng": self._rng.bit_generator.state,
+            "thresholds": (self.thresholds.epistemic, self.thresholds.aleatoric),
+            "episode": self.episode,
+            "t": self.t,
+            "total_steps": self.total_steps,
+            "updates": self.updates,
+            "previous": self._previous,
+            "on_hold": self._on_hold,
+            "timer": self._timer.silent_since,
+            "last_now": self._last_now,
+            "counts": asdict(self._counts),
+            "recent_epistemic": list(self._recent_epistemic),
+            "recent_aleatoric": list(self._recent_aleatoric),
+        }
+
+    @classmethod
+    def from_state_dict(cls, state: dict) -> Agent:
+        """Rebuild an agent saved with ``state_dict``; it decides exactly as the saved one would."""
+        if state.get("format_version") != FORMAT_VERSION:
+            raise SettingsError(
+                f"expected an agent state of format {FORMAT_VERSION}, got {state.get('format_version')!r}"
+            )
+        settings: LearnerSettings = state["settings"]
+        condition = Condition(**state["condition"])
+        agent = cls(state["obs_shape"], state["n_actions"], condition, state["seed"], **_settings_kwargs(settings))
+        agent._net.load_state_dict(state["network"])
+        agent._policy_optimizer.load_state_dict(state["policy_optimizer"])
+        agent._mistake_optimizer.load_state_dict(state["mistake_optimizer"])
+        if state["dataset"] is not None:
+            agent.dataset = FeedbackDataset.from_state_dict(state["dataset"])
+        agent._rng.bit_generator.state = state["rng"]
+        agent.thresholds = QueryThresholds(*state["thresholds"])
+        agent.episode, agent.t = state["episode"], state["t"]
+        agent.total_steps, agent.updates = state["total_steps"], state["updates"]
+        agent._previous = state["previous"]
+        agent._on_hold = state["on_hold"]
+        agent._timer = replace(agent._timer, silent_since=state["timer"])
+        agent._last_now = state["last_now"]
+        agent._counts = _EpisodeCounts(**state["counts"])
+        agent._recent_epistemic.extend(state["recent_epistemic"])
+        agent._recent_aleatoric.extend(state["recent_aleatoric"])
+        return agent
+
+    def to_bytes(self) -> bytes:
+        """The whole agent as bytes (torch's pickle format: load only files you trust)."""
+        buffer = io.BytesIO()
+        torch.save(self.state_dict(), buffer)
+        return buffer.getvalue()
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> Agent:
+        """The agent saved with ``to_bytes``."""
+        return cls.from_state_dict(torch.load(io.BytesIO(data), weights_only=False))
+
+    def close(self) -> None:
+        """Finish a background update and stop the worker thread."""
+        self.wait()
+        if self._executor is not None:
+            self._executor.shutdown(wait=True)
+            self._executor = None
+
+
+def _settings_kwargs(settings: LearnerSettings) -> dict:
+    return {name: getattr(settings, name) for name in settings.__dataclass_fields__}

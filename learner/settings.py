@@ -1,0 +1,135 @@
+"""Learner settings: one frozen dataclass, every field documented, defaults from the authors'
+published settings where they exist (see ``reference-facts.md``) and from measurements here."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+
+from learner.errors import SettingsError
+from learner.grace import ResponseTimeModel
+
+
+@dataclass(frozen=True)
+class Architecture:
+    """Sizes of the network of Fig. 2."""
+
+    trunk_width: int
+    """Units of the shared hidden layer (after the conv stack for pixels)."""
+    head_layers: tuple[tuple[int, ...], ...]
+    """Hidden widths of each policy head; different widths and depths keep the ensemble diverse."""
+    mistake_layers: tuple[int, ...]
+    """Hidden widths of the mistake-prediction head A(s)."""
+    convolutional: bool = False
+    """A small conv stack before the shared layer, for stacked pixel frames (C, H, W)."""
+
+    def __post_init__(self) -> None:
+        widths = [self.trunk_width, *self.mistake_layers, *(w for h in self.head_layers for w in h)]
+        if not self.head_layers or any(not isinstance(w, int) or w < 1 for w in widths):
+            raise SettingsError(f"architecture widths must be positive ints and at least one head, got {self}")
+
+
+LOW_DIMENSIONAL = Architecture(32, ((16,), (32, 16), (64,), (64, 32), (128, 64)), (32,))
+"""For small state vectors such as CartPole's 4 numbers."""
+RAM = Architecture(128, ((32,), (64, 32), (128,), (128, 64), (256, 64)), (64,))
+"""For the 128 bytes of Atari RAM."""
+PIXELS = Architecture(256, ((64,), (128, 64), (128,), (256, 64), (64, 32)), (64,), convolutional=True)
+"""For stacked frames (4, 84, 84)."""
+
+
+def default_architecture(obs_shape: tuple[int, ...], ensemble_size: int) -> Architecture:
+    """Sizes from the observation: state vectors (<= 32 numbers), RAM-like vectors, or frames."""
+    if len(obs_shape) == 3:
+        base = PIXELS
+    elif len(obs_shape) == 1:
+        base = LOW_DIMENSIONAL if obs_shape[0] <= 32 else RAM
+    else:
+        raise SettingsError(f"observations must be vectors (n,) or frame stacks (C, H, W), got shape {obs_shape}")
+    heads = tuple(base.head_layers[k % len(base.head_layers)] for k in range(ensemble_size))
+    return Architecture(base.trunk_width, heads, base.mistake_layers, base.convolutional)
+
+
+@dataclass(frozen=True)
+class LearnerSettings:
+    """Everything the agent can be configured with besides its condition and seed."""
+
+    ensemble_size: int = 5
+    """K, the number of policy heads (Sect. 3.2.1)."""
+    architecture: Architecture | None = None
+    """Network sizes; None picks them from the observation shape."""
+    learning_rate: float = 1e-3
+    """Adam step size of pi and A."""
+    weight_decay: float = 1e-2
+    """L2 penalty (Adam weight_decay); keeps tanh heads from memorising 40% wrong labels."""
+    batch_size: int = 64
+    """Samples per head and gradient step (each head draws its own bootstrap batch)."""
+    update_every: int = 1
+    """b of Algorithm 3: a per-step update every b steps unless the condition is episodic."""
+    step_update_steps: int = 1
+    """Gradient steps of each per-step update."""
+    episode_update_steps: int = 300
+    """Gradient steps of pi, then of A, at every episode end; bounded so updates do not grow with D."""
+    epistemic_threshold: float = 0.05
+    """th_e on G(s) (probability disagreement, see ``learner.uncertainty``)."""
+    aleatoric_threshold: float = 0.3
+    """th_a on A(s), as the authors' CartPole setting."""
+    reward_model_epistemic_threshold: float = 0.15
+    """th_e for Deep TAMER's H(s, a) heads, whose disagreement is on values in [-1, 1]."""
+    target_query_rate: float | None = None
+    """If set, th_e and th_a are recomputed at each episode end as the (1 - rate) quantile of recent u_e, u_a."""
+    query_rate_window: int = 2000
+    """How many recent steps the target-rate quantile looks at."""
+    response_time: ResponseTimeModel = field(default_factory=ResponseTimeModel)
+    """Human response-time model P(t) of Eq. (8)."""
+    grace_coverage: float = 0.95
+    """The probability mass of Eq. (8)."""
+    head_bias_std: float = 1.0
+    """Std of each head's random per-action output-bias offsets, so heads disagree before any data."""
+    prior_scale: float = 9.0
+    """Weight of each head's fixed random prior function (see ``learner.network``); 0 disables it."""
+    mistake_bias: float = -4.0
+    """Initial output bias of A(s): sigmoid(-4) = 0.018, no mistakes predicted before any data."""
+    head_weights: tuple[float, ...] | None = None
+    """Optional w_k of Eq. (3); None = uniform."""
+    device: str = "cpu"
+    """Torch device of training ("cpu" or "cuda")."""
+
+    def __post_init__(self) -> None:
+        positive_ints = ("ensemble_size", "batch_size", "update_every", "step_update_steps", "query_rate_window")
+        for name in positive_ints:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise SettingsError(f"{name} must be a positive int, got {value!r}")
+        if (
+            isinstance(self.episode_update_steps, bool)
+            or not isinstance(self.episode_update_steps, int)
+            or self.episode_update_steps < 0
+        ):
+            raise SettingsError(f"episode_update_steps must be an int >= 0, got {self.episode_update_steps!r}")
+        for name in ("learning_rate",):
+            if not getattr(self, name) > 0:
+                raise SettingsError(f"{name} must be > 0, got {getattr(self, name)!r}")
+        for name in (
+            "weight_decay",
+            "epistemic_threshold",
+            "aleatoric_threshold",
+            "reward_model_epistemic_threshold",
+            "head_bias_std",
+            "prior_scale",
+        ):
+            if not getattr(self, name) >= 0:
+                raise SettingsError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+        if self.target_query_rate is not None and not 0.0 < self.target_query_rate < 1.0:
+            raise SettingsError(f"target_query_rate must lie in (0, 1) or be None, got {self.target_query_rate!r}")
+        if self.head_weights is not None and len(self.head_weights) != self.ensemble_size:
+            raise SettingsError(
+                f"head_weights needs {self.ensemble_size} values (one per head), got {len(self.head_weights)}"
+            )
+
+
+def make_settings(**overrides) -> LearnerSettings:
+    """LearnerSettings from keyword overrides, naming any unknown keyword and the valid ones."""
+    valid = {f.name for f in fields(LearnerSettings)}
+    unknown = sorted(set(overrides) - valid)
+    if unknown:
+        raise SettingsError(f"unknown learner settings {unknown}; valid settings are: {', '.join(sorted(valid))}")
+    return LearnerSettings(**overrides)

@@ -1,0 +1,351 @@
+"""The agent's pass of Algorithm 3, known answers on tiny problems."""
+
+import numpy as np
+import pytest
+
+from learner import (
+    CONDITIONS,
+    HOLD_OFF,
+    HOLD_ON,
+    PUNISHMENT,
+    REWARD,
+    UNSURE,
+    Agent,
+    ConditionError,
+    Correction,
+    Evaluation,
+    FeedbackError,
+    ObservationError,
+    SettingsError,
+)
+from learner.dataset import SampleSource
+
+FAST = {"episode_update_steps": 60}
+
+
+def _states(n, dim=4, seed=0):
+    return np.random.default_rng(seed).normal(size=(n, dim)).astype(np.float32)
+
+
+@pytest.mark.parametrize(("shape", "dtype"), [((4,), np.float32), ((128,), np.uint8), ((4, 84, 84), np.uint8)])
+def test_heads_disagree_before_any_data(shape, dtype):
+    agent = Agent(shape, 3, "ICREATe", seed=1)
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        obs = (
+            rng.integers(0, 256, size=shape).astype(dtype)
+            if dtype == np.uint8
+            else rng.normal(size=shape).astype(dtype)
+        )
+        prediction = agent.predict(obs)
+        assert prediction.epistemic_uncertainty > agent.thresholds.epistemic
+        assert prediction.query.epistemic
+        assert prediction.aleatoric_uncertainty < 0.05  # mistake head starts near sigmoid(-4)
+
+
+def test_epistemic_uncertainty_low_on_trained_states_high_far_away():
+    agent = Agent((4,), 2, "HG-DAgger", seed=0, episode_update_steps=400)
+    trained = _states(20, seed=1) * 0.5
+
+    def expert(s):
+        return int(s[2] + 0.5 * s[3] > 0)
+
+    for s in trained:
+        agent.step(s, Correction(expert(s)))
+    agent.end_episode()
+    assert all(agent.predict(s).policy_action == expert(s) for s in trained)
+    near = np.array([agent.predict(s).epistemic_uncertainty for s in trained])
+    directions = _states(50, seed=2)
+    far_states = 5.0 * directions / np.linalg.norm(directions, axis=1, keepdims=True)
+    far = np.array([agent.predict(s).epistemic_uncertainty for s in far_states])
+    threshold = agent.thresholds.epistemic
+    assert np.median(near) < threshold / 2
+    assert np.median(far) > 2 * threshold
+    assert (far > threshold).mean() > 0.6 > (near > threshold).mean()
+
+
+def test_aleatoric_uncertainty_higher_on_contradicted_state():
+    agent = Agent((4,), 2, "AQ", seed=0, episode_update_steps=300)
+    ambiguous, clear = np.full(4, 0.5, np.float32), np.full(4, -0.5, np.float32)
+    for _ in range(3):
+        for i in range(20):
+            agent.step(ambiguous, Correction(i % 2))
+            agent.step(clear, Correction(1))
+        agent.end_episode()
+    a_ambiguous = agent.predict(ambiguous).aleatoric_uncertainty
+    a_clear = agent.predict(clear).aleatoric_uncertainty
+    assert a_ambiguous > 0.3
+    assert a_clear < 0.1
+    assert agent.predict(ambiguous).query.aleatoric
+
+
+def test_correction_overrides_the_executed_action_and_is_aggregated():
+    agent = Agent((4,), 3, "ICREATe", seed=0)
+    obs = _states(1)[0]
+    policy = agent.predict(obs).policy_action
+    correction = (policy + 1) % 3
+    result = agent.step(obs, Correction(correction), now=0.0)
+    assert result.corrected and result.action == correction and result.policy_action == policy
+    view = agent.dataset.view()
+    assert view.size == 1 and view.actions[0] == correction and view.h[0] == 1
+    np.testing.assert_array_equal(view.observations[0], obs)
+
+
+def test_evaluation_is_credited_to_the_previous_step():
+    agent = Agent((4,), 3, "ICREATe V.1", seed=0)
+    s0, s1 = _states(2)
+    first = agent.step(s0, PUNISHMENT, now=0.0)
+    assert first.evaluation == -1 and not first.evaluation_credited  # nothing before the first step
+    agent.step(s1, REWARD, now=0.1)
+    view = agent.dataset.view()
+    assert view.size == 1
+    np.testing.assert_array_equal(view.observations[0], s0)
+    assert view.actions[0] == first.action and view.h[0] == 1
+    assert agent.dataset.count(SampleSource.EVALUATION) == 1
+
+
+def test_evaluation_of_a_corrected_step_credits_the_executed_action():
+    agent = Agent((4,), 3, "ICREATe V.1", seed=0)
+    s0, s1 = _states(2)
+    agent.step(s0, Correction(2), now=0.0)
+    agent.step(s1, PUNISHMENT, now=0.1)
+    view = agent.dataset.view()
+    assert view.actions[:2].tolist() == [2, 2] and view.h[:2].tolist() == [1, -1]
+
+
+def test_learning_from_punishments_alone_finds_the_right_action():
+    agent = Agent((4,), 4, "ICREATe V.2", seed=3, step_update_steps=5)
+    state, right = np.zeros(4, np.float32), 2
+    previous = None
+    for _ in range(300):
+        feedback = PUNISHMENT if previous is not None and previous != right else None
+        previous = agent.step(state, feedback).action
+    assert agent.predict(state).policy_action == right
+    assert agent.dataset.count(SampleSource.EVALUATION) > 0
+    assert (agent.dataset.view().h[: agent.dataset_size] == -1).all()
+
+
+def test_passive_rewarding_rewards_the_exact_steps_after_the_grace_period():
+    agent = Agent((4,), 2, "EAQPR", seed=0, epistemic_threshold=0.0)  # every state queries
+    obs = np.zeros(4, np.float32)
+    rewarded = []
+    for i in range(20):
+        result = agent.step(obs, None, now=i * 0.1)
+        assert result.query
+        if result.passive_reward:
+            rewarded.append(i)
+    # silence starts at t = 0; t_g = 1.328 s, so steps at 1.4 s, 1.5 s, ... are rewarded
+    assert rewarded == list(range(14, 20))
+    view = agent.dataset.view()
+    assert agent.dataset.count(SampleSource.PASSIVE) == 6 and (view.h[:6] == 1).all()
+
+
+@pytest.mark.parametrize("interruption", [REWARD, Correction(0), UNSURE, HOLD_ON])
+def test_passive_timer_restarts_on_feedback_hold_and_unsure(interruption):
+    agent = Agent((4,), 2, "EAQPR", seed=0, epistemic_threshold=0.0)
+    obs = np.zeros(4, np.float32)
+    rewarded = []
+    for i in range(40):
+        feedback = interruption if i == 16 else (HOLD_OFF if i == 17 else None)
+        if agent.step(obs, feedback, now=i * 0.1).passive_reward:
+            rewarded.append(i)
+    # rewarded 14, 15; interrupted at 16; silence restarts at 17 -> rewarded from 17 + 14 = 31
+    assert rewarded == [14, 15, *range(31, 40)]
+
+
+def test_hold_suspends_passive_rewarding_until_released():
+    agent = Agent((4,), 2, "EAQPR", seed=0, epistemic_threshold=0.0)
+    obs = np.zeros(4, np.float32)
+    results = [agent.step(obs, HOLD_ON if i == 0 else None, now=i * 0.1) for i in range(30)]
+    assert all(r.on_hold for r in results) and not any(r.passive_reward for r in results)
+
+
+def test_no_passive_rewarding_without_the_feature_or_without_queries():
+    obs = np.zeros(4, np.float32)
+    for condition in ("EAQ", "PL"):
+        agent = Agent((4,), 2, condition, seed=0, epistemic_threshold=0.0)
+        assert not any(agent.step(obs, None, now=i * 0.1).passive_reward for i in range(40))
+        assert agent.dataset_size == 0
+
+
+def test_no_queries_in_passive_learning():
+    agent = Agent((4,), 2, "PL", seed=0, epistemic_threshold=0.0, aleatoric_threshold=0.0)
+    assert not any(agent.step(s).query for s in _states(10))
+
+
+def test_per_step_updates_only_when_not_episodic():
+    s = _states(3)
+    per_step = Agent((4,), 2, "ICREATe V.2", seed=0)
+    episodic = Agent((4,), 2, "ICREATe V.1", seed=0)
+    assert [per_step.step(x, Correction(1)).updated for x in s] == [True, True, True]
+    assert [episodic.step(x, Correction(1)).updated for x in s] == [False, False, False]
+    assert episodic.end_episode().update_started
+
+
+def test_same_seed_same_run_and_other_seed_other_run():
+    def run(seed):
+        agent = Agent((4,), 3, "ICREATe", seed=seed, **FAST)
+        out = []
+        for episode in range(3):
+            for i, s in enumerate(_states(15, seed=episode)):
+                r = agent.step(
+                    s,
+                    Correction(i % 3) if i % 4 == 0 else (PUNISHMENT if i % 5 == 0 else None),
+                    now=episode * 10 + i * 0.2,
+                )
+                out.append((r.action, r.probabilities.copy(), r.epistemic_uncertainty, r.aleatoric_uncertainty))
+            agent.end_episode()
+        return out
+
+    first, second, other = run(7), run(7), run(8)
+    for a, b in zip(first, second, strict=True):
+        assert a[0] == b[0] and np.array_equal(a[1], b[1]) and a[2:] == b[2:]
+    assert any(not np.array_equal(a[1], c[1]) for a, c in zip(first, other, strict=True))
+
+
+def _same_result(a, b) -> bool:
+    fields = a.__dataclass_fields__
+    return all(
+        np.array_equal(getattr(a, f), getattr(b, f)) if f == "probabilities" else getattr(a, f) == getattr(b, f)
+        for f in fields
+    )
+
+
+def test_save_and_load_give_identical_decisions():
+    agent = Agent((4,), 3, "ICREATe", seed=2, **FAST)
+    states = _states(30, seed=5)
+    for i, s in enumerate(states[:20]):
+        agent.step(s, Correction(i % 3) if i % 2 else REWARD, now=i * 0.1)
+    agent.end_episode()
+    agent.step(states[20], HOLD_ON, now=5.0)
+    clone = Agent.from_bytes(agent.to_bytes())
+    assert clone.dataset_size == agent.dataset_size and clone.episode == agent.episode
+    for i, s in enumerate(states[21:]):
+        feedback = Correction(i % 3) if i % 3 == 0 else None
+        a, b = agent.step(s, feedback, now=6 + i * 0.1), clone.step(s, feedback, now=6 + i * 0.1)
+        assert _same_result(a, b)
+    agent.end_episode()
+    clone.end_episode()
+    for s in states:
+        assert np.array_equal(agent.predict(s).head_outputs, clone.predict(s).head_outputs)
+
+
+def test_background_update_matches_the_synchronous_one():
+    sync, background = (Agent((4,), 2, "ICREATe", seed=4, **FAST) for _ in range(2))
+    states = _states(20, seed=9)
+    for agent in (sync, background):
+        for i, s in enumerate(states):
+            agent.step(s, Correction(i % 2))
+    before = background.predict(states[0]).head_outputs
+    sync.end_episode()
+    background.end_episode(background=True)
+    # step keeps working while the update trains on its copy
+    background.step(states[1], None, now=1.0)
+    background.wait()
+    after = background.predict(states[0]).head_outputs
+    assert not np.array_equal(before, after)
+    np.testing.assert_allclose(after, sync.predict(states[0]).head_outputs, rtol=1e-5, atol=1e-6)
+    background.close()
+
+
+def test_target_query_rate_recomputes_thresholds():
+    agent = Agent((4,), 2, "EAQ", seed=0, target_query_rate=0.2, **FAST)
+    states = _states(200, seed=3)
+    values = [agent.step(s).epistemic_uncertainty for s in states]
+    agent.end_episode()
+    assert agent.thresholds.epistemic == pytest.approx(np.quantile(values, 0.8))
+
+
+def test_ceiling_ignores_punishments_and_hg_dagger_ignores_evaluations():
+    s0, s1, s2 = _states(3)
+    ceiling = Agent((4,), 2, "CEILing", seed=0)
+    ceiling.step(s0)
+    ceiling.step(s1, PUNISHMENT)
+    ceiling.step(s2, REWARD)
+    assert ceiling.dataset_size == 1 and ceiling.dataset.view().h[0] == 1
+    hg = Agent((4,), 2, "HG-DAgger", seed=0)
+    hg.step(s0)
+    hg.step(s1, REWARD)
+    hg.step(s2, Correction(0))
+    assert hg.dataset_size == 1 and hg.dataset.count(SampleSource.CORRECTION) == 1
+
+
+def test_deep_tamer_learns_the_rewarded_action():
+    agent = Agent((4,), 3, "D-TAMER", seed=0, step_update_steps=3)
+    state = np.zeros(4, np.float32)
+    previous = None
+    for _ in range(200):
+        feedback = None if previous is None else (REWARD if previous == 1 else PUNISHMENT)
+        previous = agent.step(state, feedback).action
+    prediction = agent.predict(state)
+    assert prediction.policy_action == 1
+    assert prediction.head_outputs[:, 1].mean() > 0.5  # H(s, 1) regressed towards +1
+
+
+def test_end_episode_summary_counts():
+    agent = Agent((4,), 2, "EAQPR", seed=0, epistemic_threshold=0.0, **FAST)
+    obs = np.zeros(4, np.float32)
+    feedback = {1: Correction(0), 2: REWARD, 3: PUNISHMENT, 4: PUNISHMENT}
+    for i in range(25):
+        agent.step(obs, feedback.get(i), now=i * 0.1)
+    summary = agent.end_episode()
+    assert (summary.steps, summary.corrections, summary.rewards, summary.punishments) == (25, 1, 1, 2)
+    # silence from step 5 (0.5 s): rewarded from 0.5 + 1.328 -> step 19 (1.9 s) to 24
+    assert summary.passive_rewards == 6
+    assert summary.queries == summary.queries_epistemic == 25
+    assert summary.uncertain_epistemic_ratio == 1.0
+    assert agent.episode == 1 and agent.t == 0
+
+
+def test_bad_arguments_raise_clear_errors():
+    agent = Agent((4,), 2, "ICREATe", seed=0)
+    with pytest.raises(ObservationError, match=r"shape \(4,\), got shape \(3,\)"):
+        agent.step(np.zeros(3))
+    with pytest.raises(ObservationError, match="finite"):
+        agent.step(np.array([0, np.nan, 0, 0]))
+    with pytest.raises(ConditionError, match="unknown condition 'ICREATE'.*ICREATe"):
+        Agent((4,), 2, "ICREATE")
+    with pytest.raises(FeedbackError, match=r"\+1 \(reward\) or -1"):
+        Evaluation(0)
+    with pytest.raises(FeedbackError, match=r"action in 0\.\.1, got 2"):
+        agent.step(np.zeros(4), Correction(2))
+    with pytest.raises(FeedbackError, match="Correction, Evaluation"):
+        agent.step(np.zeros(4), ["left"])
+    with pytest.raises(SettingsError, match="unknown learner settings"):
+        Agent((4,), 2, "ICREATe", learnin_rate=0.1)
+    with pytest.raises(SettingsError, match="n_actions"):
+        Agent((4,), 1, "ICREATe")
+    agent.step(np.zeros(4), now=2.0)
+    with pytest.raises(SettingsError, match="must not decrease"):
+        agent.step(np.zeros(4), now=1.0)
+
+
+def test_every_table_method_is_a_preset():
+    expected = {
+        "PL",
+        "EQ",
+        "AQ",
+        "EAQ",
+        "EAQPR",
+        "ICREATe",
+        "ICREATe V.1",
+        "ICREATe V.2",
+        "HG-DAgger",
+        "HG-DAgger V.1",
+        "D-TAMER",
+        "D-TAMER V.1",
+        "D-TAMER V.2",
+        "D-TAMER V.3",
+        "D-TAMER V.4",
+        "D-TAMER V.5",
+        "CEILing",
+    }
+    assert set(CONDITIONS) == expected
+    icreate = CONDITIONS["ICREATe"]
+    assert (icreate.aleatoric_queries, icreate.epistemic_queries, icreate.episodic_update, icreate.passive_reward) == (
+        True,
+        True,
+        True,
+        True,
+    )
+    assert CONDITIONS["EAQPR"] == type(icreate)(**{**icreate.__dict__, "name": "EAQPR"})
