@@ -41,7 +41,7 @@ from learner.dataset import FeedbackDataset, SampleSource
 from learner.errors import FeedbackError, ObservationError, SettingsError
 from learner.feedback import Correction, Evaluation, Feedback, Hold, Unsure, as_feedback_tuple
 from learner.grace import grace_period
-from learner.network import EnsembleNetwork
+from learner.network import EnsembleNetwork, InferenceSnapshot
 from learner.passive import PassiveRewardTimer, passive_reward_step
 from learner.queries import QueryDecision, QueryThresholds, decide_query, target_rate_threshold
 from learner.settings import LearnerSettings, default_architecture, make_settings
@@ -192,6 +192,7 @@ class Agent:
             prior_scale=s.prior_scale,
         ).to(s.device)
         self._policy_optimizer, self._mistake_optimizer = self._make_optimizers(self._net)
+        self._snapshot = InferenceSnapshot(self._net)
         self._weights_np = normalised_head_weights(
             None if s.head_weights is None else np.asarray(s.head_weights), s.ensemble_size
         )
@@ -238,15 +239,13 @@ class Agent:
         return array
 
     def _evaluate(self, obs: np.ndarray) -> Prediction:
-        with torch.inference_mode():
-            observations = as_input(obs[None], self.settings.device)
-            features = self._net.features(observations)
-            outputs = self._net.head_outputs(features, observations)[0]
-            aleatoric = float(torch.sigmoid(self._net.mistake_logit(features))[0])
-            if self.condition.model is ModelKind.POLICY:
-                heads = outputs.softmax(-1).cpu().numpy()
-            else:
-                heads = outputs.cpu().numpy()
+        outputs, mistake_logit = self._snapshot.evaluate(as_input(obs[None]))
+        aleatoric = float(1.0 / (1.0 + np.exp(-mistake_logit)))
+        if self.condition.model is ModelKind.POLICY:
+            heads = np.exp(outputs - outputs.max(axis=1, keepdims=True))
+            heads /= heads.sum(axis=1, keepdims=True)
+        else:
+            heads = outputs
         mean = ensemble_mean(heads, self._weights_np)
         policy_action = int(np.argmax(mean))
         if self.condition.model is ModelKind.POLICY:
@@ -277,8 +276,9 @@ class Agent:
 
     def _collect_finished_update(self) -> None:
         if self._pending is not None and self._pending.done():
-            net, policy_optimizer, mistake_optimizer, report = self._pending.result()
+            net, policy_optimizer, mistake_optimizer, report, snapshot = self._pending.result()
             self._net, self._policy_optimizer, self._mistake_optimizer = net, policy_optimizer, mistake_optimizer
+            self._snapshot = snapshot
             self.last_update = report
             self._pending = None
 
@@ -428,14 +428,14 @@ class Agent:
                     device=s.device,
                 )
         report = UpdateReport(policy_steps, mistake_steps, policy_loss, mistake_loss, data.size)
-        return net, policy_optimizer, mistake_optimizer, report
+        return net, policy_optimizer, mistake_optimizer, report, InferenceSnapshot(net)
 
     def _run_update(self, *, policy_steps: int, mistake_steps: int, background: bool = False) -> None:
         data = self.dataset.view()
         rng = np.random.default_rng(self._rng.integers(2**63))
         self.updates += 1
         if not background:
-            *_, self.last_update = self._update_job(
+            *_, self.last_update, self._snapshot = self._update_job(
                 self._net, self._policy_optimizer, self._mistake_optimizer, data, rng, policy_steps, mistake_steps
             )
             return
@@ -540,6 +540,7 @@ class Agent:
         agent._net.load_state_dict(state["network"])
         agent._policy_optimizer.load_state_dict(state["policy_optimizer"])
         agent._mistake_optimizer.load_state_dict(state["mistake_optimizer"])
+        agent._snapshot = InferenceSnapshot(agent._net)
         if state["dataset"] is not None:
             agent.dataset = FeedbackDataset.from_state_dict(state["dataset"])
         agent._rng.bit_generator.state = state["rng"]

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import torch
 from torch import nn
 
@@ -153,3 +154,65 @@ class EnsembleNetwork(nn.Module):
         """(head outputs (B, K, C), mistake logits (B,))."""
         features = self.features(observations)
         return self.head_outputs(features, observations), self.mistake_logit(features)
+
+
+def _numpy_layers(sequential: nn.Sequential) -> tuple[tuple[np.ndarray, np.ndarray, bool], ...]:
+    """(W^T, b, tanh after?) for each Linear of an MLP built by ``_mlp``."""
+    modules = list(sequential)
+    layers = []
+    for i, module in enumerate(modules):
+        if isinstance(module, nn.Linear):
+            followed_by_tanh = i + 1 < len(modules) and isinstance(modules[i + 1], nn.Tanh)
+            weight = module.weight.detach().cpu().numpy().T.astype(np.float64)
+            bias = module.bias.detach().cpu().numpy().astype(np.float64)
+            layers.append((np.ascontiguousarray(weight), bias, followed_by_tanh))
+    return tuple(layers)
+
+
+def _apply(layers, x: np.ndarray) -> np.ndarray:
+    for weight, bias, tanh in layers:
+        x = x @ weight + bias
+        if tanh:
+            x = np.tanh(x)
+    return x
+
+
+class InferenceSnapshot:
+    """A frozen NumPy copy of the network for deciding one state at a time.
+
+    Deciding with NumPy instead of torch avoids torch's per-operation overhead at
+    batch size 1 (about 0.3 ms for the 5 heads, against about 0.05 ms here), and a
+    snapshot never changes while a background update trains the torch network, so
+    swapping in a new snapshot is atomic. Frame stacks go through a frozen copy of
+    the torch conv trunk.
+    """
+
+    def __init__(self, net: EnsembleNetwork) -> None:
+        self.convolutional = not isinstance(net.trunk[0], nn.Linear)
+        if self.convolutional:
+            import copy
+
+            self._torch_trunk = copy.deepcopy(net.trunk).cpu().eval()
+            self._trunk = ()
+        else:
+            weight, bias, _ = _numpy_layers(net.trunk[:1])[0]
+            self._trunk = ((weight, bias, True),)  # Linear then Tanh
+        self._heads = tuple(_numpy_layers(head) for head in net.heads)
+        self._priors = tuple(_numpy_layers(nn.Sequential(prior)) for prior in net.priors)
+        self._mistake = _numpy_layers(net.mistake_head)
+        self.prior_scale = net.prior_scale
+
+    def evaluate(self, observation: torch.Tensor) -> tuple[np.ndarray, float]:
+        """(head outputs (K, C), mistake logit) for one observation given as a (1, ...) float tensor."""
+        if self.convolutional:
+            with torch.inference_mode():
+                features = self._torch_trunk(observation).numpy()[0].astype(np.float64)
+            prior_input = _prior_input(observation).numpy()[0].astype(np.float64)
+        else:
+            x = observation.numpy()[0].astype(np.float64)
+            features = _apply(self._trunk, x)
+            prior_input = x
+        outputs = np.stack([_apply(head, features) for head in self._heads])
+        if self.prior_scale:
+            outputs += self.prior_scale * np.stack([_apply(prior, prior_input) for prior in self._priors])
+        return outputs, float(_apply(self._mistake, features)[0])
