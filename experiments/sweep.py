@@ -1,0 +1,121 @@
+"""Fan runs out over seeds and rows: local worker processes by default, a Ray cluster on request.
+
+Every finished run is written to ``<out>/runs/<key>.json`` (atomically, via a
+temporary file and a rename) as soon as it ends, so an interrupted sweep resumes
+where it stopped: runs whose file exists are read back, not rerun. Each run is
+deterministic given its ``RunSpec``, so results are identical whichever backend
+(or how many workers) ran them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from multiprocessing import get_context
+from pathlib import Path
+
+from tqdm import tqdm
+
+from experiments.run import RunResult, RunSpec, run_learning
+
+
+def _run_in_worker(spec: RunSpec) -> dict:
+    import torch
+
+    torch.set_num_threads(1)
+    return run_learning(spec).to_dict()
+
+
+def result_path(out_dir: Path, spec: RunSpec) -> Path:
+    """Where the result of ``spec`` is kept."""
+    return Path(out_dir) / "runs" / f"{spec.key}.json"
+
+
+def _save(out_dir: Path, result: dict, spec: RunSpec) -> None:
+    path = result_path(out_dir, spec)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.NamedTemporaryFile("w", dir=path.parent, suffix=".tmp", delete=False) as handle:
+        json.dump(result, handle)
+        handle.flush()
+        os.fsync(handle.fileno())
+    os.replace(handle.name, path)
+
+
+def load_finished(out_dir: Path, spec: RunSpec) -> RunResult | None:
+    """The stored result of ``spec``, or None if it has not finished (or was for another spec)."""
+    path = result_path(out_dir, spec)
+    if not path.exists():
+        return None
+    result = RunResult.from_dict(json.loads(path.read_text()))
+    return result if result.spec == spec else None
+
+
+def run_sweep(
+    specs: Sequence[RunSpec],
+    out_dir: Path | str,
+    *,
+    workers: int | None = None,
+    ray_address: str | None = None,
+    progress: bool = True,
+) -> list[RunResult]:
+    """Run every spec not finished yet; returns the results in the order of ``specs``."""
+    out_dir = Path(out_dir)
+    keys = [s.key for s in specs]
+    if len(set(keys)) != len(keys):
+        raise ValueError("every run of a sweep needs a distinct key (label and seed)")
+    results: dict[str, RunResult] = {}
+    todo = []
+    for spec in specs:
+        finished = load_finished(out_dir, spec)
+        if finished is None:
+            todo.append(spec)
+        else:
+            results[spec.key] = finished
+    bar = tqdm(total=len(specs), initial=len(results), disable=not progress, desc="runs", unit="run")
+    try:
+        if todo and ray_address is not None:
+            _run_on_ray(todo, out_dir, ray_address, results, bar)
+        elif todo and (workers or os.cpu_count() or 1) > 1 and len(todo) > 1:
+            _run_locally(todo, out_dir, workers or os.cpu_count() or 1, results, bar)
+        else:
+            for spec in todo:
+                data = _run_in_worker(spec)
+                _save(out_dir, data, spec)
+                results[spec.key] = RunResult.from_dict(data)
+                bar.update()
+    finally:
+        bar.close()
+    return [results[s.key] for s in specs]
+
+
+def _run_locally(todo, out_dir, workers, results, bar) -> None:
+    with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=get_context("spawn")) as pool:
+        futures = {pool.submit(_run_in_worker, spec): spec for spec in todo}
+        for future in as_completed(futures):
+            spec = futures[future]
+            data = future.result()
+            _save(out_dir, data, spec)
+            results[spec.key] = RunResult.from_dict(data)
+            bar.update()
+
+
+def _run_on_ray(todo, out_dir, address, results, bar) -> None:
+    try:
+        import ray
+    except ImportError as error:  # an optional extra
+        raise RuntimeError("the Ray backend needs the optional extra: pip install 'icreate[ray]'") from error
+    if not ray.is_initialized():
+        ray.init(address=None if address == "local" else address, include_dashboard=False, log_to_driver=False)
+    remote = ray.remote(num_cpus=1)(_run_in_worker)
+    pending = {remote.remote(spec): spec for spec in todo}
+    while pending:
+        done, _ = ray.wait(list(pending), num_returns=1)
+        for ref in done:
+            spec = pending.pop(ref)
+            data = ray.get(ref)
+            _save(out_dir, data, spec)
+            results[spec.key] = RunResult.from_dict(data)
+            bar.update()

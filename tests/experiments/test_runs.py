@@ -1,0 +1,103 @@
+"""Simulated-teacher runs: determinism, resumable sweeps, clear errors."""
+
+import json
+
+import pytest
+
+from app.cli import main
+from experiments import sweep
+from experiments.reproduce import row_spec
+from experiments.run import EPISODE_COLUMNS, RunSpec, run_learning, task_teacher
+from experiments.sweep import result_path, run_sweep
+from experiments.tables import TABLE1, TABLES
+
+FAST = (("episode_update_steps", 10),)
+
+
+def _spec(seed=0, method="ICREATe", episodes=3, **teacher):
+    return RunSpec(
+        "cartpole", method, seed, task_teacher("cartpole", feedback_episodes=episodes, **teacher), 1, FAST, "t"
+    )
+
+
+def test_a_run_records_every_episode_with_every_column():
+    result = run_learning(_spec())
+    assert len(result.episodes) == 4
+    assert [e["teaching"] for e in result.episodes] == [True, True, True, False]
+    for record in result.episodes:
+        assert set(EPISODE_COLUMNS) <= set(record)
+    teaching = [e for e in result.episodes if e["teaching"]]
+    given = sum(e["corrections"] + e["rewards"] + e["punishments"] for e in teaching)
+    assert 0 < given < sum(e["steps"] for e in teaching)
+
+
+def test_same_spec_same_result_and_round_trip():
+    first, second = run_learning(_spec(seed=3)), run_learning(_spec(seed=3))
+    assert first == second
+    assert type(first).from_dict(json.loads(json.dumps(first.to_dict()))) == first
+
+
+def test_sweep_resumes_without_rerunning_finished_runs(tmp_path, monkeypatch):
+    specs = [_spec(seed=s, episodes=1) for s in range(2)]
+    first = run_sweep(specs, tmp_path, workers=1, progress=False)
+    result_path(tmp_path, specs[1]).unlink()
+    ran = []
+    original = sweep._run_in_worker
+    monkeypatch.setattr(sweep, "_run_in_worker", lambda spec: ran.append(spec.seed) or original(spec))
+    second = run_sweep(specs, tmp_path, workers=1, progress=False)
+    assert ran == [1]
+    assert first == second
+
+
+def test_local_workers_give_the_same_results_as_one_process(tmp_path):
+    specs = [_spec(seed=s, episodes=1) for s in range(2)]
+    serial = run_sweep(specs, tmp_path / "a", workers=1, progress=False)
+    parallel = run_sweep(specs, tmp_path / "b", workers=2, progress=False)
+    assert serial == parallel
+
+
+def test_bad_specs_are_refused_with_the_valid_choices():
+    with pytest.raises(ValueError, match="task names.*cartpole"):
+        RunSpec("cartpol", "ICREATe", 0)
+    with pytest.raises(ValueError, match="unknown condition 'ICREATe V.9'.*ICREATe V.1"):
+        RunSpec("cartpole", "ICREATe V.9", 0)
+    with pytest.raises(ValueError, match="only from evaluations.*100% corrections"):
+        _spec(method="D-TAMER", correction_share=1.0)
+    with pytest.raises(ValueError, match="only from corrections"):
+        _spec(method="HG-DAgger", correction_share=0.0)
+    with pytest.raises(ValueError, match="seed must be"):
+        _spec(seed=-1)
+
+
+def test_table_rows_map_to_valid_specs():
+    for table in TABLES.values():
+        if table.task != "cartpole":
+            continue
+        for row in table.rows:
+            spec = row_spec(table, row, 0, episodes=2, evaluation_episodes=1)
+            assert spec.teacher.correction_share == row.correction_share
+    assert len(TABLE1.rows) == 20
+    assert row_spec(TABLE1, TABLE1.rows[19], 0, episodes=2, evaluation_episodes=1).teacher.rate_multiplier == 3.0
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["simulate", "--task", "nope", "--method", "ICREATe"], "task names"),
+        (["simulate", "--task", "cartpole", "--method", "nope"], "unknown condition"),
+        (
+            ["simulate", "--task", "cartpole", "--method", "HG-DAgger", "--correction-share", "0"],
+            "only from corrections",
+        ),
+        (["reproduce", "table7"], "expected one of: table1"),
+    ],
+)
+def test_cli_errors_are_one_clear_line(argv, message, capsys):
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_cli_rejects_zero_seeds(capsys):
+    with pytest.raises(SystemExit):
+        main(["simulate", "--task", "cartpole", "--method", "ICREATe", "--seeds", "0"])
+    assert "expected a whole number >= 1, got 0" in capsys.readouterr().err
