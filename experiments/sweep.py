@@ -61,7 +61,11 @@ def run_sweep(
     ray_address: str | None = None,
     progress: bool = True,
 ) -> list[RunResult]:
-    """Run every spec not finished yet; returns the results in the order of ``specs``."""
+    """Run every spec not finished yet; returns the results in the order of ``specs``.
+
+    Local workers are spawned processes: a script that calls this must guard its
+    entry point with ``if __name__ == "__main__":``.
+    """
     out_dir = Path(out_dir)
     keys = [s.key for s in specs]
     if len(set(keys)) != len(keys):

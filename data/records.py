@@ -1,0 +1,446 @@
+"""Record types of the study store, as frozen dataclasses checked on construction.
+
+One ``StepRecord`` per decision of the agent (Algorithm 3 of the paper: policy
+action, epistemic and aleatoric uncertainty, the query and its cause, the
+teacher's feedback, passive rewarding, whether an update ran); one
+``EpisodeRecord`` per episode with the counts the paper reports (Tables 1-5,
+Fig. 6); questionnaire answers (``AnswerRecord``), events with a JSON payload
+(``EventRecord``), participants, sessions and phase attempts. Times are supplied
+by the caller: ``monotonic_time`` from the app's clock, ``wall_time`` as Unix time.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import zlib
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from data.errors import RecordError
+
+FEEDBACK_KINDS = ("correction", "reward", "punishment", "hold", "unsure")
+"""Feedback kinds of a step; the label is the corrected action, h = +1 / -1, or hold on (1) / off (0)."""
+QUERY_CAUSES = ("epistemic", "aleatoric", "both")
+OBSERVATION_CODECS = ("raw", "zlib")
+SESSION_KINDS = ("practice", "teaching", "simulated")
+SESSION_STATUSES = ("running", "completed", "interrupted")
+PARTICIPANT_KINDS = ("human", "simulated")
+PARTICIPANT_STATUSES = ("active", "withdrawn", "finished")
+PHASE_STATUSES = ("started", "completed")
+EVENT_KIND_PATTERN = re.compile(r"[a-z][a-z0-9_]{0,63}")
+EVENT_KINDS = (
+    "consent",
+    "consent_declined",
+    "pause",
+    "resume",
+    "phase_redone",
+    "window_close",
+    "session_interrupted",
+    "withdrawn",
+    "store_opened",
+)
+"""Event kinds the project writes; any lower-case snake_case kind is accepted."""
+COMPRESS_ABOVE_BYTES = 4096
+
+
+def _fail(record: str, name: str, expected: str, value: Any) -> RecordError:
+    return RecordError(f"{record}.{name}: expected {expected}, got {value!r}")
+
+
+def _check_int(record: str, name: str, value: Any, minimum: int | None = 0) -> None:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise _fail(record, name, "an integer", value)
+    if minimum is not None and value < minimum:
+        raise _fail(record, name, f"an integer >= {minimum}", value)
+
+
+def _check_float(record: str, name: str, value: Any, *, optional: bool = False) -> None:
+    if value is None and optional:
+        return
+    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer) or math.isnan(value):
+        raise _fail(record, name, "a number" + (" or None" if optional else ""), value)
+
+
+def _check_bool(record: str, name: str, value: Any) -> None:
+    if not isinstance(value, bool | np.bool_):
+        raise _fail(record, name, "True or False", value)
+
+
+def _check_choice(record: str, name: str, value: Any, choices: tuple[str, ...], *, optional: bool = False) -> None:
+    if value is None and optional:
+        return
+    if value not in choices:
+        shown = ", ".join(repr(c) for c in choices) + (" or None" if optional else "")
+        raise _fail(record, name, f"one of {shown}", value)
+
+
+def _check_text(record: str, name: str, value: Any, *, optional: bool = False) -> None:
+    if value is None and optional:
+        return
+    if not isinstance(value, str) or not value:
+        raise _fail(record, name, "a non-empty string" + (" or None" if optional else ""), value)
+
+
+def _frozen_json(record: str, name: str, value: Mapping[str, Any] | None) -> Mapping[str, Any]:
+    """A read-only copy of a JSON object (checked serialisable now, not at write time)."""
+    value = {} if value is None else value
+    if not isinstance(value, Mapping):
+        raise _fail(record, name, "a mapping (a JSON object)", value)
+    try:
+        text = json.dumps(dict(value), allow_nan=False, sort_keys=True)
+    except (TypeError, ValueError) as error:
+        raise RecordError(f"{record}.{name}: expected JSON-serialisable values, got {value!r} ({error})") from error
+    return MappingProxyType(json.loads(text))
+
+
+def to_json(mapping: Mapping[str, Any]) -> str:
+    """The canonical JSON text of a record's payload or settings."""
+    return json.dumps(dict(mapping), allow_nan=False, sort_keys=True, separators=(",", ":"))
+
+
+@dataclass(frozen=True, slots=True)
+class ObservationBlob:
+    """An observation as stored: its bytes (raw or zlib-compressed), dtype string and shape."""
+
+    data: bytes
+    dtype: str
+    """numpy dtype string with byte order, e.g. ``'|u1'``, ``'<f4'``."""
+    shape: tuple[int, ...]
+    codec: str = "raw"
+
+    def __post_init__(self) -> None:
+        _check_choice("ObservationBlob", "codec", self.codec, OBSERVATION_CODECS)
+        if not isinstance(self.data, bytes):
+            raise _fail("ObservationBlob", "data", "bytes", type(self.data).__name__)
+
+
+def encode_observation(
+    observation: np.ndarray | None, codec: str = "auto", *, compress_above: int = COMPRESS_ABOVE_BYTES
+) -> ObservationBlob | None:
+    """Pack an observation for a ``StepRecord``; ``codec`` "auto" compresses arrays of ``compress_above`` bytes or more.
+
+    ``None`` stays None (a session may store no observations, e.g. large pixels).
+    """
+    if observation is None:
+        return None
+    array = np.ascontiguousarray(observation)
+    if array.dtype.hasobject:
+        raise RecordError(f"observation: expected a numeric array, got dtype {array.dtype}")
+    raw = array.tobytes()
+    if codec == "auto":
+        codec = "zlib" if len(raw) >= compress_above else "raw"
+    _check_choice("observation", "codec", codec, (*OBSERVATION_CODECS, "auto"))
+    data = zlib.compress(raw, 1) if codec == "zlib" else raw
+    return ObservationBlob(data=data, dtype=array.dtype.str, shape=tuple(int(n) for n in array.shape), codec=codec)
+
+
+def decode_observation(blob: ObservationBlob) -> np.ndarray:
+    """The array a blob holds (a fresh, writable array)."""
+    raw = zlib.decompress(blob.data) if blob.codec == "zlib" else blob.data
+    return np.frombuffer(raw, dtype=np.dtype(blob.dtype)).reshape(blob.shape).copy()
+
+
+@dataclass(frozen=True, slots=True)
+class StepRecord:
+    """One decision of the agent in a session (one pass of Algorithm 3)."""
+
+    session_id: int
+    step_index: int
+    """0-based decision index within the session (unique, increasing)."""
+    episode_index: int
+    episode_step: int
+    """0-based decision index within the episode."""
+    monotonic_time: float
+    """Seconds from the app's monotonic origin (the clock handed to ``agent.step``)."""
+    wall_time: float
+    """Unix time of the decision."""
+    policy_action: int
+    """The action the policy chose."""
+    executed_action: int
+    """The action executed (the teacher's correction overrides the policy)."""
+    env_reward: float = 0.0
+    observation: ObservationBlob | None = None
+    feedback_kind: str | None = None
+    """'correction', 'reward', 'punishment', 'hold', 'unsure' or None (no feedback at this step)."""
+    feedback_label: int | None = None
+    """The corrected action, h (+1 / -1), or hold on (1) / off (0); None for 'unsure' and no feedback."""
+    passive: bool = False
+    """Passive rewarding labelled this step with h = +1 (Sect. 3.3)."""
+    epistemic_uncertainty: float | None = None
+    aleatoric_uncertainty: float | None = None
+    query: bool = False
+    """The agent asked for feedback (the smiley was shown)."""
+    query_cause: str | None = None
+    """'epistemic', 'aleatoric', 'both' when ``query``; None otherwise."""
+    updated: bool = False
+    """A policy update ran at this step."""
+
+    def __post_init__(self) -> None:
+        name = "StepRecord"
+        for key in ("session_id", "step_index", "episode_index", "episode_step", "policy_action", "executed_action"):
+            _check_int(name, key, getattr(self, key), None if key.endswith("action") else 0)
+        for key in ("monotonic_time", "wall_time", "env_reward"):
+            _check_float(name, key, getattr(self, key))
+        for key in ("epistemic_uncertainty", "aleatoric_uncertainty"):
+            _check_float(name, key, getattr(self, key), optional=True)
+        for key in ("passive", "query", "updated"):
+            _check_bool(name, key, getattr(self, key))
+        if self.observation is not None and not isinstance(self.observation, ObservationBlob):
+            raise _fail(
+                name,
+                "observation",
+                "an ObservationBlob (see encode_observation) or None",
+                type(self.observation).__name__,
+            )
+        _check_choice(name, "feedback_kind", self.feedback_kind, FEEDBACK_KINDS, optional=True)
+        _check_feedback_label(self.feedback_kind, self.feedback_label)
+        _check_choice(name, "query_cause", self.query_cause, QUERY_CAUSES, optional=True)
+        if self.query != (self.query_cause is not None):
+            raise _fail(name, "query_cause", "a cause exactly when query is True", (self.query, self.query_cause))
+
+
+def _check_feedback_label(kind: str | None, label: Any) -> None:
+    expected = {
+        None: (None,),
+        "unsure": (None,),
+        "reward": (1,),
+        "punishment": (-1,),
+        "hold": (0, 1),
+    }
+    if kind == "correction":
+        _check_int("StepRecord", "feedback_label", label, None)
+        return
+    allowed = expected[kind]
+    if label not in allowed or isinstance(label, bool):
+        shown = " or ".join("None" if a is None else str(a) for a in allowed)
+        raise _fail("StepRecord", "feedback_label", f"{shown} for feedback kind {kind!r}", label)
+
+
+@dataclass(frozen=True, slots=True)
+class EpisodeRecord:
+    """One episode of a session with the paper's counts (Tables 1-5) and uncertain ratios (Fig. 6)."""
+
+    session_id: int
+    episode_index: int
+    episode_return: float
+    """Sum of the environment's rewards."""
+    length: int
+    """Number of decisions."""
+    corrections: int = 0
+    rewards: int = 0
+    punishments: int = 0
+    passive_rewards: int = 0
+    queries_epistemic: int = 0
+    """Queries caused by epistemic uncertainty (cause 'epistemic' or 'both')."""
+    queries_aleatoric: int = 0
+    """Queries caused by aleatoric uncertainty (cause 'aleatoric' or 'both')."""
+    queries_total: int = 0
+    """Steps with a query (a 'both' query counts once)."""
+    uncertain_ratio_epistemic: float = 0.0
+    """Share of the episode's steps with epistemic uncertainty above its threshold."""
+    uncertain_ratio_aleatoric: float = 0.0
+    uncertain_ratio_any: float = 0.0
+    """Share of steps above either threshold."""
+    evaluation: bool = False
+    """Played without feedback to measure the final policy."""
+    wall_time: float | None = None
+    """Unix time at the end of the episode."""
+
+    def __post_init__(self) -> None:
+        name = "EpisodeRecord"
+        for key in (
+            "session_id",
+            "episode_index",
+            "length",
+            "corrections",
+            "rewards",
+            "punishments",
+            "passive_rewards",
+            "queries_epistemic",
+            "queries_aleatoric",
+            "queries_total",
+        ):
+            _check_int(name, key, getattr(self, key))
+        _check_float(name, "episode_return", self.episode_return)
+        _check_float(name, "wall_time", self.wall_time, optional=True)
+        _check_bool(name, "evaluation", self.evaluation)
+        ratios = (self.uncertain_ratio_epistemic, self.uncertain_ratio_aleatoric, self.uncertain_ratio_any)
+        for key, ratio in zip(
+            ("uncertain_ratio_epistemic", "uncertain_ratio_aleatoric", "uncertain_ratio_any"), ratios, strict=True
+        ):
+            _check_float(name, key, ratio)
+            if not 0.0 <= ratio <= 1.0:
+                raise _fail(name, key, "a share between 0 and 1", ratio)
+        low, high = max(self.queries_epistemic, self.queries_aleatoric), self.queries_epistemic + self.queries_aleatoric
+        if not low <= self.queries_total <= high:
+            raise _fail(
+                name, "queries_total", f"between {low} and {high} (from the per-cause counts)", self.queries_total
+            )
+        if self.queries_total > self.length:
+            raise _fail(name, "queries_total", f"at most the episode length {self.length}", self.queries_total)
+
+
+def summarize_episode(
+    steps: Iterable[StepRecord],
+    *,
+    epistemic_threshold: float,
+    aleatoric_threshold: float,
+    evaluation: bool = False,
+    wall_time: float | None = None,
+) -> EpisodeRecord:
+    """The ``EpisodeRecord`` of one episode's steps: return, length, counts and uncertain ratios.
+
+    A step is uncertain when its uncertainty is strictly above the threshold; a
+    missing uncertainty (None) counts as not uncertain.
+    """
+    steps = tuple(steps)
+    if not steps:
+        raise RecordError("summarize_episode: expected the steps of one episode, got none")
+    keys = {(s.session_id, s.episode_index) for s in steps}
+    if len(keys) != 1:
+        raise RecordError(f"summarize_episode: expected steps of one episode, got (session, episode) {sorted(keys)}")
+    ((session_id, episode_index),) = keys
+
+    def above(value: float | None, threshold: float) -> bool:
+        return value is not None and value > threshold
+
+    epistemic = [above(s.epistemic_uncertainty, epistemic_threshold) for s in steps]
+    aleatoric = [above(s.aleatoric_uncertainty, aleatoric_threshold) for s in steps]
+    kinds = [s.feedback_kind for s in steps]
+    n = len(steps)
+    return EpisodeRecord(
+        session_id=session_id,
+        episode_index=episode_index,
+        episode_return=float(sum(s.env_reward for s in steps)),
+        length=n,
+        corrections=kinds.count("correction"),
+        rewards=kinds.count("reward"),
+        punishments=kinds.count("punishment"),
+        passive_rewards=sum(s.passive for s in steps),
+        queries_epistemic=sum(s.query_cause in ("epistemic", "both") for s in steps),
+        queries_aleatoric=sum(s.query_cause in ("aleatoric", "both") for s in steps),
+        queries_total=sum(s.query for s in steps),
+        uncertain_ratio_epistemic=sum(epistemic) / n,
+        uncertain_ratio_aleatoric=sum(aleatoric) / n,
+        uncertain_ratio_any=sum(e or a for e, a in zip(epistemic, aleatoric, strict=True)) / n,
+        evaluation=evaluation,
+        wall_time=wall_time,
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class ParticipantRecord:
+    """A participant: a person of the user study, or a simulated teacher's runs ("sim")."""
+
+    participant_id: str
+    kind: str
+    """'human' or 'simulated'."""
+    created_wall: float
+    participant_index: int | None = None
+    """0-based registration index of a human participant (selects the order); None for simulated."""
+    order_id: int | None = None
+    practice_seed: int | None = None
+    status: str = "active"
+    """'active', 'withdrawn' or 'finished'."""
+
+    def __post_init__(self) -> None:
+        _check_text("ParticipantRecord", "participant_id", self.participant_id)
+        _check_choice("ParticipantRecord", "kind", self.kind, PARTICIPANT_KINDS)
+        _check_choice("ParticipantRecord", "status", self.status, PARTICIPANT_STATUSES)
+
+
+@dataclass(frozen=True, slots=True)
+class SessionRecord:
+    """A teaching session of a participant with one condition, a practice phase, or a simulated run."""
+
+    participant_id: str
+    kind: str
+    """'teaching', 'practice' or 'simulated'."""
+    task: str
+    started_wall: float
+    condition: str | None = None
+    """The condition (for simulated runs: the method, e.g. 'ICREATe', 'HG-DAgger')."""
+    seed: int | None = None
+    position: int | None = None
+    """1-based position of the condition in the participant's order (teaching sessions)."""
+    order_id: int | None = None
+    phase_id: str | None = None
+    attempt: int = 1
+    """Attempt of the phase this session belongs to (2 and more: the phase was redone)."""
+    settings: Mapping[str, Any] = field(default_factory=dict)
+    """JSON object with anything else needed to reproduce the run (teacher model, decision rate...)."""
+    session_id: int | None = None
+    """Assigned by the store."""
+    status: str = "running"
+    ended_wall: float | None = None
+
+    def __post_init__(self) -> None:
+        name = "SessionRecord"
+        _check_text(name, "participant_id", self.participant_id)
+        _check_choice(name, "kind", self.kind, SESSION_KINDS)
+        _check_text(name, "task", self.task)
+        _check_float(name, "started_wall", self.started_wall)
+        _check_text(name, "condition", self.condition, optional=self.kind == "practice")
+        if self.seed is not None:
+            _check_int(name, "seed", self.seed)
+        _check_int(name, "attempt", self.attempt, 1)
+        _check_choice(name, "status", self.status, SESSION_STATUSES)
+        object.__setattr__(self, "settings", _frozen_json(name, "settings", self.settings))
+
+
+@dataclass(frozen=True, slots=True)
+class AnswerRecord:
+    """One item of a submitted questionnaire form, with the raw value the participant chose."""
+
+    participant_id: str
+    instrument: str
+    version: str
+    item: str
+    value: int
+    wall_time: float
+    condition: str | None = None
+    phase_id: str | None = None
+    attempt: int = 1
+    session_id: int | None = None
+    form_id: int | None = None
+    """All items submitted together share a form id (assigned by the store)."""
+
+
+@dataclass(frozen=True, slots=True)
+class EventRecord:
+    """Something that happened: consent, a declined consent, pause, resume, a redone phase, window close..."""
+
+    kind: str
+    wall_time: float
+    participant_id: str | None = None
+    session_id: int | None = None
+    monotonic_time: float | None = None
+    payload: Mapping[str, Any] = field(default_factory=dict)
+    event_id: int | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.kind, str) or not EVENT_KIND_PATTERN.fullmatch(self.kind):
+            raise _fail("EventRecord", "kind", "a lower-case snake_case name such as 'pause'", self.kind)
+        _check_float("EventRecord", "wall_time", self.wall_time)
+        _check_float("EventRecord", "monotonic_time", self.monotonic_time, optional=True)
+        object.__setattr__(self, "payload", _frozen_json("EventRecord", "payload", self.payload))
+
+
+@dataclass(frozen=True, slots=True)
+class PhaseAttempt:
+    """One attempt at a phase of the plan: started, and completed or not (interrupted)."""
+
+    participant_id: str
+    phase_id: str
+    attempt: int
+    kind: str
+    started_wall: float
+    status: str
+    """'started' (still running, or interrupted) or 'completed'."""
+    ended_wall: float | None = None

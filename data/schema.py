@@ -1,0 +1,169 @@
+"""The SQLite schema of a study store (one file per study, WAL journal).
+
+Raw data only: every decision, episode, answer and event as it happened. Scores
+and summaries are computed by ``data.exports`` when needed, from these tables.
+"""
+
+from __future__ import annotations
+
+SCHEMA_VERSION = 1
+APPLICATION_ID = 0x1C2EA7E0  # PRAGMA application_id: marks the file as an icreate study store
+
+_FEEDBACK = "'correction','reward','punishment','hold','unsure'"
+_CAUSES = "'epistemic','aleatoric','both'"
+
+TABLES = f"""
+CREATE TABLE metadata (
+    key   TEXT PRIMARY KEY NOT NULL,
+    value TEXT NOT NULL
+);
+
+CREATE TABLE study (
+    study_id     INTEGER PRIMARY KEY CHECK (study_id = 1),
+    name         TEXT,
+    seed         INTEGER,
+    config_toml  TEXT,
+    config_hash  TEXT,
+    created_wall REAL NOT NULL
+);
+
+CREATE TABLE condition_orders (
+    order_id  INTEGER NOT NULL,
+    position  INTEGER NOT NULL CHECK (position >= 1),
+    condition TEXT NOT NULL,
+    PRIMARY KEY (order_id, position)
+);
+
+CREATE TABLE participants (
+    participant_id    TEXT PRIMARY KEY NOT NULL COLLATE NOCASE,
+    kind              TEXT NOT NULL CHECK (kind IN ('human','simulated')),
+    participant_index INTEGER UNIQUE,
+    order_id          INTEGER,
+    practice_seed     INTEGER,
+    status            TEXT NOT NULL DEFAULT 'active' CHECK (status IN ('active','withdrawn','finished')),
+    created_wall      REAL NOT NULL,
+    CHECK ((kind = 'human') = (participant_index IS NOT NULL))
+);
+
+CREATE TABLE assignments (
+    participant_id TEXT NOT NULL REFERENCES participants (participant_id),
+    position       INTEGER NOT NULL CHECK (position >= 1),
+    condition      TEXT NOT NULL,
+    seed           INTEGER NOT NULL,
+    PRIMARY KEY (participant_id, position),
+    UNIQUE (participant_id, condition)
+);
+
+CREATE TABLE phases (
+    participant_id TEXT NOT NULL REFERENCES participants (participant_id),
+    phase_id       TEXT NOT NULL,
+    attempt        INTEGER NOT NULL CHECK (attempt >= 1),
+    kind           TEXT NOT NULL,
+    status         TEXT NOT NULL CHECK (status IN ('started','completed')),
+    started_wall   REAL NOT NULL,
+    ended_wall     REAL,
+    PRIMARY KEY (participant_id, phase_id, attempt)
+);
+
+CREATE TABLE sessions (
+    session_id     INTEGER PRIMARY KEY,
+    participant_id TEXT NOT NULL REFERENCES participants (participant_id),
+    kind           TEXT NOT NULL CHECK (kind IN ('practice','teaching','simulated')),
+    task           TEXT NOT NULL,
+    condition      TEXT,
+    seed           INTEGER,
+    position       INTEGER,
+    order_id       INTEGER,
+    phase_id       TEXT,
+    attempt        INTEGER NOT NULL DEFAULT 1 CHECK (attempt >= 1),
+    settings       TEXT NOT NULL DEFAULT '{{}}' CHECK (json_valid(settings)),
+    status         TEXT NOT NULL CHECK (status IN ('running','completed','interrupted')),
+    started_wall   REAL NOT NULL,
+    ended_wall     REAL
+);
+CREATE INDEX sessions_by_participant ON sessions (participant_id, condition);
+
+CREATE TABLE steps (
+    session_id            INTEGER NOT NULL REFERENCES sessions (session_id),
+    step_index            INTEGER NOT NULL,
+    episode_index         INTEGER NOT NULL,
+    episode_step          INTEGER NOT NULL,
+    monotonic_time        REAL NOT NULL,
+    wall_time             REAL NOT NULL,
+    observation           BLOB,
+    observation_dtype     TEXT,
+    observation_shape     TEXT,
+    observation_codec     TEXT CHECK (observation_codec IN ('raw','zlib')),
+    policy_action         INTEGER NOT NULL,
+    executed_action       INTEGER NOT NULL,
+    env_reward            REAL NOT NULL,
+    feedback_kind         TEXT CHECK (feedback_kind IN ({_FEEDBACK})),
+    feedback_label        INTEGER,
+    passive               INTEGER NOT NULL CHECK (passive IN (0, 1)),
+    epistemic_uncertainty REAL,
+    aleatoric_uncertainty REAL,
+    query                 INTEGER NOT NULL CHECK (query IN (0, 1)),
+    query_cause           TEXT CHECK (query_cause IN ({_CAUSES})),
+    updated               INTEGER NOT NULL CHECK (updated IN (0, 1)),
+    PRIMARY KEY (session_id, step_index)
+) WITHOUT ROWID;
+
+CREATE TABLE episodes (
+    session_id                INTEGER NOT NULL REFERENCES sessions (session_id),
+    episode_index             INTEGER NOT NULL,
+    episode_return            REAL NOT NULL,
+    length                    INTEGER NOT NULL,
+    corrections               INTEGER NOT NULL,
+    rewards                   INTEGER NOT NULL,
+    punishments               INTEGER NOT NULL,
+    passive_rewards           INTEGER NOT NULL,
+    queries_epistemic         INTEGER NOT NULL,
+    queries_aleatoric         INTEGER NOT NULL,
+    queries_total             INTEGER NOT NULL,
+    uncertain_ratio_epistemic REAL NOT NULL,
+    uncertain_ratio_aleatoric REAL NOT NULL,
+    uncertain_ratio_any       REAL NOT NULL,
+    evaluation                INTEGER NOT NULL CHECK (evaluation IN (0, 1)),
+    wall_time                 REAL,
+    PRIMARY KEY (session_id, episode_index)
+);
+
+CREATE TABLE instruments (
+    instrument    TEXT NOT NULL,
+    version       TEXT NOT NULL,
+    source_format TEXT NOT NULL CHECK (source_format IN ('toml','json')),
+    source_text   TEXT NOT NULL,
+    PRIMARY KEY (instrument, version)
+);
+
+CREATE TABLE forms (
+    form_id        INTEGER PRIMARY KEY,
+    participant_id TEXT NOT NULL REFERENCES participants (participant_id),
+    session_id     INTEGER REFERENCES sessions (session_id),
+    phase_id       TEXT,
+    attempt        INTEGER NOT NULL DEFAULT 1,
+    condition      TEXT,
+    instrument     TEXT NOT NULL,
+    version        TEXT NOT NULL,
+    wall_time      REAL NOT NULL,
+    FOREIGN KEY (instrument, version) REFERENCES instruments (instrument, version)
+);
+
+CREATE TABLE answers (
+    form_id   INTEGER NOT NULL REFERENCES forms (form_id),
+    item      TEXT NOT NULL,
+    value     INTEGER NOT NULL,
+    wall_time REAL NOT NULL,
+    PRIMARY KEY (form_id, item)
+) WITHOUT ROWID;
+
+CREATE TABLE events (
+    event_id       INTEGER PRIMARY KEY,
+    kind           TEXT NOT NULL,
+    wall_time      REAL NOT NULL,
+    monotonic_time REAL,
+    participant_id TEXT REFERENCES participants (participant_id),
+    session_id     INTEGER REFERENCES sessions (session_id),
+    payload        TEXT NOT NULL DEFAULT '{{}}' CHECK (json_valid(payload))
+);
+"""

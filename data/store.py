@@ -1,0 +1,1207 @@
+"""The study store: one SQLite file per study (WAL journal), written as things happen.
+
+Durability. Every record is committed on its own as it is appended (WAL,
+``synchronous=NORMAL``), so a crash of the program (even SIGKILL) loses nothing
+that an append returned from. To bound what an OS crash or power cut can lose,
+the store also fsyncs the WAL file from the writing call path whenever
+``sync_interval_s`` (0.5 s) has passed since the last fsync, and right after every
+record that is not a step (episodes, participants, phases, sessions, answers,
+events), so the steps before a pause or an episode end are synced too. Measured
+with ``bench/store_throughput.py``: at 60 steps/s the call-path fsync adds about
+3-4 ms to the 99th percentile append on this machine, so no background thread.
+
+Safety. ``create`` refuses an existing path (a study file is never
+overwritten); ``open`` requires the file to exist. A writing store holds an
+exclusive ``fcntl.flock`` on ``<file>.lock`` for its lifetime, so a second
+writer (another process, or a second store object) gets ``StoreLockedError``
+naming the holder's pid; the kernel drops the lock when the holder dies. A
+``read_only`` store takes no lock and can export a study that is running.
+
+Protocol. Human participants follow the study configuration stored at
+creation: ``add_participant`` fixes their order and seeds, ``progress`` rebuilds
+their place in the phase plan from the recorded phase attempts, and
+``begin_phase``/``complete_phase`` keep the plan order (a completed phase is
+never begun again; beginning an interrupted one records a ``phase_redone`` event).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import json
+import os
+import sqlite3
+import time
+import tomllib
+import urllib.parse
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+import questionnaires
+from data.errors import (
+    NotAStoreError,
+    RecordError,
+    StoreExistsError,
+    StoreLocationError,
+    StoreLockedError,
+    StoreNotFoundError,
+    StoreStateError,
+    UnknownRecordError,
+)
+from data.provenance import git_commit, package_version, store_metadata
+from data.records import (
+    AnswerRecord,
+    EpisodeRecord,
+    EventRecord,
+    ObservationBlob,
+    ParticipantRecord,
+    PhaseAttempt,
+    SessionRecord,
+    StepRecord,
+    to_json,
+)
+from data.schema import APPLICATION_ID, SCHEMA_VERSION, TABLES
+from questionnaires import Instrument, InstrumentLibrary
+from study_protocol import (
+    AllocationTable,
+    ParticipantSchedule,
+    Phase,
+    PhaseError,
+    PhaseKind,
+    Progress,
+    StudyConfig,
+    check_new_participant_id,
+    config_from_mapping,
+    config_hash,
+    config_to_toml,
+    find_phase,
+    participant_schedule,
+    phase_plan,
+    resume_point,
+    validate_participant_id,
+)
+
+Clock = Callable[[], float]
+
+# Indirections so that tests can count fsyncs and move time without patching the os and time modules.
+_monotonic = time.monotonic
+_fsync = os.fsync
+
+_STEP_COLUMNS = (
+    "session_id",
+    "step_index",
+    "episode_index",
+    "episode_step",
+    "monotonic_time",
+    "wall_time",
+    "observation",
+    "observation_dtype",
+    "observation_shape",
+    "observation_codec",
+    "policy_action",
+    "executed_action",
+    "env_reward",
+    "feedback_kind",
+    "feedback_label",
+    "passive",
+    "epistemic_uncertainty",
+    "aleatoric_uncertainty",
+    "query",
+    "query_cause",
+    "updated",
+)
+_INSERT_STEP = f"INSERT INTO steps ({', '.join(_STEP_COLUMNS)}) VALUES ({', '.join('?' * len(_STEP_COLUMNS))})"
+_EPISODE_COLUMNS = (
+    "session_id",
+    "episode_index",
+    "episode_return",
+    "length",
+    "corrections",
+    "rewards",
+    "punishments",
+    "passive_rewards",
+    "queries_epistemic",
+    "queries_aleatoric",
+    "queries_total",
+    "uncertain_ratio_epistemic",
+    "uncertain_ratio_aleatoric",
+    "uncertain_ratio_any",
+    "evaluation",
+    "wall_time",
+)
+_INSERT_EPISODE = (
+    f"INSERT INTO episodes ({', '.join(_EPISODE_COLUMNS)}) VALUES ({', '.join('?' * len(_EPISODE_COLUMNS))})"
+)
+
+
+def lock_path_for(path: Path) -> Path:
+    """The lock file that guards a store: ``<store file>.lock`` next to it."""
+    return path.with_name(path.name + ".lock")
+
+
+class _WriterLock:
+    """An exclusive ``flock`` on the lock file, held while a store is open for writing."""
+
+    def __init__(self, store_path: Path) -> None:
+        self.path = lock_path_for(store_path)
+        try:
+            self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as error:
+            raise StoreLocationError(
+                f"cannot create the lock file {self.path}: {error.strerror or error} (is the directory writable?)"
+            ) from error
+        try:
+            fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = self._holder_pid()
+            os.close(self.fd)
+            who = f"process {holder}" if holder is not None else "another process"
+            raise StoreLockedError(
+                f"{store_path} is open for writing by {who} (lock file {self.path}); "
+                "close that program first, or open the store read-only",
+                holder,
+            ) from None
+        os.ftruncate(self.fd, 0)
+        os.write(self.fd, f"{os.getpid()}\n".encode())
+
+    def _holder_pid(self) -> int | None:
+        try:
+            text = os.pread(self.fd, 32, 0).decode().strip()
+            return int(text) if text else None
+        except (OSError, ValueError):
+            return None
+
+    def release(self) -> None:
+        # The file stays: unlinking a lock file races with a process about to lock it.
+        fcntl.flock(self.fd, fcntl.LOCK_UN)
+        os.close(self.fd)
+
+
+def _check_directory(path: Path) -> None:
+    parent = path.parent
+    if not parent.is_dir():
+        raise StoreLocationError(f"cannot create the store {path}: the directory {parent} does not exist")
+    # os.access is advisory only (root passes it everywhere); a failing create is reported as well.
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise StoreLocationError(f"cannot create the store {path}: the directory {parent} is not writable")
+
+
+def _connect(path: Path, mode: str) -> sqlite3.Connection:
+    uri = f"file:{urllib.parse.quote(str(path.resolve()))}?mode={mode}"
+    connection = sqlite3.connect(uri, uri=True, isolation_level=None)
+    connection.execute("PRAGMA busy_timeout = 5000")
+    connection.execute("PRAGMA foreign_keys = ON")
+    return connection
+
+
+def _configure_writer(connection: sqlite3.Connection, path: Path) -> None:
+    mode = connection.execute("PRAGMA journal_mode = WAL").fetchone()[0]
+    if mode != "wal":
+        raise StoreLocationError(f"cannot use write-ahead logging for {path} (journal mode {mode!r})")
+    connection.execute("PRAGMA synchronous = NORMAL")
+
+
+def _check_schema(connection: sqlite3.Connection, path: Path) -> None:
+    try:
+        application_id = connection.execute("PRAGMA application_id").fetchone()[0]
+        rows = dict(connection.execute("SELECT key, value FROM metadata WHERE key = 'schema_version'").fetchall())
+    except sqlite3.DatabaseError as error:
+        raise NotAStoreError(f"{path} is not a study store: {error}") from error
+    if application_id != APPLICATION_ID or "schema_version" not in rows:
+        raise NotAStoreError(f"{path} is not a study store of this package")
+    if rows["schema_version"] != str(SCHEMA_VERSION):
+        raise NotAStoreError(
+            f"{path} has schema version {rows['schema_version']}, this package reads version {SCHEMA_VERSION}"
+        )
+
+
+def _stored_config(text: str) -> StudyConfig:
+    """The configuration saved at creation; its names were checked then, so they are trusted now."""
+    data = tomllib.loads(text)
+    study = data.get("study", {})
+    return config_from_mapping(
+        data,
+        "<stored configuration>",
+        known_conditions=study.get("conditions", ()),
+        known_tasks={study.get("task", "")},
+        known_questionnaires=study.get("questionnaires", ()),
+    )
+
+
+def _stored_allocation(connection: sqlite3.Connection) -> AllocationTable:
+    rows = connection.execute("SELECT order_id, condition FROM condition_orders ORDER BY order_id, position")
+    orders: dict[int, list[str]] = {}
+    for order_id, condition in rows:
+        orders.setdefault(order_id, []).append(condition)
+    return AllocationTable(tuple(tuple(orders[k]) for k in sorted(orders)))
+
+
+def _int(value: Any) -> int | None:
+    return None if value is None else int(value)
+
+
+def _float(value: Any) -> float | None:
+    return None if value is None else float(value)
+
+
+class StudyStore:
+    """One study's data. Create it with ``StudyStore.create``, reopen it with ``StudyStore.open``.
+
+    Use from one thread (the app's main loop); close it (or use ``with``) to release the lock.
+    """
+
+    def __init__(
+        self,
+        connection: sqlite3.Connection,
+        path: Path,
+        *,
+        lock: _WriterLock | None,
+        clock: Clock,
+        sync_interval_s: float | None,
+    ) -> None:
+        self._connection = connection
+        self.path = path
+        self._lock = lock
+        self._clock = clock
+        self._sync_interval_s = sync_interval_s
+        self._last_sync = _monotonic()
+        self._unsynced = False
+        self._wal_fd: int | None = None
+        self._closed = False
+        row = connection.execute("SELECT config_toml FROM study WHERE study_id = 1").fetchone()
+        self.config: StudyConfig | None = _stored_config(row[0]) if row and row[0] else None
+        """The study configuration fixed at creation; None for a simulated-teacher store."""
+        self.allocation: AllocationTable | None = _stored_allocation(connection) if self.config else None
+        """The condition orders recorded at creation (participant index mod the number of orders)."""
+        self._running = {r[0] for r in connection.execute("SELECT session_id FROM sessions WHERE status = 'running'")}
+
+    # ------------------------------------------------------------------ life cycle
+
+    @classmethod
+    def create(
+        cls,
+        path: str | Path,
+        config: StudyConfig | None = None,
+        *,
+        metadata: Mapping[str, str] | None = None,
+        clock: Clock = time.time,
+        sync_interval_s: float | None = 0.5,
+    ) -> StudyStore:
+        """A new store at ``path`` (which must not exist) for the study ``config``.
+
+        ``config`` None makes a store for simulated-teacher runs only. ``metadata``
+        adds rows (e.g. the app's version) to the provenance written here.
+        """
+        path = Path(path)
+        if path.exists():
+            raise StoreExistsError(
+                f"{path} exists already; a study file is never overwritten (open it with StudyStore.open)"
+            )
+        _check_directory(path)
+        lock = _WriterLock(path)
+        created = False
+        try:
+            try:
+                os.close(os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
+            except FileExistsError:
+                raise StoreExistsError(f"{path} exists already; a study file is never overwritten") from None
+            except OSError as error:
+                raise StoreLocationError(f"cannot create the store {path}: {error.strerror or error}") from error
+            created = True
+            connection = _connect(path, "rw")
+            try:
+                _configure_writer(connection, path)
+                cls._initialise(connection, config, metadata or {}, clock())
+            except BaseException:
+                connection.close()
+                raise
+        except BaseException:
+            if created:
+                for leftover in (path, Path(f"{path}-wal"), Path(f"{path}-shm")):
+                    leftover.unlink(missing_ok=True)  # only files this call created: nothing of a study is lost
+            lock.release()
+            raise
+        store = cls(connection, path, lock=lock, clock=clock, sync_interval_s=sync_interval_s)
+        store._sync_wal()
+        return store
+
+    @staticmethod
+    def _initialise(
+        connection: sqlite3.Connection, config: StudyConfig | None, extra: Mapping[str, str], now: float
+    ) -> None:
+        connection.execute("BEGIN IMMEDIATE")
+        # Statement by statement: executescript would commit outside this transaction.
+        for statement in TABLES.split(";"):
+            if statement.strip():
+                connection.execute(statement)
+        connection.execute(f"PRAGMA application_id = {APPLICATION_ID}")
+        rows = {"schema_version": str(SCHEMA_VERSION), "created_wall": repr(now), **store_metadata(config)}
+        for key, value in extra.items():
+            if key in rows:
+                raise RecordError(f"metadata: key {key!r} is written by the store itself")
+            rows[key] = str(value)
+        connection.executemany("INSERT INTO metadata (key, value) VALUES (?, ?)", sorted(rows.items()))
+        connection.execute(
+            "INSERT INTO study (study_id, name, seed, config_toml, config_hash, created_wall) VALUES (1, ?, ?, ?, ?, ?)",
+            (
+                config.name if config else None,
+                config.seed if config else None,
+                config_to_toml(config) if config else None,
+                config_hash(config) if config else None,
+                now,
+            ),
+        )
+        if config is not None:
+            table = AllocationTable.for_conditions(config.conditions)
+            connection.executemany(
+                "INSERT INTO condition_orders (order_id, position, condition) VALUES (?, ?, ?)",
+                [(o, p, c) for o, order in enumerate(table.orders) for p, c in enumerate(order, start=1)],
+            )
+        connection.execute("COMMIT")
+
+    @classmethod
+    def open(
+        cls,
+        path: str | Path,
+        *,
+        read_only: bool = False,
+        clock: Clock = time.time,
+        sync_interval_s: float | None = 0.5,
+    ) -> StudyStore:
+        """An existing store. Writable by default (takes the lock); ``read_only`` for exports and analysis.
+
+        Opening for writing marks the sessions left 'running' by a crash as
+        'interrupted' (with a ``session_interrupted`` event each).
+        """
+        path = Path(path)
+        if not path.is_file():
+            raise StoreNotFoundError(f"no study store at {path} (create one with StudyStore.create)")
+        if read_only:
+            connection = _connect(path, "ro")
+            try:
+                _check_schema(connection, path)
+            except BaseException:
+                connection.close()
+                raise
+            return cls(connection, path, lock=None, clock=clock, sync_interval_s=None)
+        lock = _WriterLock(path)
+        try:
+            connection = _connect(path, "rw")
+            try:
+                _check_schema(connection, path)
+                _configure_writer(connection, path)
+            except BaseException:
+                connection.close()
+                raise
+        except sqlite3.OperationalError as error:
+            lock.release()
+            raise StoreLocationError(f"cannot open {path} for writing: {error}") from error
+        except BaseException:
+            lock.release()
+            raise
+        store = cls(connection, path, lock=lock, clock=clock, sync_interval_s=sync_interval_s)
+        store._recover()
+        return store
+
+    def _recover(self) -> None:
+        now = self._clock()
+        for session_id in sorted(self._running):
+            with self._transaction():
+                self._connection.execute(
+                    "UPDATE sessions SET status = 'interrupted' WHERE session_id = ?", (session_id,)
+                )
+                self._insert_event(
+                    EventRecord(
+                        "session_interrupted",
+                        now,
+                        session_id=session_id,
+                        participant_id=self._session_row(session_id)["participant_id"],
+                        payload={"reason": "the store was not closed while the session ran"},
+                    )
+                )
+        self._running.clear()
+        self.log_event(
+            EventRecord(
+                "store_opened",
+                now,
+                payload={"pid": os.getpid(), "package_version": package_version(), "git_commit": git_commit()},
+            )
+        )
+
+    @property
+    def read_only(self) -> bool:
+        """True for a store opened with ``read_only=True`` (no lock, no writes)."""
+        return self._lock is None
+
+    @property
+    def closed(self) -> bool:
+        """True once ``close`` ran."""
+        return self._closed
+
+    @property
+    def connection(self) -> sqlite3.Connection:
+        """The SQLite connection, for reading (exports, analysis). Write only through the store's methods."""
+        self._require_open()
+        return self._connection
+
+    def close(self) -> None:
+        """Sync, close the database and release the lock (idempotent)."""
+        if self._closed:
+            return
+        try:
+            if not self.read_only:
+                self.flush()
+        finally:
+            if self._wal_fd is not None:
+                os.close(self._wal_fd)
+                self._wal_fd = None
+            self._connection.close()
+            if self._lock is not None:
+                self._lock.release()
+            self._closed = True
+
+    def __enter__(self) -> StudyStore:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    def flush(self) -> None:
+        """Make every committed record durable against an OS crash now (fsync the WAL)."""
+        self._require_writable()
+        if self._unsynced:
+            self._sync_wal()
+
+    # ------------------------------------------------------------------ writing helpers
+
+    def _require_open(self) -> None:
+        if self._closed:
+            raise StoreStateError(f"the store {self.path} is closed")
+
+    def _require_writable(self) -> None:
+        self._require_open()
+        if self.read_only:
+            raise StoreStateError(f"the store {self.path} is open read-only")
+
+    def _sync_wal(self) -> None:
+        wal = f"{self.path}-wal"
+        try:
+            if self._wal_fd is None or os.fstat(self._wal_fd).st_ino != os.stat(wal).st_ino:
+                if self._wal_fd is not None:
+                    os.close(self._wal_fd)
+                self._wal_fd = os.open(wal, os.O_RDONLY)
+            _fsync(self._wal_fd)
+        except FileNotFoundError:
+            self._wal_fd = None  # nothing written since the last checkpoint removed it
+        self._unsynced = False
+        self._last_sync = _monotonic()
+
+    def _after_commit(self, durable: bool) -> None:
+        self._unsynced = True
+        if self._sync_interval_s is None:
+            return
+        if durable or _monotonic() - self._last_sync >= self._sync_interval_s:
+            self._sync_wal()
+
+    @contextlib.contextmanager
+    def _transaction(self, durable: bool = True) -> Iterator[sqlite3.Connection]:
+        self._require_writable()
+        self._connection.execute("BEGIN IMMEDIATE")
+        try:
+            yield self._connection
+        except BaseException:
+            self._connection.execute("ROLLBACK")
+            raise
+        self._connection.execute("COMMIT")
+        self._after_commit(durable)
+
+    def _now(self, wall_time: float | None) -> float:
+        return self._clock() if wall_time is None else float(wall_time)
+
+    # ------------------------------------------------------------------ metadata
+
+    def metadata(self) -> dict[str, str]:
+        """Provenance rows: schema and package version, git commit, configuration hash, platform..."""
+        self._require_open()
+        return dict(self._connection.execute("SELECT key, value FROM metadata ORDER BY key"))
+
+    # ------------------------------------------------------------------ participants
+
+    def _require_config(self) -> StudyConfig:
+        if self.config is None:
+            raise StoreStateError(
+                f"{self.path} has no study configuration (a simulated-teacher store); "
+                "human participants need one: create the store with a StudyConfig"
+            )
+        return self.config
+
+    def _participant_ids(self) -> list[str]:
+        return [row[0] for row in self._connection.execute("SELECT participant_id FROM participants")]
+
+    def add_participant(self, participant_id: str, *, wall_time: float | None = None) -> ParticipantRecord:
+        """Register a new human participant: next index, its order id, positions and seeds are fixed now.
+
+        Raises ``ParticipantIdError`` for an id off the rule and ``DuplicateParticipantError``
+        for an id that exists (ignoring case): resume that participant instead.
+        """
+        self._require_writable()
+        config = self._require_config()
+        new_id = check_new_participant_id(participant_id, self._participant_ids())
+        row = self._connection.execute("SELECT MAX(participant_index) FROM participants").fetchone()
+        index = 0 if row[0] is None else row[0] + 1
+        schedule = participant_schedule(config, index)
+        if self.allocation is not None and schedule.conditions != self.allocation.order(index):
+            raise StoreStateError(
+                f"the condition order this package derives for participant index {index} "
+                f"{list(schedule.conditions)} differs from the one recorded in {self.path} "
+                f"{list(self.allocation.order(index))}; run the study with the version that created it"
+            )
+        record = ParticipantRecord(
+            participant_id=new_id,
+            kind="human",
+            created_wall=self._now(wall_time),
+            participant_index=index,
+            order_id=schedule.order_id,
+            practice_seed=schedule.practice_seed,
+        )
+        with self._transaction() as connection:
+            self._insert_participant(record)
+            connection.executemany(
+                "INSERT INTO assignments (participant_id, position, condition, seed) VALUES (?, ?, ?, ?)",
+                [
+                    (new_id, p, c, s)
+                    for p, (c, s) in enumerate(zip(schedule.conditions, schedule.seeds, strict=True), start=1)
+                ],
+            )
+        return record
+
+    def add_simulated_participant(
+        self, participant_id: str = "sim", *, exist_ok: bool = False, wall_time: float | None = None
+    ) -> ParticipantRecord:
+        """Register the participant that simulated-teacher runs are filed under (e.g. "sim")."""
+        self._require_writable()
+        validate_participant_id(participant_id)
+        if exist_ok:
+            with contextlib.suppress(UnknownRecordError):
+                existing = self.participant(participant_id)
+                if existing.kind == "simulated":
+                    return existing
+        new_id = check_new_participant_id(participant_id, self._participant_ids())
+        record = ParticipantRecord(participant_id=new_id, kind="simulated", created_wall=self._now(wall_time))
+        with self._transaction():
+            self._insert_participant(record)
+        return record
+
+    def _insert_participant(self, record: ParticipantRecord) -> None:
+        self._connection.execute(
+            "INSERT INTO participants (participant_id, kind, participant_index, order_id, practice_seed, status, "
+            "created_wall) VALUES (?, ?, ?, ?, ?, ?, ?)",
+            (
+                record.participant_id,
+                record.kind,
+                record.participant_index,
+                record.order_id,
+                record.practice_seed,
+                record.status,
+                record.created_wall,
+            ),
+        )
+
+    @staticmethod
+    def _participant_from_row(row: sqlite3.Row | tuple) -> ParticipantRecord:
+        pid, kind, index, order_id, practice, status, created = row
+        return ParticipantRecord(
+            participant_id=pid,
+            kind=kind,
+            created_wall=created,
+            participant_index=index,
+            order_id=order_id,
+            practice_seed=practice,
+            status=status,
+        )
+
+    _PARTICIPANT_SELECT = (
+        "SELECT participant_id, kind, participant_index, order_id, practice_seed, status, created_wall "
+        "FROM participants"
+    )
+
+    def participant(self, participant_id: str) -> ParticipantRecord:
+        """The participant with this id (ignoring case)."""
+        self._require_open()
+        row = self._connection.execute(
+            f"{self._PARTICIPANT_SELECT} WHERE participant_id = ?", (participant_id,)
+        ).fetchone()
+        if row is None:
+            raise UnknownRecordError(f"no participant {participant_id!r} in {self.path}")
+        return self._participant_from_row(row)
+
+    def participants(self) -> tuple[ParticipantRecord, ...]:
+        """Every participant, human ones in index order, then simulated ones."""
+        self._require_open()
+        rows = self._connection.execute(
+            f"{self._PARTICIPANT_SELECT} ORDER BY participant_index IS NULL, participant_index, created_wall"
+        )
+        return tuple(self._participant_from_row(row) for row in rows)
+
+    def schedule(self, participant_id: str) -> ParticipantSchedule:
+        """The order, positions and seeds recorded for a human participant at registration."""
+        participant = self.participant(participant_id)
+        if participant.kind != "human":
+            raise StoreStateError(f"participant {participant.participant_id!r} is simulated and has no schedule")
+        rows = self._connection.execute(
+            "SELECT condition, seed FROM assignments WHERE participant_id = ? ORDER BY position",
+            (participant.participant_id,),
+        ).fetchall()
+        return ParticipantSchedule(
+            participant_index=participant.participant_index,
+            order_id=participant.order_id,
+            conditions=tuple(c for c, _ in rows),
+            seeds=tuple(s for _, s in rows),
+            practice_seed=participant.practice_seed,
+        )
+
+    def plan(self, participant_id: str) -> tuple[Phase, ...]:
+        """The participant's phase plan, from the stored configuration and their recorded schedule."""
+        return phase_plan(self._require_config(), self.schedule(participant_id))
+
+    # ------------------------------------------------------------------ phases and progress
+
+    def phase_history(self, participant_id: str) -> tuple[PhaseAttempt, ...]:
+        """Every phase attempt of the participant, in the order they were begun."""
+        pid = self.participant(participant_id).participant_id
+        rows = self._connection.execute(
+            "SELECT phase_id, attempt, kind, started_wall, status, ended_wall FROM phases "
+            "WHERE participant_id = ? ORDER BY rowid",
+            (pid,),
+        )
+        return tuple(
+            PhaseAttempt(pid, phase_id, attempt, kind, started, status, ended)
+            for phase_id, attempt, kind, started, status, ended in rows
+        )
+
+    def progress(self, participant_id: str) -> Progress:
+        """Where the participant is: ``progress.current`` is the phase to show (None when done).
+
+        After an interruption this is the start of the first phase not completed,
+        with ``redoing`` set if that phase had been begun.
+        """
+        participant = self.participant(participant_id)
+        history = self.phase_history(participant.participant_id)
+        completed = [a.phase_id for a in history if a.status == "completed"]
+        started = {a.phase_id for a in history}
+        return resume_point(
+            self.plan(participant.participant_id), completed, started, withdrawn=participant.status == "withdrawn"
+        )
+
+    def _current_phase(self, participant_id: str, phase_id: str, action: str) -> tuple[str, Progress, Phase]:
+        participant = self.participant(participant_id)
+        if participant.status == "withdrawn":
+            raise PhaseError(f"cannot {action} {phase_id!r}: participant {participant.participant_id!r} withdrew")
+        state = self.progress(participant.participant_id)
+        phase = find_phase(state.plan, phase_id)
+        if state.current is None or state.current.id != phase_id:
+            if phase in state.completed_phases:
+                raise PhaseError(f"cannot {action} {phase_id!r}: it is completed already and is never redone")
+            current = state.current.id if state.current else None
+            raise PhaseError(f"cannot {action} {phase_id!r}: the current phase is {current!r}")
+        return participant.participant_id, state, phase
+
+    def _latest_attempt(self, participant_id: str, phase_id: str) -> tuple[int, str] | None:
+        return self._connection.execute(
+            "SELECT attempt, status FROM phases WHERE participant_id = ? AND phase_id = ? "
+            "ORDER BY attempt DESC LIMIT 1",
+            (participant_id, phase_id),
+        ).fetchone()
+
+    def begin_phase(self, participant_id: str, phase_id: str, *, wall_time: float | None = None) -> int:
+        """Record that the current phase starts; returns its attempt number (1, or more when redone).
+
+        Beginning a phase that had been begun before (an interruption) records a
+        ``phase_redone`` event; a completed phase cannot be begun again.
+        """
+        self._require_writable()
+        pid, _, phase = self._current_phase(participant_id, phase_id, "begin")
+        now = self._now(wall_time)
+        previous = self._latest_attempt(pid, phase_id)
+        attempt = 1 if previous is None else previous[0] + 1
+        with self._transaction() as connection:
+            connection.execute(
+                "INSERT INTO phases (participant_id, phase_id, attempt, kind, status, started_wall) "
+                "VALUES (?, ?, ?, ?, 'started', ?)",
+                (pid, phase_id, attempt, str(phase.kind), now),
+            )
+            if previous is not None:
+                interrupted = [
+                    r[0]
+                    for r in connection.execute(
+                        "SELECT session_id FROM sessions WHERE participant_id = ? AND phase_id = ? "
+                        "AND status = 'running'",
+                        (pid, phase_id),
+                    )
+                ]
+                for session_id in interrupted:
+                    connection.execute("UPDATE sessions SET status = 'interrupted' WHERE session_id = ?", (session_id,))
+                    self._running.discard(session_id)
+                self._insert_event(
+                    EventRecord(
+                        "phase_redone",
+                        now,
+                        participant_id=pid,
+                        payload={
+                            "phase_id": phase_id,
+                            "attempt": attempt,
+                            "interrupted_attempt": previous[0],
+                            "interrupted_sessions": interrupted,
+                        },
+                    )
+                )
+        return attempt
+
+    def complete_phase(self, participant_id: str, phase_id: str, *, wall_time: float | None = None) -> Progress:
+        """Record that the current phase is done; returns the new progress (the end phase finishes the plan)."""
+        self._require_writable()
+        pid, state, phase = self._current_phase(participant_id, phase_id, "complete")
+        latest = self._latest_attempt(pid, phase_id)
+        if latest is None or latest[1] != "started":
+            raise PhaseError(f"cannot complete {phase_id!r}: it was not begun (call begin_phase first)")
+        with self._transaction() as connection:
+            connection.execute(
+                "UPDATE phases SET status = 'completed', ended_wall = ? WHERE participant_id = ? AND phase_id = ? "
+                "AND attempt = ?",
+                (self._now(wall_time), pid, phase_id, latest[0]),
+            )
+            if phase.kind is PhaseKind.END:
+                connection.execute("UPDATE participants SET status = 'finished' WHERE participant_id = ?", (pid,))
+        return self.progress(pid)
+
+    def withdraw(self, participant_id: str, *, reason: str, wall_time: float | None = None) -> None:
+        """Record that the participant declined consent or left; no further phase is shown."""
+        self._require_writable()
+        pid = self.participant(participant_id).participant_id
+        now = self._now(wall_time)
+        with self._transaction() as connection:
+            connection.execute("UPDATE participants SET status = 'withdrawn' WHERE participant_id = ?", (pid,))
+            self._insert_event(EventRecord("withdrawn", now, participant_id=pid, payload={"reason": reason}))
+
+    # ------------------------------------------------------------------ sessions
+
+    def start_session(self, record: SessionRecord) -> int:
+        """Record a session that starts now (a simulated run, or any session built by the caller); its id."""
+        self._require_writable()
+        participant = self.participant(record.participant_id)
+        if record.status != "running":
+            raise RecordError(f"SessionRecord.status: expected 'running' for a new session, got {record.status!r}")
+        with self._transaction() as connection:
+            cursor = connection.execute(
+                "INSERT INTO sessions (participant_id, kind, task, condition, seed, position, order_id, phase_id, "
+                "attempt, settings, status, started_wall) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 'running', ?)",
+                (
+                    participant.participant_id,
+                    record.kind,
+                    record.task,
+                    record.condition,
+                    _int(record.seed),
+                    _int(record.position),
+                    _int(record.order_id),
+                    record.phase_id,
+                    record.attempt,
+                    to_json(record.settings),
+                    record.started_wall,
+                ),
+            )
+        session_id = int(cursor.lastrowid)
+        self._running.add(session_id)
+        return session_id
+
+    def start_phase_session(
+        self,
+        participant_id: str,
+        phase_id: str,
+        *,
+        wall_time: float | None = None,
+        settings: Mapping[str, Any] | None = None,
+    ) -> int:
+        """Start the session of the participant's current practice or teaching phase (begun already).
+
+        Condition, position, order id, seed, task and attempt come from the
+        recorded schedule and the stored configuration.
+        """
+        pid, _, phase = self._current_phase(participant_id, phase_id, "start a session in")
+        if phase.kind not in (PhaseKind.SESSION, PhaseKind.PRACTICE):
+            raise PhaseError(f"phase {phase_id!r} ({phase.kind}) is not a practice or teaching session")
+        latest = self._latest_attempt(pid, phase_id)
+        if latest is None or latest[1] != "started":
+            raise PhaseError(f"cannot start a session in {phase_id!r}: it was not begun (call begin_phase first)")
+        config = self._require_config()
+        extra = dict(settings or {})
+        if config.decision_rate_hz is not None:
+            extra.setdefault("decision_rate_hz", config.decision_rate_hz)
+        return self.start_session(
+            SessionRecord(
+                participant_id=pid,
+                kind="teaching" if phase.kind is PhaseKind.SESSION else "practice",
+                task=config.task,
+                started_wall=self._now(wall_time),
+                condition=phase.condition,
+                seed=phase.seed,
+                position=phase.position,
+                order_id=self.participant(pid).order_id,
+                phase_id=phase_id,
+                attempt=latest[0],
+                settings=extra,
+            )
+        )
+
+    def end_session(self, session_id: int, *, status: str = "completed", wall_time: float | None = None) -> None:
+        """Close a running session as 'completed' or 'interrupted'."""
+        self._require_writable()
+        if status not in ("completed", "interrupted"):
+            raise RecordError(f"end_session: expected status 'completed' or 'interrupted', got {status!r}")
+        self._require_running(session_id)
+        with self._transaction() as connection:
+            connection.execute(
+                "UPDATE sessions SET status = ?, ended_wall = ? WHERE session_id = ?",
+                (status, self._now(wall_time), session_id),
+            )
+        self._running.discard(session_id)
+
+    def _require_running(self, session_id: int) -> None:
+        if session_id not in self._running:
+            row = self._connection.execute(
+                "SELECT status FROM sessions WHERE session_id = ?", (int(session_id),)
+            ).fetchone()
+            state = "does not exist" if row is None else f"is {row[0]}"
+            raise StoreStateError(f"session {session_id} {state}; records go to running sessions only")
+
+    def _session_row(self, session_id: int) -> dict[str, Any]:
+        cursor = self._connection.execute("SELECT * FROM sessions WHERE session_id = ?", (int(session_id),))
+        row = cursor.fetchone()
+        if row is None:
+            raise UnknownRecordError(f"no session {session_id} in {self.path}")
+        return dict(zip([c[0] for c in cursor.description], row, strict=True))
+
+    def session(self, session_id: int) -> SessionRecord:
+        """The session with this id."""
+        self._require_open()
+        return self._session_from_row(self._session_row(session_id))
+
+    @staticmethod
+    def _session_from_row(row: Mapping[str, Any]) -> SessionRecord:
+        return SessionRecord(
+            participant_id=row["participant_id"],
+            kind=row["kind"],
+            task=row["task"],
+            started_wall=row["started_wall"],
+            condition=row["condition"],
+            seed=row["seed"],
+            position=row["position"],
+            order_id=row["order_id"],
+            phase_id=row["phase_id"],
+            attempt=row["attempt"],
+            settings=json.loads(row["settings"]),
+            session_id=row["session_id"],
+            status=row["status"],
+            ended_wall=row["ended_wall"],
+        )
+
+    def sessions(self, participant_id: str | None = None) -> tuple[SessionRecord, ...]:
+        """Every session (of one participant when given), in the order they started."""
+        self._require_open()
+        sql, params = "SELECT * FROM sessions", ()
+        if participant_id is not None:
+            sql, params = sql + " WHERE participant_id = ?", (self.participant(participant_id).participant_id,)
+        cursor = self._connection.execute(sql + " ORDER BY session_id", params)
+        names = [c[0] for c in cursor.description]
+        return tuple(self._session_from_row(dict(zip(names, row, strict=True))) for row in cursor)
+
+    # ------------------------------------------------------------------ steps and episodes
+
+    @staticmethod
+    def _step_row(step: StepRecord) -> tuple[Any, ...]:
+        blob = step.observation
+        return (
+            int(step.session_id),
+            int(step.step_index),
+            int(step.episode_index),
+            int(step.episode_step),
+            float(step.monotonic_time),
+            float(step.wall_time),
+            blob.data if blob else None,
+            blob.dtype if blob else None,
+            ",".join(map(str, blob.shape)) if blob else None,
+            blob.codec if blob else None,
+            int(step.policy_action),
+            int(step.executed_action),
+            float(step.env_reward),
+            step.feedback_kind,
+            _int(step.feedback_label),
+            int(bool(step.passive)),
+            _float(step.epistemic_uncertainty),
+            _float(step.aleatoric_uncertainty),
+            int(bool(step.query)),
+            step.query_cause,
+            int(bool(step.updated)),
+        )
+
+    def append_step(self, step: StepRecord) -> None:
+        """Commit one decision record now (durable against a crash of the program when this returns)."""
+        self._require_writable()
+        self._require_running(step.session_id)
+        try:
+            self._connection.execute(_INSERT_STEP, self._step_row(step))
+        except sqlite3.IntegrityError as error:
+            raise RecordError(
+                f"step {step.step_index} of session {step.session_id} cannot be stored: {error}"
+            ) from error
+        self._after_commit(durable=False)
+
+    def append_steps(self, steps: Iterable[StepRecord]) -> None:
+        """Commit several decision records in one transaction (all or none)."""
+        steps = tuple(steps)
+        for session_id in {s.session_id for s in steps}:
+            self._require_running(session_id)
+        with self._transaction(durable=False) as connection:
+            try:
+                connection.executemany(_INSERT_STEP, [self._step_row(s) for s in steps])
+            except sqlite3.IntegrityError as error:
+                raise RecordError(f"steps cannot be stored: {error}") from error
+
+    def append_episode(self, episode: EpisodeRecord) -> None:
+        """Commit one episode's summary now and sync it (with the steps before it)."""
+        self._require_writable()
+        self._require_running(episode.session_id)
+        row = (
+            int(episode.session_id),
+            int(episode.episode_index),
+            float(episode.episode_return),
+            int(episode.length),
+            int(episode.corrections),
+            int(episode.rewards),
+            int(episode.punishments),
+            int(episode.passive_rewards),
+            int(episode.queries_epistemic),
+            int(episode.queries_aleatoric),
+            int(episode.queries_total),
+            float(episode.uncertain_ratio_epistemic),
+            float(episode.uncertain_ratio_aleatoric),
+            float(episode.uncertain_ratio_any),
+            int(bool(episode.evaluation)),
+            _float(episode.wall_time),
+        )
+        try:
+            self._connection.execute(_INSERT_EPISODE, row)
+        except sqlite3.IntegrityError as error:
+            raise RecordError(
+                f"episode {episode.episode_index} of session {episode.session_id} cannot be stored: {error}"
+            ) from error
+        self._after_commit(durable=True)  # an episode end often precedes a pause (training, a break)
+
+    def steps(self, session_id: int) -> tuple[StepRecord, ...]:
+        """The decisions of a session in order (observations as ``ObservationBlob``; see ``decode_observation``)."""
+        self._require_open()
+        cursor = self._connection.execute(
+            f"SELECT {', '.join(_STEP_COLUMNS)} FROM steps WHERE session_id = ? ORDER BY step_index",
+            (int(session_id),),
+        )
+        records = []
+        for row in cursor:
+            values = dict(zip(_STEP_COLUMNS, row, strict=True))
+            data, dtype, shape, codec = (
+                values.pop(k) for k in ("observation", "observation_dtype", "observation_shape", "observation_codec")
+            )
+            blob = None
+            if data is not None:
+                dims = tuple(int(n) for n in shape.split(",")) if shape else ()
+                blob = ObservationBlob(bytes(data), dtype, dims, codec)
+            for key in ("passive", "query", "updated"):
+                values[key] = bool(values[key])
+            records.append(StepRecord(observation=blob, **values))
+        return tuple(records)
+
+    def episodes(self, session_id: int | None = None) -> tuple[EpisodeRecord, ...]:
+        """Episode summaries (of one session when given), in order."""
+        self._require_open()
+        sql, params = f"SELECT {', '.join(_EPISODE_COLUMNS)} FROM episodes", ()
+        if session_id is not None:
+            sql, params = sql + " WHERE session_id = ?", (int(session_id),)
+        rows = self._connection.execute(sql + " ORDER BY session_id, episode_index", params)
+        records = []
+        for row in rows:
+            values = dict(zip(_EPISODE_COLUMNS, row, strict=True))
+            values["evaluation"] = bool(values["evaluation"])
+            records.append(EpisodeRecord(**values))
+        return tuple(records)
+
+    # ------------------------------------------------------------------ questionnaires
+
+    def _store_instrument(self, instrument: Instrument) -> None:
+        row = self._connection.execute(
+            "SELECT source_text FROM instruments WHERE instrument = ? AND version = ?",
+            (instrument.id, instrument.version),
+        ).fetchone()
+        if row is None:
+            if not instrument.source_text:
+                raise RecordError(f"{instrument.key}: expected an instrument read from a data file (no source text)")
+            self._connection.execute(
+                "INSERT INTO instruments (instrument, version, source_format, source_text) VALUES (?, ?, ?, ?)",
+                (instrument.id, instrument.version, instrument.source_format, instrument.source_text),
+            )
+        elif row[0] != instrument.source_text:
+            raise RecordError(
+                f"{instrument.key}: this store administered a different form under the same id and version; "
+                "a changed form needs a new version"
+            )
+
+    def stored_instruments(self) -> InstrumentLibrary:
+        """The exact forms this store administered (saved with the first answers to each)."""
+        self._require_open()
+        rows = self._connection.execute(
+            "SELECT instrument, version, source_format, source_text FROM instruments ORDER BY instrument, version"
+        )
+        return InstrumentLibrary(
+            tuple(
+                questionnaires.parse_instrument(text, f"{self.path}:instruments/{i}-{v}", fmt)
+                for i, v, fmt, text in rows
+            )
+        )
+
+    def record_questionnaire(
+        self,
+        participant_id: str,
+        instrument: Instrument | str,
+        answers: Mapping[str, int],
+        *,
+        phase_id: str | None = None,
+        condition: str | None = None,
+        session_id: int | None = None,
+        wall_time: float | None = None,
+        item_times: Mapping[str, float] | None = None,
+    ) -> tuple[AnswerRecord, ...]:
+        """Check a completed form and store every raw answer in one transaction.
+
+        ``instrument`` is an ``Instrument`` or the id of a built-in one. With
+        ``phase_id`` (a questionnaire phase that is current and begun) the
+        condition and attempt come from the plan, and the session defaults to
+        the latest teaching session with that condition. ``item_times`` may give the
+        time each item was answered (default: the submission time). Raises
+        ``questionnaires.AnswerError`` (nothing is stored) if any item is
+        missing or out of range.
+        """
+        self._require_writable()
+        if isinstance(instrument, str):
+            instrument = questionnaires.builtin_instrument(instrument)
+        checked = questionnaires.validate_answers(instrument, answers)
+        pid = self.participant(participant_id).participant_id
+        attempt = 1
+        if phase_id is not None:
+            pid, _, phase = self._current_phase(pid, phase_id, "answer a questionnaire in")
+            if phase.kind is not PhaseKind.QUESTIONNAIRE or phase.instrument != instrument.id:
+                raise PhaseError(f"phase {phase_id!r} does not administer {instrument.id!r}")
+            latest = self._latest_attempt(pid, phase_id)
+            if latest is None or latest[1] != "started":
+                raise PhaseError(f"cannot answer in {phase_id!r}: it was not begun (call begin_phase first)")
+            if condition is not None and condition != phase.condition:
+                raise PhaseError(f"phase {phase_id!r} is about {phase.condition!r}, not {condition!r}")
+            condition, attempt = phase.condition, latest[0]
+            if session_id is None:
+                session_id = self._latest_teaching_session(pid, phase.condition)
+        now = self._now(wall_time)
+        times = {item: float((item_times or {}).get(item, now)) for item in checked}
+        with self._transaction() as connection:
+            self._store_instrument(instrument)
+            cursor = connection.execute(
+                "INSERT INTO forms (participant_id, session_id, phase_id, attempt, condition, instrument, version, "
+                "wall_time) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                (pid, session_id, phase_id, attempt, condition, instrument.id, instrument.version, now),
+            )
+            form_id = int(cursor.lastrowid)
+            connection.executemany(
+                "INSERT INTO answers (form_id, item, value, wall_time) VALUES (?, ?, ?, ?)",
+                [(form_id, item, value, times[item]) for item, value in checked.items()],
+            )
+        return tuple(
+            AnswerRecord(
+                pid,
+                instrument.id,
+                instrument.version,
+                item,
+                value,
+                times[item],
+                condition,
+                phase_id,
+                attempt,
+                session_id,
+                form_id,
+            )
+            for item, value in checked.items()
+        )
+
+    def _latest_teaching_session(self, participant_id: str, condition: str | None) -> int | None:
+        row = self._connection.execute(
+            "SELECT MAX(session_id) FROM sessions WHERE participant_id = ? AND condition = ? AND kind = 'teaching'",
+            (participant_id, condition),
+        ).fetchone()
+        return row[0]
+
+    def answers(self, participant_id: str | None = None) -> tuple[AnswerRecord, ...]:
+        """Every stored answer (of one participant when given), by form then form order of items."""
+        self._require_open()
+        sql = (
+            "SELECT f.participant_id, f.instrument, f.version, a.item, a.value, a.wall_time, f.condition, "
+            "f.phase_id, f.attempt, f.session_id, f.form_id FROM answers a JOIN forms f USING (form_id)"
+        )
+        params: tuple[Any, ...] = ()
+        if participant_id is not None:
+            sql, params = sql + " WHERE f.participant_id = ?", (self.participant(participant_id).participant_id,)
+        rows = self._connection.execute(sql, params).fetchall()
+        item_order = {
+            (instrument.id, instrument.version): {item: n for n, item in enumerate(instrument.item_ids)}
+            for instrument in self.stored_instruments().instruments
+        }
+        rows.sort(key=lambda r: (r[10], item_order[(r[1], r[2])][r[3]]))
+        return tuple(AnswerRecord(*row) for row in rows)
+
+    # ------------------------------------------------------------------ events
+
+    def _insert_event(self, event: EventRecord) -> int:
+        cursor = self._connection.execute(
+            "INSERT INTO events (kind, wall_time, monotonic_time, participant_id, session_id, payload) "
+            "VALUES (?, ?, ?, ?, ?, ?)",
+            (
+                event.kind,
+                float(event.wall_time),
+                _float(event.monotonic_time),
+                event.participant_id,
+                _int(event.session_id),
+                to_json(event.payload),
+            ),
+        )
+        return int(cursor.lastrowid)
+
+    def log_event(self, event: EventRecord) -> int:
+        """Commit an event now (consent, pause, resume, window close...); returns its id."""
+        self._require_writable()
+        with self._transaction():
+            try:
+                return self._insert_event(event)
+            except sqlite3.IntegrityError as error:
+                raise RecordError(f"event {event.kind!r} cannot be stored: {error}") from error
+
+    def events(self, participant_id: str | None = None, kind: str | None = None) -> tuple[EventRecord, ...]:
+        """Stored events in order, filtered by participant and/or kind."""
+        self._require_open()
+        clauses, params = [], []
+        if participant_id is not None:
+            clauses.append("participant_id = ?")
+            params.append(self.participant(participant_id).participant_id)
+        if kind is not None:
+            clauses.append("kind = ?")
+            params.append(kind)
+        where = f" WHERE {' AND '.join(clauses)}" if clauses else ""
+        rows = self._connection.execute(
+            "SELECT kind, wall_time, participant_id, session_id, monotonic_time, payload, event_id FROM events"
+            f"{where} ORDER BY event_id",
+            params,
+        )
+        return tuple(EventRecord(k, w, p, s, m, json.loads(payload), e) for k, w, p, s, m, payload, e in rows)

@@ -1,0 +1,213 @@
+"""Reliability: SIGKILL mid-session, a second writer process, unusable locations, bad inputs, durability.
+
+Tests run as root, and root writes through any permission bits, so a read-only
+directory cannot be made with chmod. The store therefore checks ``os.access``
+and reports a failing create itself; the tests use a path under /proc (where
+nobody can create files), a missing parent directory, and ``os.access``
+answering no.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+import data.store
+from data import (
+    EpisodeRecord,
+    EventRecord,
+    SessionRecord,
+    StoreExistsError,
+    StoreLocationError,
+    StoreLockedError,
+    StudyStore,
+    lock_path_for,
+)
+from questionnaires import AnswerError
+from study_protocol import ConfigError, DuplicateParticipantError, default_config, load_config
+
+WRITER = textwrap.dedent("""
+    import sys, time
+    import numpy as np
+    from data import EpisodeRecord, StepRecord, StudyStore, encode_observation
+
+    store = StudyStore.open(sys.argv[1])
+    session = store.start_phase_session("P001", "session-1-PL")
+    ram = np.zeros(128, dtype=np.uint8)
+    index = 0
+    while True:
+        ram[index % 128] += 1
+        store.append_step(StepRecord(session, index, index // 100, index % 100, time.monotonic(), time.time(),
+                                     1, 1, observation=encode_observation(ram)))
+        if index % 100 == 99:
+            store.append_episode(EpisodeRecord(session, index // 100, -1.0, 100))
+        if index == 0:
+            print("writing", session, flush=True)
+        index += 1
+        time.sleep(0.002)
+""")
+
+HOLDER = textwrap.dedent("""
+    import sys
+    from data import StudyStore
+
+    store = StudyStore.open(sys.argv[1])
+    print("holding", flush=True)
+    sys.stdin.read()  # until the test closes our stdin
+    store.close()
+""")
+
+
+def spawn(script, path):
+    child = subprocess.Popen(
+        [sys.executable, "-c", script, str(path)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "OMP_NUM_THREADS": "1"},
+    )
+    line = child.stdout.readline()
+    if not line:
+        child.kill()
+        raise AssertionError(f"child failed to start: {child.stderr.read()}")
+    return child, line.split()
+
+
+def snapshot(path):
+    with StudyStore.open(path, read_only=True) as reader:
+        return [line for line in reader.connection.iterdump()]
+
+
+def test_sigkill_mid_session_loses_at_most_the_last_second_and_the_participant_resumes(store, store_path, walk_plan):
+    store.add_participant("P001")
+    walk_plan(store, "P001", until="session-1-PL")
+    store.begin_phase("P001", "session-1-PL")
+    store.close()
+
+    child, (_, session) = spawn(WRITER, store_path)
+    session_id = int(session)
+    time.sleep(1.5)
+    killed_at = time.time()
+    child.send_signal(signal.SIGKILL)
+    child.communicate(timeout=10)
+    assert child.returncode == -signal.SIGKILL
+
+    with StudyStore.open(store_path) as reopened:
+        assert reopened.connection.execute("PRAGMA integrity_check").fetchall() == [("ok",)]
+        steps = reopened.steps(session_id)
+        assert len(steps) > 100
+        assert [s.step_index for s in steps] == list(range(len(steps)))  # nothing missing in between
+        assert steps[-1].wall_time >= killed_at - 1.0  # everything up to the last second is there
+        assert len(reopened.episodes(session_id)) == len(steps) // 100
+        assert reopened.session(session_id).status == "interrupted"
+        progress = reopened.progress("P001")
+        assert progress.current.id == "session-1-PL" and progress.redoing
+        assert reopened.begin_phase("P001", "session-1-PL") == 2
+        assert reopened.events(kind="phase_redone")[0].payload["phase_id"] == "session-1-PL"
+        assert lock_path_for(store_path).read_text().strip() == str(os.getpid())  # the lock changed hands
+
+
+def test_a_store_held_by_another_process_is_refused_and_left_intact(store, store_path, walk_plan):
+    store.add_participant("P001")
+    walk_plan(store, "P001", until="practice")
+    store.close()
+    before = snapshot(store_path)
+    child, _ = spawn(HOLDER, store_path)
+    try:
+        with pytest.raises(StoreLockedError, match=f"open for writing by process {child.pid}") as caught:
+            StudyStore.open(store_path)
+        assert caught.value.pid == child.pid
+        with StudyStore.open(store_path, read_only=True) as reader:
+            assert reader.progress("P001").current.id == "practice"
+    finally:
+        child.communicate("", timeout=10)
+    after = snapshot(store_path)
+    assert [line for line in after if "store_opened" not in line] == [
+        line for line in before if "store_opened" not in line
+    ]
+    with StudyStore.open(store_path) as writer:
+        assert writer.progress("P001").current.id == "practice"
+
+
+@pytest.mark.parametrize(
+    ("where", "message"),
+    [
+        ("/proc/icreate-study.sqlite", "cannot create the lock file /proc/icreate-study.sqlite.lock"),
+        ("{tmp}/no/such/dir/study.sqlite", "the directory {tmp}/no/such/dir does not exist"),
+    ],
+)
+def test_unusable_locations_give_clear_errors(tmp_path, where, message):
+    path = where.format(tmp=tmp_path)
+    with pytest.raises(StoreLocationError, match=message.format(tmp=tmp_path)):
+        StudyStore.create(path, default_config())
+    assert not os.path.exists(path)
+
+
+def test_a_directory_that_is_not_writable_is_refused_before_anything_is_created(tmp_path, monkeypatch):
+    real_access = os.access
+    monkeypatch.setattr(
+        data.store.os, "access", lambda p, mode: False if str(p) == str(tmp_path) else real_access(p, mode)
+    )
+    with pytest.raises(StoreLocationError, match=f"the directory {tmp_path} is not writable"):
+        StudyStore.create(tmp_path / "study.sqlite", default_config())
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_inputs_leave_existing_data_intact(store, store_path, walk_plan, forms, tmp_path):
+    store.add_participant("P001")
+    phase = walk_plan(store, "P001", until="questionnaire-1-PL-tlx")
+    store.begin_phase("P001", phase.id)
+    store.flush()
+    before = list(store.connection.iterdump())
+    bad_config = tmp_path / "bad.toml"
+    bad_config.write_text('[study]\nconditions = ["PL", "XQ"]\n')
+    with pytest.raises(ConfigError, match="field 'study.conditions': unknown condition 'XQ'"):
+        load_config(bad_config)
+    bad_config.write_text("[study\n")
+    with pytest.raises(ConfigError, match="not valid TOML"):
+        load_config(bad_config)
+    with pytest.raises(DuplicateParticipantError):
+        store.add_participant("P001")
+    with pytest.raises(AnswerError, match="expected a multiple of 5 between 0 and 100, got 101"):
+        store.record_questionnaire("P001", "tlx", {**forms["tlx"], "mental_demand": 101}, phase_id=phase.id)
+    with pytest.raises(StoreExistsError):
+        StudyStore.create(store_path, default_config())
+    with pytest.raises(StoreLockedError):
+        StudyStore.open(store_path)
+    assert list(store.connection.iterdump()) == before
+    assert store.connection.execute("PRAGMA integrity_check").fetchone() == ("ok",)
+
+
+def test_steps_are_synced_at_most_every_half_second_other_records_at_once(store_path, monkeypatch, make_step):
+    now = [100.0]
+    syncs = []
+    monkeypatch.setattr(data.store, "_monotonic", lambda: now[0])
+    monkeypatch.setattr(data.store, "_fsync", lambda fd: syncs.append(now[0]))
+    store = StudyStore.create(store_path)
+    store.add_simulated_participant("sim")
+    session_id = store.start_session(SessionRecord("sim", "simulated", "skiing", 0.0, condition="EAQ"))
+    assert len(syncs) == 3  # creation, participant, session: each synced at once
+    for index in range(30):  # 30 steps within 0.3 s
+        store.append_step(make_step(session_id, index))
+        now[0] += 0.01
+    assert len(syncs) == 3
+    now[0] += 0.3
+    store.append_step(make_step(session_id, 30))  # 0.6 s since the last sync
+    assert syncs[-1] == pytest.approx(100.6) and len(syncs) == 4
+    store.append_step(make_step(session_id, 31))
+    assert len(syncs) == 4
+    store.log_event(EventRecord("pause", 1.0))
+    assert len(syncs) == 5
+    store.flush()  # nothing new since the event
+    assert len(syncs) == 5
+    store.append_step(make_step(session_id, 32))
+    store.append_episode(EpisodeRecord(session_id, 0, -3.0, 33))  # an episode end syncs at once
+    assert len(syncs) == 6
+    store.append_step(make_step(session_id, 33))
+    store.close()  # closing syncs what is pending
+    assert len(syncs) == 7

@@ -1,0 +1,138 @@
+"""The study configuration file: defaults, round trip, and errors that name the file and the field."""
+
+from dataclasses import replace
+
+import pytest
+
+from study_protocol import (
+    ConfigError,
+    StudyConfig,
+    check_config,
+    config_hash,
+    config_to_toml,
+    default_config,
+    load_config,
+    parse_config,
+    write_default_config,
+)
+
+
+def test_the_default_is_the_papers_user_study():
+    config = default_config()
+    assert config.conditions == ("PL", "EQ", "AQ", "EAQ", "EAQPR")
+    assert config.task == "skiing"
+    assert (config.practice_minutes, config.session_minutes, config.break_minutes) == (5.0, 10.0, 0.0)
+    assert config.questionnaires == ("sus", "tlx", "acceptance")
+    assert config.decision_rate_hz is None
+    assert config.n_conditions == 5
+
+
+def test_the_default_file_is_written_once_and_reads_back_equal(tmp_path):
+    path = write_default_config(tmp_path / "study.toml")
+    assert load_config(path) == default_config()
+    assert "[study]" in path.read_text() and 'task = "skiing"' in path.read_text()
+    with pytest.raises(FileExistsError):
+        write_default_config(path)
+    assert load_config(path) == default_config()
+
+
+def test_every_field_round_trips_through_toml():
+    config = StudyConfig(
+        name='pilot "2"',
+        seed=7,
+        conditions=("EAQPR", "PL"),
+        task="pong",
+        practice_minutes=2.5,
+        session_minutes=1,
+        questionnaires=("tlx",),
+        break_minutes=3,
+        decision_rate_hz=15.0,
+    )
+    assert parse_config(config_to_toml(config)) == config
+
+
+def test_missing_fields_take_the_defaults():
+    config = parse_config("[study]\nseed = 3\nsession_minutes = 8\n")
+    assert config == replace(default_config(), seed=3, session_minutes=8.0)
+
+
+def test_a_known_conditions_argument_extends_the_paper_conditions():
+    text = '[study]\nconditions = ["ICREATe", "HG-DAgger", "PL"]\n'
+    with pytest.raises(ConfigError, match="unknown condition 'ICREATe'"):
+        parse_config(text)
+    config = parse_config(text, known_conditions={"ICREATe", "HG-DAgger"})
+    assert config.conditions == ("ICREATe", "HG-DAgger", "PL")
+
+
+def test_an_injected_task_set_replaces_the_default_one():
+    assert parse_config('[study]\ntask = "reacher"\n', known_tasks={"reacher"}).task == "reacher"
+    with pytest.raises(ConfigError, match=r"unknown task 'skiing' \(known: reacher\)"):
+        parse_config("[study]\n", known_tasks={"reacher"})
+
+
+@pytest.mark.parametrize(
+    ("body", "field", "problem"),
+    [
+        ('conditions = ["PL", "XQ"]', "study.conditions", "unknown condition 'XQ' (known: AQ, EAQ, EAQPR, EQ, PL)"),
+        ('conditions = ["PL", "PL"]', "study.conditions", "expected each condition once, got PL more than once"),
+        ("conditions = []", "study.conditions", "expected a non-empty list of condition names"),
+        ('conditions = "PL"', "study.conditions", "expected a non-empty list of condition names, got a string 'PL'"),
+        ('task = "tetris"', "study.task", "unknown task 'tetris' (known: cartpole, enduro, pong, skiing)"),
+        ("practice_minutes = -1", "study.practice_minutes", "expected a number >= 0, got -1"),
+        ("session_minutes = 0", "study.session_minutes", "expected a number > 0, got 0"),
+        ('session_minutes = "10"', "study.session_minutes", "expected a number, got a string '10'"),
+        ("break_minutes = true", "study.break_minutes", "expected a number, got a boolean True"),
+        ("decision_rate_hz = 0", "study.decision_rate_hz", "expected a number > 0, got 0"),
+        ("seed = -4", "study.seed", "expected a non-negative integer, got an integer -4"),
+        ("seed = 1.5", "study.seed", "expected a non-negative integer, got a number 1.5"),
+        (
+            'questionnaires = ["sus", "ueq"]',
+            "study.questionnaires",
+            "unknown questionnaire 'ueq' (known: acceptance, sus, tlx)",
+        ),
+        ("sesion_minutes = 10", "study.sesion_minutes", "unknown field"),
+        ('name = ""', "study.name", "expected a non-empty string"),
+    ],
+)
+def test_bad_fields_are_refused_naming_file_and_field(tmp_path, body, field, problem):
+    path = tmp_path / "study.toml"
+    path.write_text(f"[study]\n{body}\n")
+    with pytest.raises(ConfigError) as caught:
+        load_config(path)
+    assert (caught.value.file, caught.value.field) == (str(path), field)
+    assert problem in caught.value.problem
+    assert str(caught.value).startswith(f"{path}: field '{field}': ")
+
+
+def test_malformed_toml_names_the_file(tmp_path):
+    path = tmp_path / "study.toml"
+    path.write_text('[study]\nconditions = ["PL", "EQ"\n')
+    with pytest.raises(ConfigError, match=r"study.toml: field '<syntax>': not valid TOML"):
+        load_config(path)
+
+
+def test_structure_errors():
+    with pytest.raises(ConfigError, match="field 'study': missing"):
+        parse_config("seed = 3\n".replace("seed = 3", ""))
+    with pytest.raises(ConfigError, match="field 'seed': unknown table"):
+        parse_config("seed = 3\n[study]\n")
+    with pytest.raises(ConfigError, match=r"nowhere.toml: field '<file>': cannot be read: No such file"):
+        load_config("nowhere.toml")
+
+
+def test_configs_built_in_code_get_the_same_checks():
+    assert check_config(replace(default_config(), conditions=("AQ", "EQ"))).conditions == ("AQ", "EQ")
+    with pytest.raises(ConfigError, match="field 'study.conditions': unknown condition 'ZZ'"):
+        check_config(replace(default_config(), conditions=("ZZ",)))
+
+
+def test_the_config_hash_is_stable_and_sensitive_to_every_field():
+    base = config_hash(default_config())
+    assert base == config_hash(parse_config(config_to_toml(default_config())))
+    assert len(base) == 64
+    changed = [
+        replace(default_config(), seed=1),
+        replace(default_config(), conditions=("PL", "EQ")),
+        replace(default_config(), decision_rate_hz=10.0),
+    ]
+    assert len({base, *map(config_hash, changed)}) == 4
