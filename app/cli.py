@@ -62,8 +62,19 @@ def _add_simulate(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-mistakes-in-aq", action="store_true", help="no mistakes when the agent queries for A(s)")
     parser.add_argument("--feedback-rate", type=_share, help="share of steps with feedback (default: the task's)")
     parser.add_argument("--out", type=Path, default=Path("runs/simulate"), help="output folder (resumable)")
+    parser.add_argument("--store", type=Path, help="study store to add the runs to (default: OUT/runs.sqlite)")
     parser.add_argument("--workers", type=_positive_int, help="local worker processes (default: all cores)")
     parser.add_argument("--ray-address", help="run on a Ray cluster at this address ('local' starts one)")
+
+
+def _store_results(path: Path, results) -> None:
+    import time
+
+    from experiments.records import open_or_create_store, record_runs
+
+    with open_or_create_store(path) as store:
+        written = record_runs(store, results, wall_time=time.time())
+    print(f"study store: {path} ({written} new run(s))")
 
 
 def _run_simulate(args: argparse.Namespace) -> int:
@@ -106,6 +117,7 @@ def _run_simulate(args: argparse.Namespace) -> int:
             f"Episodes {convergence_episode(r.teaching_returns)}, teaching returns {r.teaching_returns.round(1).tolist()}"
         )
     print(f"per-episode records: {args.out / 'episodes.csv'} and episodes.parquet")
+    _store_results(args.store or args.out / "runs.sqlite", results)
     return 0
 
 

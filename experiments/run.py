@@ -88,6 +88,7 @@ EPISODE_COLUMNS = (
     "queries_aleatoric",
     "uncertain_epistemic_ratio",
     "uncertain_aleatoric_ratio",
+    "uncertain_ratio",
     "dataset_size",
     "sim_seconds",
 )
@@ -200,6 +201,7 @@ def run_learning(spec: RunSpec, on_episode: Callable[[dict], None] | None = None
                     "queries_aleatoric": summary.queries_aleatoric,
                     "uncertain_epistemic_ratio": summary.uncertain_epistemic_ratio,
                     "uncertain_aleatoric_ratio": summary.uncertain_aleatoric_ratio,
+                    "uncertain_ratio": summary.uncertain_ratio,
                     "dataset_size": summary.dataset_size,
                 }
             else:

@@ -130,6 +130,8 @@ class EpisodeSummary:
     """Share of steps with u_e > th_e (whether or not EQ is on): Fig. 6."""
     uncertain_aleatoric_ratio: float
     """Share of steps with u_a > th_a (whether or not AQ is on): Fig. 6."""
+    uncertain_ratio: float
+    """Share of steps with u_e > th_e or u_a > th_a."""
     dataset_size: int
     update_started: bool
     """An end-of-episode update ran (or, in the background, started)."""
@@ -149,6 +151,7 @@ class _EpisodeCounts:
     queries_aleatoric: int = 0
     uncertain_epistemic: int = 0
     uncertain_aleatoric: int = 0
+    uncertain: int = 0
 
 
 class Agent:
@@ -329,8 +332,11 @@ class Agent:
         self._last_now = now
         counts = self._counts
         counts.steps += 1
-        counts.uncertain_epistemic += prediction.epistemic_uncertainty > self.thresholds.epistemic
-        counts.uncertain_aleatoric += prediction.aleatoric_uncertainty > self.thresholds.aleatoric
+        epistemic_high = prediction.epistemic_uncertainty > self.thresholds.epistemic
+        aleatoric_high = prediction.aleatoric_uncertainty > self.thresholds.aleatoric
+        counts.uncertain_epistemic += epistemic_high
+        counts.uncertain_aleatoric += aleatoric_high
+        counts.uncertain += epistemic_high or aleatoric_high
         counts.queries += prediction.query.query
         counts.queries_epistemic += prediction.query.epistemic
         counts.queries_aleatoric += prediction.query.aleatoric
@@ -478,6 +484,7 @@ class Agent:
             queries_aleatoric=c.queries_aleatoric,
             uncertain_epistemic_ratio=c.uncertain_epistemic / steps,
             uncertain_aleatoric_ratio=c.uncertain_aleatoric / steps,
+            uncertain_ratio=c.uncertain / steps,
             dataset_size=self.dataset_size,
             update_started=start,
             thresholds=self.thresholds,

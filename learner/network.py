@@ -20,9 +20,10 @@ far-away CartPole states). So each head also carries a fixed, untrained random
 linear "prior" function of the input (randomized prior functions, Osband et al.
 2018), added to its output with weight ``prior_scale``: near the data the
 trainable part compensates it; away from the data the priors, which grow with the
-distance and point in different directions, make the heads disagree (measured:
-median G on states at distance 5 from 20 CartPole-like training states rose from
-0.000 without priors to 0.40 with ``prior_scale`` 9). This
+distance and point in different directions, make the heads disagree (measured
+with 20 CartPole-like training states: median G at distance 10 from them rose
+from 0.000 without priors to 0.37 with ``prior_scale`` 3; a larger scale makes
+the heads disagree closer to the data but slows learning from noisy labels). This
 is our reading of the paper's "randomly initialize the weights, forcing each
 output to start in different ranges" (Sect. 3.2.1).
 """

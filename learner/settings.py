@@ -84,7 +84,7 @@ class LearnerSettings:
     """The probability mass of Eq. (8)."""
     head_bias_std: float = 1.0
     """Std of each head's random per-action output-bias offsets, so heads disagree before any data."""
-    prior_scale: float = 9.0
+    prior_scale: float = 3.0
     """Weight of each head's fixed random prior function (see ``learner.network``); 0 disables it."""
     mistake_bias: float = -4.0
     """Initial output bias of A(s): sigmoid(-4) = 0.018, no mistakes predicted before any data."""

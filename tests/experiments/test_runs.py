@@ -101,3 +101,22 @@ def test_cli_rejects_zero_seeds(capsys):
     with pytest.raises(SystemExit):
         main(["simulate", "--task", "cartpole", "--method", "ICREATe", "--seeds", "0"])
     assert "expected a whole number >= 1, got 0" in capsys.readouterr().err
+
+
+def test_runs_go_to_the_study_store_once(tmp_path):
+    from data.store import StudyStore
+    from experiments.records import open_or_create_store, record_runs
+
+    results = [run_learning(_spec(seed=s, episodes=2)) for s in range(2)]
+    path = tmp_path / "runs.sqlite"
+    with open_or_create_store(path) as store:
+        assert record_runs(store, results, wall_time=1.0) == 2
+    with open_or_create_store(path) as store:
+        assert record_runs(store, results, wall_time=2.0) == 0  # resumed: nothing twice
+    with StudyStore.open(path, read_only=True) as store:
+        sessions = store.sessions("sim")
+        assert [s.condition for s in sessions] == ["ICREATe", "ICREATe"]
+        episodes = store.episodes(sessions[0].session_id)
+        assert [e.episode_return for e in episodes] == [e["return"] for e in results[0].episodes]
+        assert [e.evaluation for e in episodes] == [False, False, True]
+        assert episodes[0].corrections == results[0].episodes[0]["corrections"]

@@ -56,7 +56,7 @@ def test_epistemic_uncertainty_low_on_trained_states_high_far_away():
     assert all(agent.predict(s).policy_action == expert(s) for s in trained)
     near = np.array([agent.predict(s).epistemic_uncertainty for s in trained])
     directions = _states(50, seed=2)
-    far_states = 5.0 * directions / np.linalg.norm(directions, axis=1, keepdims=True)
+    far_states = 10.0 * directions / np.linalg.norm(directions, axis=1, keepdims=True)
     far = np.array([agent.predict(s).epistemic_uncertainty for s in far_states])
     threshold = agent.thresholds.epistemic
     assert np.median(near) < threshold / 2

@@ -12,7 +12,7 @@ from learner.training import as_input
 @pytest.mark.parametrize("shape", [(4,), (128,), (4, 84, 84)])
 def test_snapshot_matches_the_torch_forward_pass(shape):
     net = EnsembleNetwork(
-        shape, 3, default_architecture(shape, 5), seed=0, head_bias_std=1.0, mistake_bias=-4.0, prior_scale=9.0
+        shape, 3, default_architecture(shape, 5), seed=0, head_bias_std=1.0, mistake_bias=-4.0, prior_scale=3.0
     )
     obs = np.random.default_rng(0).integers(0, 256, size=shape, dtype=np.uint8)
     x = as_input(obs[None])
@@ -25,7 +25,7 @@ def test_snapshot_matches_the_torch_forward_pass(shape):
 
 def test_heads_have_different_widths_and_depths_and_a_shared_layer():
     net = EnsembleNetwork(
-        (128,), 3, default_architecture((128,), 5), seed=0, head_bias_std=1.0, mistake_bias=-4.0, prior_scale=9.0
+        (128,), 3, default_architecture((128,), 5), seed=0, head_bias_std=1.0, mistake_bias=-4.0, prior_scale=3.0
     )
     shapes = {tuple(m.out_features for m in head if isinstance(m, torch.nn.Linear)) for head in net.heads}
     assert len(shapes) == 5
@@ -36,7 +36,7 @@ def test_heads_have_different_widths_and_depths_and_a_shared_layer():
 
 def test_mistake_head_training_leaves_the_policy_unchanged():
     net = EnsembleNetwork(
-        (4,), 2, default_architecture((4,), 5), seed=0, head_bias_std=1.0, mistake_bias=-4.0, prior_scale=9.0
+        (4,), 2, default_architecture((4,), 5), seed=0, head_bias_std=1.0, mistake_bias=-4.0, prior_scale=3.0
     )
     names = {id(p) for p in net.mistake_parameters}
     assert names.isdisjoint(id(p) for p in net.policy_parameters)
