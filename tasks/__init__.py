@@ -1,1 +1,26 @@
-"""Environments, their oracle experts, key maps and decision rates."""
+"""Environments, their oracle experts, key maps and decision rates.
+
+Public API: `Task` (one environment with its controls and expert), `Oracle`
+(the expert protocol), `TASKS` (read-only name -> Task), `get_task(name)` and
+`register_task(task)`; `key_combo(*controls)` names held key combinations in key maps.
+
+The built-in tasks are cartpole, skiing, pong and enduro; `import tasks.robot` adds the MuJoCo
+robot tasks.
+"""
+
+from tasks.base import Oracle, Task, key_combo
+from tasks.errors import DuplicateTaskError, TaskDefinitionError, TaskError, UnknownTaskError
+from tasks.registry import TASKS, get_task, register_task
+
+__all__ = [
+    "TASKS",
+    "DuplicateTaskError",
+    "Oracle",
+    "Task",
+    "TaskDefinitionError",
+    "TaskError",
+    "UnknownTaskError",
+    "get_task",
+    "key_combo",
+    "register_task",
+]

@@ -1,0 +1,258 @@
+"""Atari Enduro from pixels (four stacked 84x84 grey frames) with a screen-reading expert.
+
+Settings and why:
+
+- `ALE/Enduro-v5` with frameskip 4, the minimal action set and sticky
+  actions 0.25 in simulated runs (the v5 default), none for people.
+- Learner observation (the paper: "screen images ... the last four frames"):
+  `AtariPreprocessing(frame_skip=1, noop_max=0, screen_size=84,
+  grayscale_obs=True)` on the frameskip-4 environment, then
+  `FrameStackObservation(4)`: a uint8 array of shape (4, 84, 84), oldest
+  frame first, channels first, values 0..255 (not scaled). Each frame is the
+  last emulated frame of its decision, resized with OpenCV's area
+  interpolation; there is no max-pooling over skipped frames (the native
+  frameskip is about twice as fast as skipping in Python), and no random
+  no-ops at reset (sticky actions already vary the episodes). The
+  environment is created with `obs_type="grayscale"` because the wrapper reads
+  the screen from the emulator itself.
+- Actions (minimal set): 0 NOOP, 1 FIRE = accelerate, 2 RIGHT, 3 LEFT,
+  4 DOWN = brake, 5 DOWNRIGHT, 6 DOWNLEFT, 7 RIGHTFIRE, 8 LEFTFIRE. Keys: UP
+  accelerates, DOWN brakes, LEFT/RIGHT steer; held together, UP+LEFT,
+  UP+RIGHT, DOWN+LEFT, DOWN+RIGHT give the combined actions.
+- People decide at 10 Hz (2/3 of real game speed); the simulated clock is
+  0.1 s per decision. Episode cap 27,000 decisions (the v5 environments'
+  108,000 frames); the game itself ends a day (3,328 decisions) when its
+  quota of passed cars is not met.
+- Simulated teacher: feedback on 10% of the steps during the first 80
+  episodes (the paper's learners converge within 45-120 episodes, Table 4).
+
+The expert (`EnduroOracle`) always accelerates and steers from the RGB
+screen: per row of the road area the background is the row's most common
+colour, the outermost other pixels are the road edges, and the remaining
+pixels form blobs (cars). The player's car is the wide blob in the rows
+139-150 nearest to where it was. Every other car, from this decision and the
+previous one (cars flicker), is projected onto the player's row by its
+relative position between the road edges at its own row, weighted by
+1 / (1 + rows ahead / 12); the expert steers to the position (in 1-pixel
+steps across the road) with the least weighted overlap, plus a small cost
+for moving.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import cv2
+import gymnasium as gym
+import numpy as np
+from gymnasium.wrappers import AtariPreprocessing, FrameStackObservation
+
+from tasks.atari import ALE_FRAMESKIP, STICKY_ACTIONS, screen_rgb
+from tasks.base import Task, key_combo
+
+NOOP, FIRE, RIGHT, LEFT, DOWN, DOWN_RIGHT, DOWN_LEFT, RIGHT_FIRE, LEFT_FIRE = range(9)
+
+ROAD_ROWS = (52, 155)
+"""Screen rows of the road area (horizon to dashboard)."""
+ROAD_COL0 = 8
+"""First screen column of the playfield (columns 0-7 are the black border)."""
+PLAYER_ROWS = (139, 150)
+"""Screen rows the player's car occupies."""
+FRAME_STACK = 4
+SCREEN_SIZE = 84
+
+
+class RoadScene:
+    """The road edges per row and the blobs (cars) found in one RGB screen.
+
+    Coordinates are relative to the road area: row 0 is screen row 52, column 0
+    is screen column 8. `left`/`right` are NaN where a row shows no edges.
+    `blobs` are (x, y, width, height) boxes.
+    """
+
+    __slots__ = ("blobs", "left", "right")
+
+    def __init__(self, rgb: np.ndarray) -> None:
+        if rgb.shape != (210, 160, 3):
+            raise ValueError(f"expected an Atari RGB screen of shape (210, 160, 3), got {rgb.shape}")
+        area = rgb[ROAD_ROWS[0] : ROAD_ROWS[1], ROAD_COL0:].astype(np.int32)
+        packed = (area[..., 0] << 16) | (area[..., 1] << 8) | area[..., 2]
+        width = packed.shape[1]
+        # The background covers most of every row, so the row's median colour is the background.
+        background = np.partition(packed, width // 2, axis=1)[:, width // 2]
+        mask = packed != background[:, None]
+        has_edges = mask.sum(axis=1) >= 2
+        first = np.argmax(mask, axis=1)
+        last = width - 1 - np.argmax(mask[:, ::-1], axis=1)
+        cols = np.arange(width)[None, :]
+        edge_pixels = ((cols >= first[:, None]) & (cols < first[:, None] + 2)) | (
+            (cols <= last[:, None]) & (cols > last[:, None] - 2)
+        )
+        cars = mask & ~edge_pixels & has_edges[:, None]
+        self.left = np.where(has_edges, first, np.nan).astype(float)
+        self.right = np.where(has_edges, last, np.nan).astype(float)
+        n, _, stats, _ = cv2.connectedComponentsWithStats(cars.astype(np.uint8), connectivity=8)
+        self.blobs = [(int(s[0]), int(s[1]), int(s[2]), int(s[3])) for s in stats[1:n] if s[4] >= 2]
+
+
+class EnduroOracle:
+    """Enduro expert over the RGB screen: accelerate always, steer to the freest spot."""
+
+    def __init__(
+        self,
+        margin: float = 7.0,
+        look_ahead_rows: int = 70,
+        proximity_rows: float = 12.0,
+        move_cost: float = 0.05,
+        tolerance: float = 2.0,
+    ) -> None:
+        self.margin = margin
+        self.look_ahead_rows = look_ahead_rows
+        self.proximity_rows = proximity_rows
+        self.move_cost = move_cost
+        self.tolerance = tolerance
+        self._ready = False
+        self._player_x: float | None = None
+        self._previous_cars: list[tuple[int, int, int, int]] = []
+
+    def reset(self, env: gym.Env) -> None:
+        """Forget the player's position and the cars of the previous decision."""
+        self._ready = True
+        self._player_x = None
+        self._previous_cars = []
+
+    def observe(self, executed_action: int) -> None:
+        """Nothing to remember: the car's position is read from the screen."""
+        if not 0 <= int(executed_action) < 9:
+            raise ValueError(f"expected an Enduro action in 0..8, got {executed_action!r}")
+
+    def act(self, env: gym.Env, observation: Any) -> int:
+        if not self._ready:
+            raise RuntimeError("EnduroOracle.act called before reset(env)")
+        scene = RoadScene(screen_rgb(env))
+        rows = np.arange(len(scene.left))
+        seen = ~np.isnan(scene.left) & (scene.right - scene.left > 4)
+        if seen.sum() < 5:
+            return FIRE
+        left = np.interp(rows, rows[seen], scene.left[seen])
+        right = np.interp(rows, rows[seen], scene.right[seen])
+        top, bottom = PLAYER_ROWS[0] - ROAD_ROWS[0], PLAYER_ROWS[1] - ROAD_ROWS[0]
+        player_row = (top + bottom) // 2
+        player, cars = self._find_player(scene.blobs, top, bottom, left[player_row], right[player_row])
+        half_width = (player[2] / 2.0 if player else 8.0) + self.margin
+        road_width = right[player_row] - left[player_row]
+        intervals = []
+        for x, y, w, h in cars + self._previous_cars:
+            row = min(y + h - 1, len(rows) - 1)
+            ahead = player_row - row
+            width_there = right[row] - left[row]
+            if not -8 <= ahead <= self.look_ahead_rows or width_there < 2:
+                continue
+            u0, u1 = (x - left[row]) / width_there, (x + w - left[row]) / width_there
+            weight = 1.0 / (1.0 + max(ahead, 0) / self.proximity_rows)
+            intervals.append((left[player_row] + u0 * road_width, left[player_row] + u1 * road_width, weight))
+        self._previous_cars = cars
+        lo, hi = left[player_row] + half_width, right[player_row] - half_width
+        if hi <= lo or self._player_x is None:
+            return FIRE
+        centres = np.arange(lo, hi + 0.5, 1.0)
+        cost = self.move_cost * np.abs(centres - self._player_x)
+        for a0, a1, weight in intervals:
+            overlap = np.minimum(centres + half_width, a1) - np.maximum(centres - half_width, a0)
+            cost += weight * np.clip(overlap, 0.0, None)
+        goal = centres[int(np.argmin(cost))]
+        if goal > self._player_x + self.tolerance:
+            return RIGHT_FIRE
+        if goal < self._player_x - self.tolerance:
+            return LEFT_FIRE
+        return FIRE
+
+    def _find_player(
+        self, blobs: list[tuple[int, int, int, int]], top: int, bottom: int, left: float, right: float
+    ) -> tuple[tuple[int, int, int, int] | None, list[tuple[int, int, int, int]]]:
+        """The player's blob (wide, in the player's rows, nearest its last x) and the others."""
+        candidates = [b for b in blobs if b[1] <= bottom and b[1] + b[3] - 1 >= top and b[2] >= 8]
+        if not candidates:
+            return None, blobs
+        last_x = self._player_x if self._player_x is not None else (left + right) / 2.0
+        player = min(candidates, key=lambda b: abs(b[0] + b[2] / 2.0 - last_x))
+        centre = player[0] + player[2] / 2.0
+        if self._player_x is None or abs(centre - self._player_x) < 12:
+            self._player_x = centre
+        return player, [b for b in blobs if b is not player]
+
+
+def preprocess(env: gym.Env) -> gym.Env:
+    """Grey 84x84 frames of the frameskip-4 environment, the last four stacked: (4, 84, 84) uint8."""
+    env = AtariPreprocessing(
+        env,
+        noop_max=0,
+        frame_skip=1,
+        screen_size=SCREEN_SIZE,
+        terminal_on_life_loss=False,
+        grayscale_obs=True,
+        scale_obs=False,
+    )
+    return FrameStackObservation(env, FRAME_STACK)
+
+
+ENDURO = Task(
+    name="enduro",
+    env_id="ALE/Enduro-v5",
+    env_kwargs={
+        "obs_type": "grayscale",
+        "frameskip": ALE_FRAMESKIP,
+        "repeat_action_probability": STICKY_ACTIONS,
+        "full_action_space": False,
+    },
+    people_env_kwargs={"repeat_action_probability": 0.0},
+    wrappers=(preprocess,),
+    observation_kind="pixels",
+    action_names=(
+        "no-op",
+        "accelerate",
+        "right",
+        "left",
+        "brake",
+        "brake+right",
+        "brake+left",
+        "accelerate+right",
+        "accelerate+left",
+    ),
+    key_map={
+        "up": FIRE,
+        "down": DOWN,
+        "right": RIGHT,
+        "left": LEFT,
+        key_combo("up", "right"): RIGHT_FIRE,
+        key_combo("up", "left"): LEFT_FIRE,
+        key_combo("down", "right"): DOWN_RIGHT,
+        key_combo("down", "left"): DOWN_LEFT,
+    },
+    gamepad_map={
+        "button_a": FIRE,
+        "button_b": DOWN,
+        "dpad_up": FIRE,
+        "dpad_down": DOWN,
+        "dpad_right": RIGHT,
+        "dpad_left": LEFT,
+        "axis0+": RIGHT,
+        "axis0-": LEFT,
+        key_combo("button_a", "dpad_right"): RIGHT_FIRE,
+        key_combo("button_a", "dpad_left"): LEFT_FIRE,
+        key_combo("button_b", "dpad_right"): DOWN_RIGHT,
+        key_combo("button_b", "dpad_left"): DOWN_LEFT,
+    },
+    noop_action=NOOP,
+    decision_rate_hz=10.0,
+    max_episode_steps=27_000,
+    oracle_factory=EnduroOracle,
+    feedback_rate=0.1,
+    feedback_episodes=80,
+    description="Drive the endurance race: pass as many cars as you can without hitting them.",
+    instructions=(
+        "UP accelerates, DOWN brakes, LEFT and RIGHT steer (hold UP with LEFT or RIGHT to steer "
+        "at speed). Each car you pass scores +1, each car that passes you -1; hitting a car slows "
+        "you down."
+    ),
+)

@@ -1,0 +1,253 @@
+"""Atari Pong from RAM with a ball-predicting, paddle-modelling expert.
+
+Settings and why:
+
+- `ALE/Pong-v5` with `obs_type="ram"` (128 uint8 bytes), frameskip 4, the
+  minimal action set and sticky actions 0.25 in simulated runs (the v5
+  default); for people no sticky actions (they make the paddle lag more).
+- Minimal action set: 0 NOOP, 1 FIRE, 2 RIGHT = paddle up, 3 LEFT = paddle
+  down, 4 RIGHTFIRE = up, 5 LEFTFIRE = down (FIRE does nothing useful; the
+  ball is served automatically). Keys: UP, DOWN, SPACE = FIRE, no key = NOOP.
+- People decide at 10 Hz (2/3 of real game speed, leaving time to react and
+  give feedback); the simulated clock is 0.1 s per decision.
+- Episode cap 27,000 decisions (the v5 environments' 108,000 frames). An
+  expert game lasts about 6,000-13,000 decisions; without sticky actions a
+  deterministic pair of players can rally for ever, and the cap ends that.
+- Simulated teacher: feedback on 10% of the steps during the first 10
+  episodes (several hundred feedback per game-length episode).
+
+The expert (`PongOracle`) predicts where the ball reaches the player's paddle
+(straight-line flight with reflections off the walls) and plans the paddle.
+The paddle lags the joystick: the console reads a paddle (potentiometer) that
+ALE moves 5.75 screen units per frame while a direction is held, and the game
+moves the drawn paddle halfway towards it every other frame. The expert keeps
+an estimate of that hidden position from the executed actions (so it is
+stateful and must be told them through `observe`) and corrects it from the
+drawn paddle. In the last three decisions before the hit it scores every
+action sequence by the probability, over sticky-action delays, of a steep
+return (hitting with the paddle's top or bottom edge, which the computer
+opponent rarely returns) minus three times the probability of a miss; earlier
+it moves towards the nearer edge aim; while the ball flies away it waits where
+a mirror-like return would arrive.
+
+RAM facts (AtariARI and probing): ram[51] player paddle y, ram[50] opponent
+paddle y, ram[49] ball x, ram[54] ball y (0 while no ball is in play),
+ram[56] ball y velocity and ram[58] minus its x velocity (int8, per frame).
+The ball reaches the player's paddle at x = 188; it is hit if
+ball y - paddle y is in -2..15 (rows), and leaves steeply (|vy| = 2) for
+-2..0 and 13..15. Walls reflect at y = 45 and 206.5; the paddle spans
+y = 38..203.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from functools import lru_cache
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from tasks.atari import ALE_FRAMESKIP, STICKY_ACTIONS, ram, signed_byte, sticky_action_probability
+from tasks.base import Task, key_combo
+
+NOOP, FIRE, UP, DOWN, UP_FIRE, DOWN_FIRE = range(6)
+DIRECTION = {NOOP: 0, FIRE: 0, UP: -1, DOWN: 1, UP_FIRE: -1, DOWN_FIRE: 1}
+"""Paddle direction of each action (-1 up, +1 down)."""
+ACTION_OF_DIRECTION = {-1: UP, 0: NOOP, 1: DOWN}
+
+TOP_WALL, BOTTOM_WALL = 45.0, 206.5
+HIT_X = 188.0
+OPPONENT_X = 68.0
+PADDLE_MIN, PADDLE_MAX = 38.0, 203.0
+PADDLE_SPEED = 5.75
+"""Hidden paddle position change per frame with a direction held (23 per decision)."""
+HIT_WINDOW = (-2.0, 15.0)
+STEEP_WINDOWS = ((-2.0, 0.0), (13.0, 15.0))
+STEEP_AIMS = (-1.0, 14.0)
+"""ball y - paddle y that aim at the middle of the two steep windows."""
+PADDLE_CENTRE = 6.5
+HOME = 121.0
+"""Paddle y to wait at when no ball is in play."""
+OBSERVATION_GAIN = 4.0 / 3.0
+"""The drawn paddle closes 3/4 of its gap per decision, so a residual r means 4r/3 hidden."""
+
+
+def reflect(y: float) -> float:
+    """Where a ball at unfolded height y is, after reflections off the top and bottom walls."""
+    span = BOTTOM_WALL - TOP_WALL
+    m = (y - TOP_WALL) % (2.0 * span)
+    return TOP_WALL + (m if m <= span else 2.0 * span - m)
+
+
+def paddle_after(drawn: float, hidden: float, directions: Any, frames: int) -> tuple[float, float]:
+    """Drawn and hidden paddle y after `frames` frames; `directions[k]` is held in decision k."""
+    for f in range(frames):
+        k = f // ALE_FRAMESKIP
+        direction = directions[k] if k < len(directions) else 0
+        hidden = min(PADDLE_MAX, max(PADDLE_MIN, hidden + PADDLE_SPEED * direction))
+        if f % 2 == 0:
+            drawn = math.floor((drawn + hidden) / 2.0)
+    return drawn, hidden
+
+
+@lru_cache(maxsize=512)
+def _plan_outcomes(
+    n_steps: int, last_direction: int, frames: int, sticky: float
+) -> tuple[tuple[tuple[int, ...], ...], np.ndarray, np.ndarray, np.ndarray]:
+    """Every direction plan of `n_steps` decisions with every sticky delay of its changes.
+
+    Returns (plans, plan index per outcome, outcome probability, per-frame directions).
+    A change of direction is delayed by d frames with probability sticky^d (1 - sticky);
+    delays of two or more frames are lumped into two.
+    """
+    q = sticky
+    delays = ((0, 1.0 - q), (1, q * (1.0 - q)), (2, q * q)) if q > 0 else ((0, 1.0),)
+    plans = tuple(itertools.product((-1, 0, 1), repeat=n_steps))
+    n_decisions = -(-frames // ALE_FRAMESKIP)
+    rows, index, weight = [], [], []
+    for i, plan in enumerate(plans):
+        steps = (list(plan) + [0] * n_decisions)[:n_decisions]
+        before = [last_direction, *steps[:-1]]
+        changes = [k for k in range(n_decisions) if steps[k] != before[k]]
+        for outcome in itertools.product(delays, repeat=len(changes)):
+            per_frame = np.repeat(np.asarray(steps, dtype=float), ALE_FRAMESKIP)[:frames]
+            probability = 1.0
+            for k, (delay, p) in zip(changes, outcome, strict=True):
+                per_frame[ALE_FRAMESKIP * k : ALE_FRAMESKIP * k + delay] = before[k]
+                probability *= p
+            rows.append(per_frame)
+            index.append(i)
+            weight.append(probability)
+    return plans, np.asarray(index), np.asarray(weight), np.vstack(rows)
+
+
+class PongOracle:
+    """Pong expert: predicts the ball, models the lagging paddle, aims for steep returns.
+
+    lookahead_steps: decisions before the hit in which action sequences are searched.
+    miss_weight: how much a miss counts against a steep return in that search.
+    press_cost: small cost per press, so that equally good plans keep still.
+    """
+
+    def __init__(self, lookahead_steps: int = 3, miss_weight: float = 3.0, press_cost: float = 0.02) -> None:
+        if not 1 <= lookahead_steps <= 4:
+            raise ValueError(f"expected lookahead_steps in 1..4, got {lookahead_steps!r}")
+        self.lookahead_steps = lookahead_steps
+        self.miss_weight = miss_weight
+        self.press_cost = press_cost
+        self._sticky: float | None = None
+        self._hidden: float | None = None
+        self._drawn = 0.0
+        self._last_direction = 0
+
+    def reset(self, env: gym.Env) -> None:
+        """Forget the paddle estimate and read the emulator's sticky-action probability."""
+        frameskip = getattr(env.unwrapped, "_frameskip", ALE_FRAMESKIP)
+        if frameskip != ALE_FRAMESKIP:
+            raise ValueError(f"PongOracle models frameskip {ALE_FRAMESKIP}; the environment has {frameskip!r}")
+        self._sticky = sticky_action_probability(env)
+        self._hidden = None
+        self._drawn = 0.0
+        self._last_direction = 0
+
+    def observe(self, executed_action: int) -> None:
+        if executed_action not in DIRECTION:
+            raise ValueError(f"expected a Pong action in 0..5, got {executed_action!r}")
+        self._last_direction = DIRECTION[executed_action]
+
+    def act(self, env: gym.Env, observation: Any) -> int:
+        if self._sticky is None:
+            raise RuntimeError("PongOracle.act called before reset(env)")
+        r = ram(env)
+        paddle = float(r[51])
+        self._update_hidden(paddle)
+        ball_x, ball_y = float(r[49]), float(r[54])
+        vy, vx = signed_byte(r[56]), -signed_byte(r[58])
+        if ball_y != 0 and vx > 0 and ball_x <= HIT_X:
+            frames = max(math.ceil((HIT_X - ball_x) / vx), 1)
+            y_hit = reflect(ball_y + vy * frames)
+            n_steps = -(-frames // ALE_FRAMESKIP)
+            if n_steps <= self.lookahead_steps:
+                return self._best_plan_action(paddle, y_hit, frames, n_steps)
+            target = min((y_hit - aim for aim in STEEP_AIMS), key=lambda t: abs(t - self._hidden))
+        elif ball_y != 0 and vx < 0:
+            frames = (ball_x - OPPONENT_X) / -vx + (HIT_X - OPPONENT_X) / -vx
+            target = reflect(ball_y + vy * frames) - PADDLE_CENTRE
+        else:
+            target = HOME
+        # One decision moves the hidden paddle 4 * 5.75 = 23: press only if that gets closer.
+        half_move = 2.0 * PADDLE_SPEED
+        if target < self._hidden - half_move:
+            return UP
+        if target > self._hidden + half_move:
+            return DOWN
+        return NOOP
+
+    def _update_hidden(self, paddle: float) -> None:
+        if self._hidden is None:
+            self._hidden = paddle
+        else:
+            predicted, hidden = paddle_after(self._drawn, self._hidden, (self._last_direction,), 4)
+            if PADDLE_MIN < paddle < PADDLE_MAX:  # at the ends the drawn paddle says nothing
+                hidden += OBSERVATION_GAIN * (paddle - predicted)
+            self._hidden = min(PADDLE_MAX, max(PADDLE_MIN, hidden))
+        self._drawn = paddle
+
+    def _best_plan_action(self, paddle: float, y_hit: float, frames: int, n_steps: int) -> int:
+        plans, index, weight, per_frame = _plan_outcomes(n_steps, self._last_direction, frames, round(self._sticky, 6))
+        drawn = np.full(len(weight), paddle)
+        hidden = np.full(len(weight), self._hidden)
+        for f in range(frames):
+            hidden = np.clip(hidden + PADDLE_SPEED * per_frame[:, f], PADDLE_MIN, PADDLE_MAX)
+            if f % 2 == 0:
+                drawn = np.floor((drawn + hidden) / 2.0)
+        offset = y_hit - drawn
+        hit = (offset >= HIT_WINDOW[0]) & (offset <= HIT_WINDOW[1])
+        steep = np.zeros_like(hit)
+        for lo, hi in STEEP_WINDOWS:
+            steep |= (offset >= lo) & (offset <= hi)
+        value = np.bincount(index, weights=weight * (steep - self.miss_weight * ~hit), minlength=len(plans))
+        value -= self.press_cost * np.array([sum(map(abs, plan)) for plan in plans])
+        return ACTION_OF_DIRECTION[plans[int(np.argmax(value))][0]]
+
+
+PONG = Task(
+    name="pong",
+    env_id="ALE/Pong-v5",
+    env_kwargs={
+        "obs_type": "ram",
+        "frameskip": ALE_FRAMESKIP,
+        "repeat_action_probability": STICKY_ACTIONS,
+        "full_action_space": False,
+    },
+    people_env_kwargs={"repeat_action_probability": 0.0},
+    observation_kind="ram",
+    action_names=("no-op", "fire", "up", "down", "up+fire", "down+fire"),
+    key_map={
+        "up": UP,
+        "down": DOWN,
+        "space": FIRE,
+        key_combo("space", "up"): UP_FIRE,
+        key_combo("space", "down"): DOWN_FIRE,
+    },
+    gamepad_map={
+        "dpad_up": UP,
+        "dpad_down": DOWN,
+        "axis1-": UP,
+        "axis1+": DOWN,
+        "button_a": FIRE,
+    },
+    noop_action=NOOP,
+    decision_rate_hz=10.0,
+    max_episode_steps=27_000,
+    oracle_factory=PongOracle,
+    feedback_rate=0.1,
+    feedback_episodes=10,
+    description="Play Pong against the computer (right paddle, green): first to 21 points wins.",
+    instructions=(
+        "UP and DOWN move your paddle; no key keeps it still. The paddle lags a little behind "
+        "the keys. Hitting the ball with the paddle's edge sends it off at a steep angle."
+    ),
+)
