@@ -1,0 +1,35 @@
+"""``reproduce``: a table's Markdown and CSV agree with the stored runs; fig6 is drawn."""
+
+import json
+
+import numpy as np
+import pandas as pd
+from PIL import Image
+
+from experiments.metrics import convergence_episode, final_return
+from experiments.reproduce import reproduce_fig6, reproduce_table
+
+
+def test_table_rows_report_our_numbers_beside_the_papers(tmp_path):
+    path = reproduce_table("table1", tmp_path, seeds=2, episodes=2, rows=[15, 19], workers=1, progress=False)
+    text = path.read_text()
+    assert "| 15 | ICREATe | C+E | x |" in text and "| 19 | CEILing | C+E |  |" in text
+    assert "199.5" in text and "17.85" in text  # the paper's Returns
+    table = pd.read_csv(tmp_path / "table1.csv")
+    for number in (15, 19):
+        returns, episodes = [], []
+        for seed in range(2):
+            run = json.loads((tmp_path / "runs" / f"table1-{number}-seed{seed}.json").read_text())["episodes"]
+            teaching = np.array([e["return"] for e in run if e["teaching"]])
+            evaluation = np.array([e["return"] for e in run if not e["teaching"]])
+            returns.append(final_return(teaching, evaluation))
+            episodes.append(convergence_episode(teaching))
+        row = table[table.number == number].iloc[0]
+        assert row.return_mean == np.mean(returns) and row.episodes_mean == np.mean(episodes)
+        assert f"{np.mean(returns):.1f} ± {np.std(returns):.1f}" in text
+
+
+def test_fig6_is_a_png_plot(tmp_path):
+    path = reproduce_fig6(tmp_path, seeds=1, episodes=2, workers=1, progress=False)
+    with Image.open(path) as image:
+        assert image.format == "PNG" and image.size[0] > 600
