@@ -5,6 +5,10 @@ Per step: the oracle's action a_h for s_t, the agent's query at s_t
 Algorithm 3 (``agent.step``), the environment step with the executed action.
 The clock advances by the task's ``step_seconds`` per decision, so passive
 rewarding sees the same time as with a person at the task's decision rate.
+An episode cut by the task's step cap gets the ``info["truncation_penalty"]``
+that its environment reports (Skiing: 500 per unpassed gate, as the game
+charges missed gates at the finish), so a truncated run does not look better
+than a finished one.
 
 A run has ``feedback_episodes`` teaching episodes (the teacher gives feedback,
 the agent learns and updates at every episode end), then
@@ -170,13 +174,15 @@ def run_learning(spec: RunSpec, on_episode: Callable[[dict], None] | None = None
                     action = agent.step(obs, feedback, now).action
                 else:
                     action = agent.predict(obs).policy_action
-                obs, reward, terminated, truncated, _ = env.step(action)
+                obs, reward, terminated, truncated, info = env.step(action)
                 oracle.observe(action)
                 previous_oracle, previous_action = oracle_action, action
                 episode_return += float(reward)
                 steps += 1
                 now += task.step_seconds
                 done = terminated or truncated
+            if truncated and not terminated:  # e.g. Skiing's unpassed gates, as the game would charge them
+                episode_return += float(info.get("truncation_penalty", 0.0))
             record = {
                 "run": spec.key,
                 "task": spec.task,

@@ -18,7 +18,9 @@ Settings and why:
   scores about -9,000). `info["gates_remaining"]` (unpassed gates: missed
   plus not yet reached) is added at every step so that an experiment can
   charge `500 * gates_remaining` to truncated episodes if it wants comparable
-  returns.
+  returns; `info["truncation_penalty"]` is that charge, which the simulated-teacher
+  experiments add to a truncated episode's return (the unpassed gates counted as
+  missed).
 - Simulated teacher: feedback on 20% of the steps during the first 30
   episodes (about 110 feedback per expert-length episode; Skiing needs more
   episodes than CartPole because gates are rare events).
@@ -126,8 +128,12 @@ class GatesRemainingInfo(gym.Wrapper):
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         observation, reward, terminated, truncated, info = self.env.step(action)
         info["gates_remaining"] = bcd(ram(self.env)[107])
+        info["truncation_penalty"] = MISSED_GATE_PENALTY * info["gates_remaining"]
         return observation, reward, terminated, truncated, info
 
+
+MISSED_GATE_PENALTY = -500.0
+"""What the game charges per missed gate at the finish (5 s on its clock)."""
 
 SKIING = Task(
     name="skiing",

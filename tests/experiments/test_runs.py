@@ -120,3 +120,17 @@ def test_runs_go_to_the_study_store_once(tmp_path):
         assert [e.episode_return for e in episodes] == [e["return"] for e in results[0].episodes]
         assert [e.evaluation for e in episodes] == [False, False, True]
         assert episodes[0].corrections == results[0].episodes[0]["corrections"]
+
+
+def test_a_truncated_skiing_episode_is_charged_its_unpassed_gates(monkeypatch):
+    import dataclasses
+
+    import experiments.run as run_module
+
+    short = dataclasses.replace(run_module.get_task("skiing"), max_episode_steps=20)
+    monkeypatch.setattr(run_module, "get_task", lambda name: short)
+    spec = RunSpec("skiing", "ICREATe", 0, task_teacher("skiing", feedback_episodes=0), 1, FAST, "ski")
+    episode = run_learning(spec).episodes[0]
+    assert episode["steps"] == 20
+    # 20 decisions of the game clock (a few points each) plus 20 unpassed gates x -500
+    assert -10_000 - 20 * 40 < episode["return"] < -10_000

@@ -117,3 +117,4 @@ def test_skiing_reports_gates_remaining():
     assert info["gates_remaining"] == 20
     *_, info = env.step(0)
     assert info["gates_remaining"] == 20
+    assert info["truncation_penalty"] == -500.0 * 20  # every unpassed gate counted as missed
