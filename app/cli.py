@@ -123,7 +123,7 @@ def _run_simulate(args: argparse.Namespace) -> int:
 
 # ---------------------------------------------------------------- reproduce
 def _add_reproduce(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("target", help="table1, table2, table3, table4 or fig6")
+    parser.add_argument("target", help="table1, table2, table3, table4, fig6 or fig7")
     parser.add_argument("--seeds", type=_positive_int, default=5, help="seeds per row (default 5)")
     parser.add_argument("--episodes", type=_positive_int, help="teaching episodes per run (default: the task's)")
     parser.add_argument("--rows", help="comma-separated row numbers (default: all)")
@@ -133,7 +133,7 @@ def _add_reproduce(parser: argparse.ArgumentParser) -> None:
 
 
 def _run_reproduce(args: argparse.Namespace) -> int:
-    from experiments.reproduce import TARGETS, reproduce_fig6, reproduce_table
+    from experiments.reproduce import TARGETS, reproduce_fig6, reproduce_fig7, reproduce_table
 
     if args.target not in TARGETS:
         raise ValueError(f"unknown target {args.target!r}; expected one of: {', '.join(TARGETS)}")
@@ -145,8 +145,8 @@ def _run_reproduce(args: argparse.Namespace) -> int:
             raise ValueError(f"--rows expects comma-separated numbers such as 1,7,15, got {args.rows!r}") from None
     args.out.mkdir(parents=True, exist_ok=True)
     common = {"seeds": args.seeds, "episodes": args.episodes, "workers": args.workers, "ray_address": args.ray_address}
-    if args.target == "fig6":
-        path = reproduce_fig6(args.out, **common)
+    if args.target in ("fig6", "fig7"):
+        path = (reproduce_fig6 if args.target == "fig6" else reproduce_fig7)(args.out, **common)
     else:
         path = reproduce_table(args.target, args.out, rows=rows, **common)
         print(path.read_text())
@@ -154,9 +154,197 @@ def _run_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+# ------------------------------------------------------------ study and play
+def _scale(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {value}")
+    return value
+
+
+def _window(text: str) -> tuple[int, int]:
+    try:
+        width, height = (int(part) for part in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 1280x720, got {text!r}") from None
+    return width, height
+
+
+def _learner_setting(text: str) -> tuple[str, object]:
+    import ast
+
+    key, sep, raw = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE such as episode_update_steps=100, got {text!r}")
+    try:
+        value = ast.literal_eval(raw)
+    except (ValueError, SyntaxError):
+        value = raw
+    return key.strip(), value
+
+
+def _add_app_options(parser: argparse.ArgumentParser) -> None:
+    """Options of the desktop application shared by ``study`` and ``play``."""
+    group = parser.add_argument_group("window and time")
+    group.add_argument("--headless", action="store_true", help="SDL dummy video/audio drivers: no window, same code")
+    group.add_argument("--window", type=_window, default=(1280, 720), help="logical window size (default 1280x720)")
+    group.add_argument("--fullscreen", action="store_true", help="scale the window to the whole screen")
+    group.add_argument("--fps", type=_scale, default=60.0, help="display frames per second (default 60)")
+    group.add_argument(
+        "--time-scale",
+        type=_scale,
+        default=1.0,
+        help="app seconds per real second (e.g. 60: a 10-minute session passes in 10 s)",
+    )
+    group.add_argument(
+        "--clock",
+        choices=("wall", "stepped"),
+        help="wall: real time paced at --fps; stepped: each frame advances time-scale/fps "
+        "seconds, unpaced (default: stepped with --script, else wall)",
+    )
+    group.add_argument("--frame-limit", type=_positive_int, help="stop after N frames (as an interruption)")
+    group = parser.add_argument_group("teaching")
+    group.add_argument(
+        "--evaluation-episodes",
+        type=int,
+        default=3,
+        help="greedy episodes of the final policy after each session, off screen (default 3)",
+    )
+    group.add_argument("--evaluation-max-steps", type=_positive_int, help="cap of an evaluation episode")
+    group.add_argument(
+        "--learner",
+        type=_learner_setting,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="learner setting override for pilots and tests (recorded with each session); repeatable",
+    )
+    group.add_argument("--no-observations", action="store_true", help="do not store each step's observation")
+    group = parser.add_argument_group("scripted participant and screenshots")
+    group.add_argument("--script", action="store_true", help="a scripted participant instead of a person")
+    group.add_argument("--script-seed", type=int, default=0, help="seed of the scripted participant (default 0)")
+    group.add_argument("--mistake-rate", type=_share, default=0.2, help="share of the script's wrong feedback")
+    group.add_argument("--script-log", type=Path, help="write what the script pressed and answered (JSON)")
+    group.add_argument("--screenshots", type=Path, help="save the first frame of every new screen as PNG here")
+    group.add_argument(
+        "--screenshot-after",
+        type=_positive_int,
+        default=1,
+        help="take a screen's picture after it has been shown for N frames (default 1)",
+    )
+
+
+def _app_settings(args: argparse.Namespace, *, decision_rate: float | None = None, consent: str | None = None):
+    from app.settings import AppSettings, DisplaySettings, LiveSettings, RunSettings, ScriptSettings
+    from learner.settings import make_settings
+
+    overrides = tuple(args.learner)
+    make_settings(**dict(overrides))  # an unknown or invalid setting fails here, with the valid names
+    if args.evaluation_episodes < 0:
+        raise ValueError(f"--evaluation-episodes: expected a number >= 0, got {args.evaluation_episodes}")
+    width, height = args.window
+    return AppSettings(
+        display=DisplaySettings(width=width, height=height, fps=args.fps, fullscreen=args.fullscreen),
+        run=RunSettings(
+            clock=args.clock or ("stepped" if args.script else "wall"),
+            time_scale=args.time_scale,
+            frame_limit=args.frame_limit,
+            headless=args.headless,
+        ),
+        live=LiveSettings(
+            decision_rate_hz=decision_rate,
+            evaluation_episodes=args.evaluation_episodes,
+            evaluation_max_steps=args.evaluation_max_steps,
+            learner_overrides=overrides,
+            store_observations=not args.no_observations,
+        ),
+        script=ScriptSettings(seed=args.script_seed, mistake_rate=args.mistake_rate) if args.script else None,
+        screenshot_dir=args.screenshots,
+        screenshot_after_frames=args.screenshot_after,
+        consent_text=consent,
+    )
+
+
+def _finish_app_run(run, args: argparse.Namespace) -> None:
+    if args.script_log is not None and run.script is not None:
+        run.script.record.write(args.script_log)
+
+
+def _add_study(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--store", type=Path, help="the study's SQLite store (default studies/study.sqlite; created if missing)"
+    )
+    parser.add_argument(
+        "--config",
+        type=Path,
+        help="study configuration (TOML) for a new store; must match an "
+        "existing store's (default: studies/study.toml, created if missing)",
+    )
+    who = parser.add_mutually_exclusive_group()
+    who.add_argument("--participant", metavar="ID", help="start a new participant with this id")
+    who.add_argument("--new-participant", action="store_true", help="start a new participant with the next free id")
+    who.add_argument("--resume", metavar="ID", help="continue a participant where they stopped")
+    parser.add_argument("--consent-text", type=Path, help="a text file with the consent form to show")
+    _add_app_options(parser)
+
+
+def _run_study(args: argparse.Namespace) -> int:
+    from app.runner import run_study
+    from app.study import ParticipantRequest, describe_exit
+
+    consent = args.consent_text.read_text(encoding="utf-8") if args.consent_text else None
+    settings = _app_settings(args, consent=consent)
+    request = ParticipantRequest(new_id=args.participant, generate=args.new_participant, resume_id=args.resume)
+    run = run_study(settings, store_path=args.store, config_path=args.config, request=request)
+    _finish_app_run(run, args)
+    print(describe_exit(run.store_path, run.participant_id, run.reason))
+    return 0
+
+
+def _add_play(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--task", default="skiing", help="task name (default skiing)")
+    parser.add_argument("--condition", default="EAQPR", help="learner condition (PL, EQ, AQ, EAQ, EAQPR, ICREATe...)")
+    parser.add_argument("--seed", type=int, default=0, help="agent seed (environments get child seeds)")
+    parser.add_argument("--minutes", type=_scale, help="session length (default: until Escape)")
+    parser.add_argument("--participant", default="demo", help="participant id to file the session under")
+    parser.add_argument("--store", type=Path, default=Path("studies/play.sqlite"), help="store (created if missing)")
+    parser.add_argument("--decision-rate", type=_scale, help="decisions per second (default: the task's)")
+    _add_app_options(parser)
+
+
+def _run_play(args: argparse.Namespace) -> int:
+    from app.play import PlayRequest
+    from app.runner import run_play
+
+    if args.seed < 0:
+        raise ValueError(f"--seed: expected a number >= 0, got {args.seed}")
+    settings = _app_settings(args, decision_rate=args.decision_rate)
+    request = PlayRequest(args.condition, args.seed, args.minutes, args.participant, args.store)
+    run = run_play(settings, request, args.task)
+    _finish_app_run(run, args)
+    print(f"icreate play: {run.reason}; session stored in {run.store_path}")
+    return 0
+
+
 COMMANDS: list[Command] = [
     Command("simulate", "learning runs with a simulated teacher", _add_simulate, _run_simulate),
     Command("reproduce", "reproduce a table or figure of the paper", _add_reproduce, _run_reproduce),
+    Command(
+        "study",
+        "run the user study app (setup, consent, practice, five sessions, questionnaires)",
+        _add_study,
+        _run_study,
+    ),
+    Command("play", "free teaching with the study's screen and keys, without the protocol", _add_play, _run_play),
+    Command(
+        "analyze",
+        "experimenter analysis of a study store: completeness, Table 5, statistics, figures",
+        lambda parser: __import__("data.analysis.command", fromlist=["add_arguments"]).add_arguments(parser),
+        lambda args: __import__("data.analysis.command", fromlist=["run"]).run(args),
+    ),
 ]
 
 

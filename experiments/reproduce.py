@@ -5,7 +5,8 @@ Runs every row of a table over the seeds (see ``experiments.sweep``), then write
 beside the paper's, with the definitions of ``experiments.metrics``; and
 ``<out>/<table>.csv`` with the same numbers. ``fig6`` plots the uncertain-state
 ratios per episode of ICREATe on CartPole with and without mistakes in AQ
-(the runs of Table 1 rows 15 and 16, reused if they exist).
+(the runs of Table 1 rows 15 and 16, reused if they exist). ``fig7`` plots the
+normalised objective over teaching time of ICREATe on the MuJoCo robot tasks.
 """
 
 from __future__ import annotations
@@ -16,12 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
-from experiments.metrics import convergence_episode, final_return
+from experiments.metrics import convergence_episode, final_return, trailing_mean
 from experiments.run import RunResult, RunSpec, task_teacher
 from experiments.sweep import run_sweep
 from experiments.tables import TABLE1, TABLES, Table, TableRow
 
-TARGETS = (*TABLES, "fig6")
+TARGETS = (*TABLES, "fig6", "fig7")
+
+ROBOT_TASKS = ("box_pushing", "goalkeeper", "pendulum_1d", "pendulum_2d")
+"""The MuJoCo versions of the paper's robot tasks (Sect. 4.1.3, Fig. 7)."""
 
 
 def row_spec(table: Table, row: TableRow, seed: int, *, episodes: int | None, evaluation_episodes: int) -> RunSpec:
@@ -184,6 +188,74 @@ def reproduce_fig6(
     figure.suptitle(f"ICREATe on CartPole, teacher wrong 40% of the time ({seeds} seeds)")
     figure.tight_layout()
     path = Path(out_dir) / "fig6.png"
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+    return path
+
+
+def normalised_objective(task: str, episode_return: float, steps: int, cap: int) -> float:
+    """Fig. 7's objective in [0, 1]: success (box pushing, goalkeeper: the return is 1 on success),
+    or for the pendulums 1 - time to stop / episode cap (0 = never stopped)."""
+    if task.startswith("pendulum"):
+        stopped = steps < cap
+        return 1.0 - steps / cap if stopped else 0.0
+    return float(episode_return > 0.5)
+
+
+def reproduce_fig7(
+    out_dir: Path | str,
+    *,
+    seeds: int = 3,
+    episodes: int | None = None,
+    workers: int | None = None,
+    ray_address: str | None = None,
+    progress: bool = True,
+) -> Path:
+    """Fig. 7 in simulation: ICREATe taught by an expert simulated teacher on each robot task.
+
+    The paper's robot experiments had an expert teacher with a gamepad, so the
+    simulated teacher here gives corrections only and makes no mistakes
+    (``mistake_rate`` 0); everything else is the task's default.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from tasks import get_task
+
+    overrides = {"correction_share": 1.0, "mistake_rate": 0.0}
+    if episodes is not None:
+        overrides["feedback_episodes"] = episodes
+    specs = [
+        RunSpec(task, "ICREATe", seed, task_teacher(task, **overrides), 5, label=f"fig7-{task}")
+        for task in ROBOT_TASKS
+        for seed in range(seeds)
+    ]
+    results = run_sweep(specs, out_dir, workers=workers, ray_address=ray_address, progress=progress)
+    figure, axis = plt.subplots(figsize=(7, 4))
+    for i, task_name in enumerate(ROBOT_TASKS):
+        task = get_task(task_name)
+        curves, minutes = [], []
+        for result in results[i * seeds : (i + 1) * seeds]:
+            teaching = [e for e in result.episodes if e["teaching"]]
+            values = [
+                normalised_objective(task_name, e["return"], e["steps"], task.max_episode_steps) for e in teaching
+            ]
+            curves.append(trailing_mean(np.asarray(values, dtype=float)))
+            minutes.append(np.array([e["sim_seconds"] for e in teaching]) / 60.0)
+        grid = np.linspace(0.0, min(m[-1] for m in minutes), 60)
+        resampled = np.array([np.interp(grid, m, c) for m, c in zip(minutes, curves, strict=True)])
+        axis.plot(grid, resampled.mean(0), label=task_name.replace("_", " "))
+        axis.fill_between(grid, resampled.min(0), resampled.max(0), alpha=0.15)
+    axis.set_xlabel("teaching time (simulated minutes)")
+    axis.set_ylabel("normalised objective (5-episode mean)")
+    axis.set_ylim(-0.05, 1.05)
+    axis.grid(alpha=0.3)
+    axis.legend()
+    axis.set_title(f"ICREATe on the MuJoCo robot tasks, expert simulated teacher ({seeds} seeds)")
+    figure.tight_layout()
+    path = Path(out_dir) / "fig7.png"
     figure.savefig(path, dpi=120)
     plt.close(figure)
     return path

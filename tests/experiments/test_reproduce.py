@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pandas as pd
+import pytest
 from PIL import Image
 
 from experiments.metrics import convergence_episode, final_return
@@ -33,3 +34,22 @@ def test_fig6_is_a_png_plot(tmp_path):
     path = reproduce_fig6(tmp_path, seeds=1, episodes=2, workers=1, progress=False)
     with Image.open(path) as image:
         assert image.format == "PNG" and image.size[0] > 600
+
+
+def test_fig7_objective_normalisation():
+    from experiments.reproduce import normalised_objective
+
+    assert normalised_objective("goalkeeper", 1.0, 20, 60) == 1.0
+    assert normalised_objective("box_pushing", 0.0, 1200, 1200) == 0.0
+    assert normalised_objective("pendulum_1d", -5.0, 50, 200) == 0.75  # stopped after 5 s of a 20 s cap
+    assert normalised_objective("pendulum_2d", -20.0, 200, 200) == 0.0  # never stopped
+
+
+@pytest.mark.slow
+def test_fig7_plots_every_robot_task(tmp_path):
+    from experiments.reproduce import reproduce_fig7
+
+    path = reproduce_fig7(tmp_path, seeds=1, episodes=2, workers=1, progress=False)
+    with Image.open(path) as image:
+        assert image.format == "PNG"
+    assert len(list((tmp_path / "runs").glob("fig7-*.json"))) == 4
