@@ -1,0 +1,669 @@
+"""The experimenter's report of a study store: ``analyze`` (pure), ``write_report`` (files), ``run_analysis`` (both).
+
+``report.md`` holds, in order: problems (if any), the completeness report
+(participants, the conditions each finished, redone phases, excluded data and
+why), Table 5 (mean +- SD per condition, best marked), the within-subject tests
+(Friedman with Kendall's W, who dropped out, pairwise Wilcoxon with Holm), order
+effects (Friedman across positions, means by position), the figures, the list of
+files and the method. Every table of the report is written as a CSV under
+``tables/`` and every figure as a PNG under ``figures/`` with the CSV it draws.
+Output files are derived data: they are replaced on every run, and files of an
+earlier run that this run does not produce are removed (only names this module writes).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from data.analysis import figures
+from data.analysis.completeness import condition_status, participant_summary, redone_phases
+from data.analysis.errors import AnalysisError
+from data.analysis.measures import Measure, available_measures
+from data.analysis.study import StudyData, load_study
+from data.analysis.table5 import Table5, table5
+from data.analysis.timeseries import (
+    FEEDBACK_SERIES,
+    check_bin_seconds,
+    condition_curves,
+    episode_times,
+    feedback_rate_by_session,
+    learning_curve_by_session,
+    uncertain_ratio_by_session,
+)
+from data.analysis.within import (
+    MIN_COMPLETE,
+    MeasureTests,
+    condition_tests,
+    dropouts_frame,
+    friedman_frame,
+    position_means,
+    position_tests,
+    wilcoxon_frame,
+)
+from data.exports import DEFAULT_LAST_EPISODES
+from data.store import StudyStore
+
+DEFAULT_BIN_SECONDS = 60.0
+TABLES = (
+    "participants",
+    "conditions",
+    "redone_phases",
+    "exclusions",
+    "measures",
+    "table5",
+    "friedman",
+    "dropouts",
+    "wilcoxon",
+    "position_friedman",
+    "position_means",
+    "uncertain_ratio",
+    "uncertain_ratio_sessions",
+    "feedback_rate",
+    "feedback_rate_sessions",
+    "learning_curve",
+    "learning_curve_sessions",
+    "learning_curve_episodes",
+)
+FIGURES = ("uncertain_ratio", "feedback_rate", "learning_curves", "questionnaires", "objective_measures")
+UNCERTAINTY_TITLES = {"epistemic": "epistemic (u_e > th_e)", "aleatoric": "aleatoric (u_a > th_a)", "any": "either"}
+FEEDBACK_TITLES = {
+    "corrections": "corrections",
+    "rewards": "rewards",
+    "punishments": "punishments",
+    "passive_rewards": "passive rewards",
+    "queries": "queries",
+}
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """Every result of the report, computed from a ``StudyData`` without touching files."""
+
+    data: StudyData
+    bin_seconds: float
+    status: pd.DataFrame
+    """``completeness.condition_status``."""
+    participants: pd.DataFrame
+    """``completeness.participant_summary``."""
+    redone: pd.DataFrame
+    table5: Table5
+    tests: tuple[MeasureTests, ...]
+    position_tests: tuple[MeasureTests, ...]
+    position_means: pd.DataFrame
+    uncertain_sessions: pd.DataFrame
+    uncertain_curves: pd.DataFrame
+    feedback_sessions: pd.DataFrame
+    feedback_curves: pd.DataFrame
+    episode_times: pd.DataFrame
+    learning_sessions: pd.DataFrame
+    learning_curves: pd.DataFrame
+    problems: tuple[str, ...]
+
+    @property
+    def measure_rows(self) -> tuple[Measure, ...]:
+        """The measures of the study (rows of Table 5)."""
+        return tuple(row.measure for row in self.table5.rows)
+
+    @property
+    def complete_participants(self) -> tuple[str, ...]:
+        """Participants who finished every condition."""
+        done = self.participants[self.participants["complete"].astype(bool)]
+        return tuple(done["participant_id"])
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        """Every CSV of the report by name (``TABLES``)."""
+        return {
+            "participants": self.participants,
+            "conditions": self.status,
+            "redone_phases": self.redone,
+            "exclusions": self.data.exclusions,
+            "measures": self.data.measures,
+            "table5": self.table5.frame(),
+            "friedman": friedman_frame(self.tests),
+            "dropouts": dropouts_frame(self.tests),
+            "wilcoxon": wilcoxon_frame(self.tests),
+            "position_friedman": friedman_frame(self.position_tests),
+            "position_means": self.position_means,
+            "uncertain_ratio": self.uncertain_curves,
+            "uncertain_ratio_sessions": self.uncertain_sessions,
+            "feedback_rate": self.feedback_curves,
+            "feedback_rate_sessions": self.feedback_sessions,
+            "learning_curve": self.learning_curves,
+            "learning_curve_sessions": self.learning_sessions,
+            "learning_curve_episodes": self.episode_times,
+        }
+
+
+def _problems(data: StudyData, participants: pd.DataFrame) -> tuple[str, ...]:
+    problems = list(data.problems)
+    complete = participants.loc[participants["complete"].astype(bool), "participant_id"].tolist()
+    if data.conditions and len(complete) < MIN_COMPLETE:
+        who = f" ({', '.join(complete)})" if complete else ""
+        problems.append(
+            f"statistics need at least {MIN_COMPLETE} complete participants (every condition finished); "
+            f"the study has {len(complete)}{who}: no Friedman or Wilcoxon tests for the study as a whole"
+        )
+    return tuple(problems)
+
+
+def analyze(data: StudyData, *, bin_seconds: float = DEFAULT_BIN_SECONDS) -> Analysis:
+    """Completeness, Table 5, the within-subject tests, order effects and the curves of a study."""
+    bin_seconds = check_bin_seconds(bin_seconds)
+    conditions = data.conditions
+    status = condition_status(data.scores, data.phases, data.forms, data.questionnaires)
+    people = participant_summary(data.participants, status, conditions)
+    rows = available_measures(data.measures.columns)
+    expected = tuple(people["participant_id"])
+    sessions = data.analysed_sessions
+    uncertain = uncertain_ratio_by_session(data.steps, data.episodes, sessions, bin_seconds)
+    feedback = feedback_rate_by_session(data.steps, sessions, bin_seconds)
+    episodes = episode_times(data.steps, data.episodes, sessions)
+    learning = learning_curve_by_session(episodes, sessions, bin_seconds)
+    return Analysis(
+        data=data,
+        bin_seconds=bin_seconds,
+        status=status,
+        participants=people,
+        redone=redone_phases(data.phases),
+        table5=table5(data.measures, conditions, rows),
+        tests=condition_tests(data.measures, conditions, rows, expected) if conditions else (),
+        position_tests=position_tests(data.measures, len(conditions), rows, expected) if conditions else (),
+        position_means=position_means(data.measures, len(conditions), rows),
+        uncertain_sessions=uncertain,
+        uncertain_curves=condition_curves(uncertain, conditions),
+        feedback_sessions=feedback,
+        feedback_curves=condition_curves(feedback, conditions),
+        episode_times=episodes,
+        learning_sessions=learning,
+        learning_curves=condition_curves(learning, conditions),
+        problems=_problems(data, people),
+    )
+
+
+# ---------------------------------------------------------------------- Markdown helpers
+def fmt(value: object, digits: int = 2) -> str:
+    """A number with ``digits`` decimals; '–' for a missing value."""
+    if value is None or value is pd.NA:
+        return "–"
+    number = float(value)  # type: ignore[arg-type]
+    return "–" if math.isnan(number) else f"{number:.{digits}f}"
+
+
+def fmt_p(p: object) -> str:
+    """A p-value with three decimals, '< 0.001' below that; '–' when missing."""
+    if p is None or p is pd.NA or math.isnan(float(p)):  # type: ignore[arg-type]
+        return "–"
+    return "< 0.001" if float(p) < 0.001 else f"{float(p):.3f}"  # type: ignore[arg-type]
+
+
+def duration(seconds: float) -> str:
+    """'2 min' for whole minutes, else '45 s' (or '7.5 s')."""
+    return f"{seconds / 60:g} min" if seconds % 60 == 0 else f"{seconds:g} s"
+
+
+def fmt_mean_sd(mean: float, sd: float, digits: int = 2) -> str:
+    """'mean ± SD' ('mean' alone without an SD; '–' without a mean)."""
+    if math.isnan(mean):
+        return "–"
+    return fmt(mean, digits) if math.isnan(sd) else f"{fmt(mean, digits)} ± {fmt(sd, digits)}"
+
+
+def _cell(text: object) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def markdown_table(headers: Sequence[str], rows: Sequence[Sequence[object]]) -> list[str]:
+    """A GitHub-flavoured Markdown table (pipes in cells escaped)."""
+    lines = ["| " + " | ".join(_cell(h) for h in headers) + " |", "|" + "---|" * len(headers)]
+    lines += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in rows]
+    return lines
+
+
+# ---------------------------------------------------------------------- report sections
+def _header(analysis: Analysis) -> list[str]:
+    data = analysis.data
+    meta = data.metadata
+    lines = [f"# Study analysis: {data.study_name or 'no study configuration'}", ""]
+    facts = [f"store `{data.store_path}`"]
+    for key, label in (
+        ("schema_version", "schema"),
+        ("config_hash", "configuration"),
+        ("package_version", "package"),
+        ("git_commit", "commit"),
+    ):
+        if meta.get(key):
+            facts.append(f"{label} `{meta[key]}`")
+    lines.append("; ".join(facts) + ".")
+    if data.conditions:
+        lines += [
+            "",
+            f"Conditions (configuration order): {', '.join(data.conditions)}; questionnaires: "
+            f"{', '.join(data.questionnaires)}; sessions of {fmt(data.session_minutes, 0)} min.",
+        ]
+    if analysis.problems:
+        lines += ["", "**Problems**", ""] + [f"- {p}" for p in analysis.problems]
+    return lines
+
+
+def _completeness(analysis: Analysis) -> list[str]:
+    people, status, conditions = analysis.participants, analysis.status, analysis.data.conditions
+    counts = people["status"].value_counts().to_dict() if not people.empty else {}
+    lines = ["", "## 1. Completeness", ""]
+    lines.append(
+        f"{len(people)} participant(s) ({', '.join(f'{n} {s}' for s, n in sorted(counts.items())) or 'none'}); "
+        f"{len(analysis.complete_participants)} finished every condition "
+        f"({', '.join(analysis.complete_participants) or 'none'})."
+    )
+    lines += ["", "### Participants", ""]
+    if people.empty:
+        lines.append("_No participants._")
+    else:
+        lines += markdown_table(
+            ["Participant", "Index", "Order", "Status", "Finished", "Not finished"],
+            [
+                [
+                    p.participant_id,
+                    p.participant_index,
+                    p.order_id,
+                    p.status + (f" ({p.withdraw_reason})" if p.withdraw_reason else ""),
+                    p.finished_conditions or "–",
+                    p.not_finished or "–",
+                ]
+                for p in people.itertuples(index=False)
+            ],
+        )
+        lines += [
+            "",
+            "### Conditions per participant",
+            "",
+            "✓ = session and every questionnaire completed; otherwise the state of what is missing.",
+            "",
+        ]
+        matrix = []
+        for pid in people["participant_id"]:
+            mine = status[status["participant_id"] == pid].set_index("condition")
+            cells = []
+            for c in conditions:
+                if c not in mine.index:
+                    cells.append("not assigned")
+                    continue
+                row = mine.loc[c]
+                if row["finished"]:
+                    cells.append(f"✓ (pos. {int(row['position'])})")
+                elif row["session_status"] != "completed":
+                    cells.append(f"session {row['session_status']}")
+                else:
+                    cells.append(f"missing: {row['questionnaires_missing'] or 'phases'}")
+            matrix.append([pid, *cells])
+        lines += markdown_table(["Participant", *conditions], matrix)
+    lines += ["", "### Redone phases", ""]
+    if analysis.redone.empty:
+        lines.append("_No phase was begun more than once._")
+    else:
+        lines += markdown_table(
+            ["Participant", "Phase", "Attempts", "Completed"],
+            [
+                [r.participant_id, r.phase_id, r.attempts, "yes" if r.completed else "no"]
+                for r in analysis.redone.itertuples(index=False)
+            ],
+        )
+    lines += ["", "### Excluded data", ""]
+    excluded = analysis.data.exclusions
+    if excluded.empty:
+        lines.append("_Nothing stored is left out._")
+    else:
+        lines += markdown_table(
+            ["Participant", "Condition", "What", "Why"],
+            [[r.participant_id, r.condition or "–", r.item, r.reason] for r in excluded.itertuples(index=False)],
+        )
+    return lines
+
+
+def _table5(analysis: Analysis) -> list[str]:
+    t5 = analysis.table5
+    lines = ["", "## 2. Results per condition (Table 5)", ""]
+    if not t5.conditions:
+        return [*lines, "_No conditions._"]
+    lines.append(
+        "Mean ± SD over the participants with a value (n differs between cells when data are missing; "
+        "then n is shown). **Bold**: best condition of the row (higher is better for SUS, acceptance and "
+        "performance; lower for the TLX scales and the teacher's feedback; passive rewards and queries are not "
+        "marked)."
+    )
+    lines.append("")
+    table_rows = []
+    for row in t5.rows:
+        ns = {cell.n for cell in row.cells}
+        cells = []
+        for condition, cell in zip(t5.conditions, row.cells, strict=True):
+            text = fmt_mean_sd(cell.mean, cell.sd)
+            if condition in row.best:
+                text = f"**{text}**"
+            if len(ns) > 1:
+                text += f" (n={cell.n})"
+            cells.append(text)
+        n_text = str(ns.pop()) if len(ns) == 1 else "see cells"
+        table_rows.append([row.measure.group, row.measure.label, *cells, n_text, str(row.measure.direction)])
+    lines += markdown_table(["", "Measure", *t5.conditions, "n", "better"], table_rows)
+    sources = analysis.data.measures["performance_source"].value_counts().to_dict()
+    lines += [
+        "",
+        "Performance: mean return of the session's evaluation episodes "
+        f"({sources.get('evaluation', 0)} session(s)), else of its last {analysis.data.last_episodes} episodes "
+        f"({sources.get('last_episodes', 0)} session(s); `data.exports.session_performance`). Feedback instances = "
+        "corrections + rewards + punishments, counted raw over the session (Sect. 4.1.2).",
+    ]
+    return lines
+
+
+def _tests(analysis: Analysis) -> list[str]:
+    conditions = analysis.data.conditions
+    lines = ["", "## 3. Within-subject statistics", ""]
+    lines.append(
+        f"Friedman test across the {len(conditions)} conditions over complete blocks (participants with a value "
+        f"in every condition), Kendall's W = χ² / (N (k − 1)); then two-sided Wilcoxon signed-rank tests of every "
+        f"pair on the same participants, Holm-adjusted within each measure. A test needs at least {MIN_COMPLETE} "
+        "complete participants."
+    )
+    if not analysis.tests:
+        return [*lines, "", "_No tests: the study has no conditions._"]
+    lines += ["", "### Friedman tests", ""]
+    rows = []
+    for t in analysis.tests:
+        f = t.friedman
+        ranks = " / ".join(fmt(r) for r in f.mean_ranks) if f else "–"
+        rows.append(
+            [
+                t.measure.label,
+                t.blocks.n,
+                fmt(f.chi2 if f else math.nan),
+                f.df if f else "–",
+                fmt_p(f.p_value if f else math.nan),
+                fmt(f.kendalls_w if f else math.nan, 3),
+                ranks,
+                len(t.blocks.dropouts),
+                t.note or "",
+            ]
+        )
+    lines += markdown_table(
+        ["Measure", "N", "χ²", "df", "p", "W", f"mean ranks ({' / '.join(conditions)})", "dropped", "note"], rows
+    )
+    lines += ["", "### Participants left out of the tests", ""]
+    dropouts = dropouts_frame(analysis.tests)
+    if dropouts.empty:
+        lines.append("_Every participant has every value: nobody is left out._")
+    else:
+        n_measures = len(analysis.tests)
+        grouped = []
+        for (pid, missing), group in dropouts.groupby(["participant_id", "missing"], sort=False):
+            labels = group["label"].tolist()
+            grouped.append([pid, missing, "all measures" if len(labels) == n_measures else ", ".join(labels)])
+        lines += markdown_table(["Participant", "Missing", "Left out of"], grouped)
+    lines += ["", "### Pairwise Wilcoxon signed-rank tests (Holm-adjusted p)", ""]
+    pairs = wilcoxon_frame(analysis.tests)
+    if pairs.empty:
+        lines.append("_No pairwise tests (too few complete participants)._")
+    else:
+        names = list(dict.fromkeys(f"{a}–{b}" for a, b in zip(pairs["first"], pairs["second"], strict=True)))
+        matrix = []
+        for _, group in pairs.groupby("measure", sort=False):
+            by_pair = {f"{a}–{b}": p for a, b, p in zip(group["first"], group["second"], group["p_holm"], strict=True)}
+            cells = [fmt_p(by_pair.get(n, math.nan)) + (" *" if by_pair.get(n, 1.0) < 0.05 else "") for n in names]
+            matrix.append([group["label"].iloc[0], group["n"].iloc[0], *cells])
+        lines += markdown_table(["Measure", "N", *names], matrix)
+        lines += [
+            "",
+            "\\* p < 0.05 after Holm's correction. W+, W−, unadjusted p, the method and the rank-biserial "
+            "effect size of every pair: [tables/wilcoxon.csv](tables/wilcoxon.csv).",
+        ]
+    return lines
+
+
+def _order_effects(analysis: Analysis) -> list[str]:
+    k = len(analysis.data.conditions)
+    lines = ["", "## 4. Order effects", ""]
+    if not analysis.position_tests:
+        return [*lines, "_No conditions._"]
+    lines.append(
+        "The same Friedman test with the position in the participant's order (1 = first condition taught) in place "
+        "of the condition: a difference here is a learning or fatigue effect, which the Williams design balances "
+        "but does not remove."
+    )
+    lines += ["", "### Friedman tests across positions", ""]
+    rows = []
+    for t in analysis.position_tests:
+        f = t.friedman
+        rows.append(
+            [
+                t.measure.label,
+                t.blocks.n,
+                fmt(f.chi2 if f else math.nan),
+                fmt_p(f.p_value if f else math.nan),
+                fmt(f.kendalls_w if f else math.nan, 3),
+                t.note or "",
+            ]
+        )
+    lines += markdown_table(["Measure", "N", "χ²", "p", "W", "note"], rows)
+    lines += ["", "### Means by position", ""]
+    means = analysis.position_means
+    table_rows = []
+    for _, group in means.groupby("measure", sort=False):
+        cells = [fmt_mean_sd(m, s) for m, s in zip(group["mean"], group["sd"], strict=True)]
+        table_rows.append([group["label"].iloc[0], *cells])
+    lines += markdown_table(["Measure", *[f"position {p}" for p in range(1, k + 1)]], table_rows)
+    return lines
+
+
+def _figure(
+    lines: list[str], written: dict[str, Path | None], name: str, caption: str, tables: Sequence[str], missing: str
+) -> None:
+    path = written.get(name)
+    links = ", ".join(f"[tables/{t}.csv](tables/{t}.csv)" for t in tables)
+    if path is None:
+        lines += [f"_{missing}_ (data: {links})", ""]
+    else:
+        lines += [f"![{caption}](figures/{path.name})", "", f"{caption} Data: {links}.", ""]
+
+
+def _figures(analysis: Analysis, written: dict[str, Path | None]) -> list[str]:
+    lines = [
+        "",
+        "## 5. Figures",
+        "",
+        f"Time bins of {duration(analysis.bin_seconds)} of session time; lines are means over the "
+        "sessions of a condition with data in the bin, bands ± 1 SD.",
+        "",
+    ]
+    lines += ["### Uncertain-state ratio over session time", ""]
+    _figure(
+        lines,
+        written,
+        "uncertain_ratio",
+        "Share of steps whose uncertainty exceeded the agent's threshold (from each episode's uncertain "
+        "ratios, weighted by steps), as in the paper's Fig. 6/7.",
+        ["uncertain_ratio", "uncertain_ratio_sessions"],
+        "No steps of teaching episodes: no curve.",
+    )
+    lines += ["### Feedback per minute by kind", ""]
+    _figure(
+        lines,
+        written,
+        "feedback_rate",
+        "Corrections, rewards, punishments, passive rewards and queries per minute of session time.",
+        ["feedback_rate", "feedback_rate_sessions"],
+        "No steps: no curve.",
+    )
+    lines += ["### Learning curves", ""]
+    _figure(
+        lines,
+        written,
+        "learning_curves",
+        "Teaching-episode returns at the time each episode ended: every session (thin) and the binned mean (thick).",
+        ["learning_curve", "learning_curve_sessions", "learning_curve_episodes"],
+        "No teaching episodes: no curve.",
+    )
+    lines += ["### Questionnaire scores per condition", ""]
+    _figure(
+        lines,
+        written,
+        "questionnaires",
+        "SUS, acceptance and raw TLX scores: box plots with every participant's value.",
+        ["measures"],
+        "No questionnaire answers: no figure.",
+    )
+    lines += ["### Objective measures per condition", ""]
+    _figure(
+        lines,
+        written,
+        "objective_measures",
+        "Performance and feedback counts per session.",
+        ["measures"],
+        "No analysed sessions: no figure.",
+    )
+    return lines
+
+
+def _files(tables: Sequence[str], written: dict[str, Path | None]) -> list[str]:
+    lines = ["", "## Files", ""]
+    lines += [f"- [tables/{name}.csv](tables/{name}.csv)" for name in tables]
+    lines += [f"- [figures/{p.name}](figures/{p.name})" for p in written.values() if p is not None]
+    return lines
+
+
+def _method(analysis: Analysis) -> list[str]:
+    return [
+        "",
+        "## Method",
+        "",
+        "- Data: the latest completed teaching session of each participant x condition and the latest form of each "
+        "questionnaire (`data.exports.scores_table`); sessions that were not completed give no counts or "
+        "performance; simulated participants and practice are not analysed (see Excluded data).",
+        "- Scores: SUS (Brooke 1996) 0-100; acceptance (Van der Laan et al. 1997) Usefulness and Satisfying -2..+2; "
+        "raw TLX (Hart 2006) six scales 0-100 and their plain mean.",
+        "- Wilcoxon method per pair: exact null distribution without ties or zero differences (n ≤ 50), exhaustive "
+        "permutation with ties or zeros (n ≤ 13), else the tie-corrected normal approximation; zero differences "
+        "are dropped (Wilcoxon's rule).",
+        f"- Curves: session time from each session's first decision, bins of {duration(analysis.bin_seconds)}.",
+    ]
+
+
+def render_markdown(analysis: Analysis, written: dict[str, Path | None]) -> str:
+    """The text of report.md; ``written`` maps figure names to their files (None: not drawn)."""
+    lines = _header(analysis)
+    lines += _completeness(analysis)
+    lines += _table5(analysis)
+    lines += _tests(analysis)
+    lines += _order_effects(analysis)
+    lines += _figures(analysis, written)
+    lines += _files(TABLES, written)
+    lines += _method(analysis)
+    return "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------------- writing
+def draw_figures(analysis: Analysis, directory: Path) -> dict[str, Path | None]:
+    """Every figure of ``FIGURES`` into ``directory`` (None for those without data)."""
+    conditions = analysis.data.conditions
+    subjective = [m for m in analysis.measure_rows if m.group == "subjective"]
+    objective = [m for m in analysis.measure_rows if m.group == "objective"]
+    return {
+        "uncertain_ratio": figures.plot_curves(
+            analysis.uncertain_curves,
+            conditions,
+            UNCERTAINTY_TITLES,
+            ylabel="uncertain-state ratio",
+            title="Uncertain-state ratio over session time",
+            path=directory / "uncertain_ratio.png",
+        ),
+        "feedback_rate": figures.plot_curves(
+            analysis.feedback_curves,
+            conditions,
+            {s: FEEDBACK_TITLES[s] for s in FEEDBACK_SERIES},
+            ylabel="per minute",
+            title="Feedback per minute by kind",
+            path=directory / "feedback_rate.png",
+        ),
+        "learning_curves": figures.plot_learning_curves(
+            analysis.episode_times, analysis.learning_curves, conditions, path=directory / "learning_curves.png"
+        ),
+        "questionnaires": figures.plot_distributions(
+            analysis.data.measures,
+            conditions,
+            subjective,
+            title="Questionnaire scores per condition",
+            path=directory / "questionnaires.png",
+        )
+        if subjective and conditions
+        else None,
+        "objective_measures": figures.plot_distributions(
+            analysis.data.measures,
+            conditions,
+            objective,
+            title="Objective measures per condition",
+            path=directory / "objective_measures.png",
+        )
+        if objective and conditions
+        else None,
+    }
+
+
+@dataclass(frozen=True)
+class ReportFiles:
+    """What ``write_report`` wrote."""
+
+    report: Path
+    tables: tuple[Path, ...]
+    figures: tuple[Path, ...]
+    problems: tuple[str, ...]
+
+
+def write_report(analysis: Analysis, directory: str | Path) -> ReportFiles:
+    """report.md, tables/*.csv and figures/*.png into ``directory`` (created if needed).
+
+    Raises ``AnalysisError`` naming the folder when it cannot be written.
+    """
+    directory = Path(directory)
+    try:
+        return _write(analysis, directory)
+    except OSError as error:
+        raise AnalysisError(
+            f"cannot write the report to {directory}: {error.strerror or error} "
+            f"({error.filename or directory}); choose another folder with --out"
+        ) from error
+
+
+def _write(analysis: Analysis, directory: Path) -> ReportFiles:
+    table_dir, figure_dir = directory / "tables", directory / "figures"
+    table_dir.mkdir(parents=True, exist_ok=True)
+    figure_dir.mkdir(parents=True, exist_ok=True)
+    table_paths = []
+    for name, frame in analysis.tables().items():
+        path = table_dir / f"{name}.csv"
+        frame.to_csv(path, index=False)
+        table_paths.append(path)
+    written = draw_figures(analysis, figure_dir)
+    for name, path in written.items():
+        if path is None:
+            (figure_dir / f"{name}.png").unlink(missing_ok=True)  # a stale figure of an earlier run would mislead
+    report = directory / "report.md"
+    report.write_text(render_markdown(analysis, written), encoding="utf-8")
+    return ReportFiles(report, tuple(table_paths), tuple(p for p in written.values() if p), analysis.problems)
+
+
+def run_analysis(
+    store_path: str | Path,
+    directory: str | Path,
+    *,
+    bin_seconds: float = DEFAULT_BIN_SECONDS,
+    last_episodes: int = DEFAULT_LAST_EPISODES,
+) -> ReportFiles:
+    """Open the store read-only, analyse it and write the report (raises ``NotAStoreError`` for other files)."""
+    bin_seconds = check_bin_seconds(bin_seconds)
+    with StudyStore.open(store_path, read_only=True) as store:
+        data = load_study(store, last_episodes=last_episodes)
+    return write_report(analyze(data, bin_seconds=bin_seconds), directory)
