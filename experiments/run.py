@@ -54,8 +54,6 @@ class RunSpec:
         if self.evaluation_episodes < 0:
             raise ValueError(f"evaluation_episodes must be >= 0, got {self.evaluation_episodes}")
         share = self.teacher.correction_share
-        if share > 0 and not condition.corrections and not condition.evaluations:
-            raise ValueError(f"method {self.method} learns from no feedback")
         if share == 1.0 and not condition.corrections:
             raise ValueError(
                 f"method {self.method} learns only from evaluations, but the teacher gives 100% corrections; "
