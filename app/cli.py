@@ -275,13 +275,13 @@ def _finish_app_run(run, args: argparse.Namespace) -> None:
 
 def _add_study(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--store", type=Path, help="the study's SQLite store (default studies/study.sqlite; created if missing)"
+        "--store", type=Path, help="the study's SQLite store (default studies/default.sqlite; created if missing)"
     )
     parser.add_argument(
         "--config",
         type=Path,
         help="study configuration (TOML) for a new store; must match an "
-        "existing store's (default: studies/study.toml, created if missing)",
+        "existing store's (default: studies/default.toml, created if missing)",
     )
     who = parser.add_mutually_exclusive_group()
     who.add_argument("--participant", metavar="ID", help="start a new participant with this id")

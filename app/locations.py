@@ -1,0 +1,94 @@
+"""Where studies live, and opening or creating a study's store with its configuration.
+
+With no arguments ``icreate study`` uses the embedded default: the paper's study
+configuration in ``studies/default.toml`` and its store ``studies/default.sqlite``
+(relative to the working directory), each created if missing, so a newcomer's
+one command opens the study app.
+
+A store keeps the configuration it was created with; a configuration file given
+for an existing store must be the same study (same configuration hash), so that
+every participant of a study runs the same protocol.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from app.errors import SetupError
+from data import StudyStore
+from learner import CONDITIONS
+from study_protocol import StudyConfig, check_config, config_hash, default_config, load_config, write_config
+from tasks import TASKS
+
+STUDY_DIRECTORY = Path("studies")
+DEFAULT_CONFIG = STUDY_DIRECTORY / "default.toml"
+DEFAULT_STORE = STUDY_DIRECTORY / "default.sqlite"
+PLAY_STORE = STUDY_DIRECTORY / "play.sqlite"
+
+
+def known_names() -> dict[str, frozenset[str]]:
+    """The condition and task names a configuration may use (from the learner and tasks packages)."""
+    return {"known_conditions": frozenset(CONDITIONS), "known_tasks": frozenset(TASKS)}
+
+
+def read_config(path: Path) -> StudyConfig:
+    """A study configuration file, checked against the real condition and task names."""
+    return load_config(path, **known_names())
+
+
+def ensure_default_config(path: Path = DEFAULT_CONFIG) -> tuple[StudyConfig, bool]:
+    """The configuration at ``path``, written from the paper's defaults first if missing; (config, created)."""
+    if path.exists():
+        return read_config(path), False
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_config(check_config(default_config(), str(path), **known_names()), path)
+    return read_config(path), True
+
+
+@dataclass(frozen=True)
+class OpenedStudy:
+    """A store open for writing, with its configuration."""
+
+    store: StudyStore
+    config: StudyConfig
+    created_store: bool
+    config_path: Path | None
+    """The configuration file used (None when an existing store's own configuration was used)."""
+    created_config: bool
+
+
+def open_study(store_path: Path | None, config_path: Path | None, *, app_metadata: dict[str, str]) -> OpenedStudy:
+    """Open the study's store, creating it (and the default configuration) when missing.
+
+    - existing store, no configuration file: the store's own configuration;
+    - existing store and a configuration file: they must be the same study;
+    - new store: the configuration file given, else the default one (created if missing).
+    """
+    store_path = Path(store_path) if store_path is not None else DEFAULT_STORE
+    created_config = False
+    config = None
+    if config_path is not None:
+        config = read_config(Path(config_path))
+    if store_path.exists():
+        store = StudyStore.open(store_path)
+        stored = store.config
+        if stored is None:
+            store.close()
+            raise SetupError(
+                f"{store_path} is a store of simulated-teacher runs, not of a user study; give another --store"
+            )
+        if config is not None and config_hash(config) != config_hash(stored):
+            store.close()
+            raise SetupError(
+                f"the configuration {config_path} differs from the one {store_path} was created with "
+                f"(stored: task {stored.task}, conditions {list(stored.conditions)}, {stored.session_minutes} min "
+                f"sessions); a study keeps its configuration: use a new --store for a new configuration"
+            )
+        return OpenedStudy(store, stored, False, config_path, False)
+    if config is None:
+        config_path = DEFAULT_CONFIG if store_path == DEFAULT_STORE else store_path.with_suffix(".toml")
+        config, created_config = ensure_default_config(config_path)
+    store_path.parent.mkdir(parents=True, exist_ok=True)
+    store = StudyStore.create(store_path, config, metadata=app_metadata)
+    return OpenedStudy(store, config, True, config_path, created_config)

@@ -1,0 +1,153 @@
+"""``icreate play``: free teaching without the protocol, for pilots and demos, with the same screen and store.
+
+One teaching session of any task with any learner condition: the same
+teaching screen, keys and records as the study (steps, episodes, events, the
+final evaluation), in a store of its own (``studies/play.sqlite`` by default)
+under a participant id (``demo`` by default). It runs for ``--minutes``, or until
+Escape is confirmed; then a summary is shown.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+from app.clock import WallTime
+from app.live.recording import SessionRecorder
+from app.live.teaching import TeachingPlan, TeachingSession
+from app.locations import PLAY_STORE, known_names
+from app.priority import lower_background_threads
+from app.scenes.base import Scene, SceneContext
+from app.scenes.pages import MessageScene
+from app.scenes.teaching import TeachingScene
+from app.settings import AppSettings
+from data import EventRecord, SessionRecord, StudyStore, UnknownRecordError
+from study_protocol import check_config, default_config
+from tasks import Task
+
+
+@dataclass(frozen=True)
+class PlayRequest:
+    """What to teach, with which condition and seed, where to store it."""
+
+    condition: str
+    seed: int = 0
+    minutes: float | None = None
+    participant_id: str = "demo"
+    store_path: Path = PLAY_STORE
+
+
+def open_play_store(path: Path, task: Task, *, app_metadata: dict[str, str]) -> StudyStore:
+    """The play store, created on first use (its configuration only names the study; sessions carry their task)."""
+    if path.exists():
+        return StudyStore.open(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    config = check_config(replace(default_config(), name="icreate-play", task=task.name), str(path), **known_names())
+    return StudyStore.create(path, config, metadata=app_metadata)
+
+
+class PlayFlow:
+    """A single free teaching session, then its summary."""
+
+    def __init__(
+        self,
+        store: StudyStore,
+        task: Task,
+        settings: AppSettings,
+        ctx_parts: Mapping[str, Any],
+        request: PlayRequest,
+        *,
+        wall_time: WallTime,
+    ) -> None:
+        self.store = store
+        self.task = task
+        self.settings = settings
+        self.request = request
+        self.wall_time = wall_time
+        self.ctx = SceneContext(journal=self.log, wall_time=wall_time, **ctx_parts)
+        self.session_id: int | None = None
+        self.session: TeachingSession | None = None
+        """The teaching session, once started."""
+        try:
+            self.participant_id = store.participant(request.participant_id).participant_id
+        except UnknownRecordError:
+            self.participant_id = store.add_participant(request.participant_id, wall_time=wall_time()).participant_id
+
+    def first_scene(self) -> Scene:
+        live = self.settings.live
+        rate = live.decision_rate_hz or self.task.decision_rate_hz
+        plan = TeachingPlan(
+            task=self.task,
+            condition=self.request.condition,
+            seed=self.request.seed,
+            decision_rate_hz=rate,
+            minutes=self.request.minutes,
+            evaluation_episodes=live.evaluation_episodes,
+            evaluation_max_steps=live.evaluation_max_steps,
+            episode_pause_s=live.episode_pause_s,
+            max_catch_up=live.catch_up(rate, self.settings.display.fps, self.settings.run.time_scale),
+            learner_settings=live.learner_settings,
+            blocking_waits=self.settings.run.clock == "stepped",
+        )
+        self.session_id = self.store.start_session(
+            SessionRecord(
+                participant_id=self.participant_id,
+                kind="teaching",
+                task=self.task.name,
+                started_wall=self.wall_time(),
+                condition=plan.condition,
+                seed=plan.seed,
+                settings={"mode": "play", **plan.record()},
+            )
+        )
+        recorder = SessionRecorder(
+            self.store, self.session_id, self.participant_id, self.wall_time, store_observations=live.store_observations
+        )
+        title = f"Free teaching: {plan.condition} on {self.task.name}"
+        self.session = TeachingSession(plan, recorder, background_started=lower_background_threads)
+        return TeachingScene(
+            self.ctx, self.session, title=title, free_play=True, feedback_flash_s=live.feedback_flash_s
+        )
+
+    def next_scene(self, finished: Scene) -> Scene | None:
+        finished.exit("done")
+        if isinstance(finished, TeachingScene):
+            s = finished.session
+            counts = s.counts
+            returns = ", ".join(f"{r:.0f}" for r in s.returns[-8:]) or "none finished"
+            evaluation = ", ".join(f"{e.episode_return:.0f}" for e in s.evaluation) or "none"
+            body = (
+                f"{len(s.returns)} episodes in {s.time / 60:.1f} min. Returns (last 8): {returns}. "
+                f"Final policy without feedback: {evaluation}.\n\n"
+                f"Feedback: {counts.corrections} corrections, {counts.rewards} rewards, {counts.punishments} "
+                f"punishments, {counts.passive_rewards} passive rewards; {counts.queries} queries.\n\n"
+                f"Stored as session {self.session_id} in {self.store.path}."
+            )
+            return MessageScene(self.ctx, "Session finished", body, name="play-summary")
+        return None
+
+    def log(self, kind: str, payload: Mapping[str, Any]) -> None:
+        self.store.log_event(
+            EventRecord(
+                kind,
+                self.wall_time(),
+                participant_id=self.participant_id,
+                session_id=self.session_id,
+                payload=dict(payload),
+            )
+        )
+
+    def close_detail(self, scene: Scene) -> str:
+        return "The session recorded so far is kept (closed as interrupted)."
+
+    def shutdown(self, scene: Scene | None, reason: str) -> None:
+        try:
+            if scene is not None:
+                scene.exit(reason)
+            if not self.store.closed:
+                self.log("app_exit", {"reason": reason})
+        finally:
+            if not self.store.closed:
+                self.store.close()

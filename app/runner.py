@@ -1,0 +1,164 @@
+"""Starting the application: pygame, the window, the input layer, the clock, the script, the loop.
+
+``run_study`` and ``run_play`` are what ``icreate study`` and ``icreate play``
+call; tests and the frame-pacing benchmark call them too, so all run the real
+application code. With ``RunSettings.headless`` SDL's dummy video and audio
+drivers are selected before pygame starts (no window, same code).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from app.errors import SetupError
+from app.settings import AppSettings
+
+
+def use_dummy_drivers() -> None:
+    """Select SDL's dummy video and audio drivers (call before pygame opens the display)."""
+    os.environ["SDL_VIDEODRIVER"] = "dummy"
+    os.environ["SDL_AUDIODRIVER"] = "dummy"
+
+
+@dataclass(frozen=True)
+class AppRun:
+    """What a run of the app did."""
+
+    reason: str
+    """'finished', 'closed' or 'frame limit'."""
+    frames: int
+    participant_id: str | None
+    store_path: Path
+    script: object | None
+    """The ``ScriptedParticipant`` of a scripted run (its ``record`` says what it pressed and answered)."""
+    flow: object
+    """The flow that ran (``StudyFlow`` or ``PlayFlow``), for inspection by tests and benchmarks."""
+
+
+def _app_metadata(command: str) -> dict[str, str]:
+    return {"app_command": command, "app_argv": " ".join(sys.argv[1:])[:2000]}
+
+
+def _run(settings: AppSettings, task, make_flow: Callable, observer) -> tuple:
+    if settings.run.headless:
+        use_dummy_drivers()
+    import pygame
+
+    from app.clock import make_clock
+    from app.input import InputLayer
+    from app.loop import AppLoop
+    from app.priority import favour_frame_loop
+    from app.screenshots import ScreenshotTaker
+    from app.scripted import ScriptedParticipant
+    from app.theme import FontBook
+
+    settings.keys.check_against(task.name, task.key_map)
+    settings.gamepad.check_against(task.name, task.gamepad_map)
+    pygame.display.init()
+    pygame.font.init()
+    pygame.joystick.init()
+    try:
+        display = settings.display
+        flags = (pygame.SCALED | pygame.FULLSCREEN) if display.fullscreen else 0
+        surface = pygame.display.set_mode(display.size, flags)
+        pygame.display.set_caption(display.title)
+        fonts = FontBook()
+        flow = make_flow({"size": display.size, "fonts": fonts, "keys": settings.keys})
+        input_layer = InputLayer(task.key_map, task.gamepad_map, settings.keys, settings.gamepad)
+        clock = make_clock(settings.run.clock, display.fps, settings.run.time_scale)
+        script = ScriptedParticipant(settings.script, task, settings.keys) if settings.script else None
+        screenshots = (
+            ScreenshotTaker(settings.screenshot_dir, settings.screenshot_after_frames)
+            if settings.screenshot_dir
+            else None
+        )
+        loop = AppLoop(
+            flow,
+            input_layer,
+            clock,
+            surface,
+            script=script,
+            screenshots=screenshots,
+            frame_limit=settings.run.frame_limit,
+            observer=observer,
+        )
+        with favour_frame_loop():
+            result = loop.run()
+        return result, flow, script
+    finally:
+        pygame.quit()
+
+
+def run_study(
+    settings: AppSettings,
+    *,
+    store_path: Path | None = None,
+    config_path: Path | None = None,
+    request=None,
+    observer=None,
+    wall_time: Callable[[], float] = time.time,
+) -> AppRun:
+    """Run ``icreate study``: open (or create) the study, then the setup or the participant's plan."""
+    import torch
+
+    from app.locations import open_study
+    from app.study import ParticipantRequest, StudyFlow
+    from tasks import get_task
+
+    torch.set_num_threads(1)
+    request = request or ParticipantRequest()
+    opened = open_study(store_path, config_path, app_metadata=_app_metadata("study"))
+    store, config = opened.store, opened.config
+    try:
+        task = get_task(config.task)
+    except ValueError as error:
+        store.close()
+        raise SetupError(f"the study's task {config.task!r} is not available: {error}") from None
+    holder: dict[str, StudyFlow] = {}
+
+    def make_flow(ctx_parts):
+        holder["flow"] = StudyFlow(store, config, task, settings, ctx_parts, request, wall_time=wall_time)
+        return holder["flow"]
+
+    try:
+        result, flow, script = _run(settings, task, make_flow, observer)
+    finally:
+        if not store.closed:
+            store.close()
+    return AppRun(result.reason, result.frames, flow.participant_id, store.path, script, flow)
+
+
+def run_play(
+    settings: AppSettings,
+    request,
+    task_name: str,
+    *,
+    observer=None,
+    wall_time: Callable[[], float] = time.time,
+) -> AppRun:
+    """Run ``icreate play``: one free teaching session of ``task_name`` with ``request.condition``."""
+    import torch
+
+    from app.play import PlayFlow, open_play_store
+    from learner import get_condition
+    from tasks import get_task
+
+    torch.set_num_threads(1)
+    task = get_task(task_name)
+    get_condition(request.condition)
+    store = open_play_store(Path(request.store_path), task, app_metadata=_app_metadata("play"))
+
+    def make_flow(ctx_parts):
+        return PlayFlow(store, task, settings, ctx_parts, request, wall_time=wall_time)
+
+    try:
+        result, flow, script = _run(settings, task, make_flow, observer)
+    finally:
+        if not store.closed:
+            store.close()
+    return AppRun(result.reason, result.frames, flow.participant_id, store.path, script, flow)

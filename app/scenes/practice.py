@@ -1,0 +1,136 @@
+"""The practice screen: the participant plays the game themselves with the keyboard for a few minutes."""
+
+from __future__ import annotations
+
+import pygame
+
+from app import theme
+from app.intents import ActionPressed, ActionReleased, InputContext, Intent
+from app.live.practice import PracticeSession, PracticeState
+from app.scenes.base import ButtonScene, Outcome, SceneContext
+from app.scenes.breaks import clock_text
+from app.scenes.game_layout import GameLayout, draw_banner, draw_card, draw_game, draw_header
+from app.texts import PRACTICE_INSTRUCTIONS
+from app.widgets.button import Button
+from app.widgets.game_view import image_surface
+from app.widgets.keycaps import action_rows, draw_legend
+from app.widgets.text import draw_line, draw_paragraph
+
+
+class PracticeScene(ButtonScene):
+    """Practice on screen."""
+
+    name = "practice"
+    context = InputContext.CONTROL
+
+    def __init__(self, ctx: SceneContext, session: PracticeSession) -> None:
+        super().__init__(ctx)
+        self.session = session
+        self.layout = GameLayout(ctx.size)
+        self.view = "intro"
+        """'intro', 'running', 'complete'."""
+        self.image: pygame.Surface | None = None
+        self._image_version = -1
+        self.held_keys: set[str] = set()
+        self.focus = "start"
+
+    def on_enter(self) -> None:
+        self.session.start()
+        self._refresh_image()
+
+    def on_exit(self, reason: str) -> None:
+        if not self.session.over:
+            self.session.interrupt(reason)
+
+    def suspend(self) -> None:
+        self.session.release_all()
+        self.held_keys.clear()
+
+    @property
+    def phase_done(self) -> bool:
+        """The session is finished and stored, whether or not Continue was pressed."""
+        return self.session.state is PracticeState.FINISHED
+
+    def buttons(self) -> list[Button]:
+        card = self.layout.card(660, 300)
+        if self.view == "intro":
+            return [self.layout.card_button("start", "Start", card)]
+        if self.view == "complete":
+            return [self.layout.card_button("continue", "Continue", card)]
+        return []
+
+    def on_button(self, key: str) -> None:
+        if key == "start":
+            self.view = "running"
+            self.focus = None
+        elif key == "continue":
+            self.finish(Outcome.DONE, **self.session.summary())
+
+    def on_intent(self, intent: Intent) -> None:
+        if self.view != "running":
+            self.handle_buttons(intent)
+            return
+        if isinstance(intent, ActionPressed):
+            self.session.press_action(intent.action)
+            self.held_keys.add(intent.control.split(":", 1)[1])
+        elif isinstance(intent, ActionReleased):
+            self.session.release_action(intent.action)
+            self.held_keys.discard(intent.control.split(":", 1)[1])
+
+    def on_update(self, dt: float) -> None:
+        if self.view != "running":
+            return
+        self.session.advance(dt)
+        self._refresh_image()
+        if self.session.over:
+            self.view = "complete"
+            self.focus = "continue"
+
+    def _refresh_image(self) -> None:
+        game = self.session.game
+        if not game.closed and game.version != self._image_version:
+            self.image = image_surface(game.frame(), self.layout.game_box.size)
+            self._image_version = game.version
+
+    def on_draw(self, surface: pygame.Surface) -> None:
+        fonts = self.ctx.fonts
+        layout = self.layout
+        draw_header(
+            surface,
+            fonts,
+            layout,
+            "Practice: play the game yourself",
+            f"Time left {clock_text(self.session.remaining_s)}",
+        )
+        game_rect = draw_game(surface, layout, self.image)
+        column = layout.column
+        task = self.session.plan.task
+        draw_line(surface, fonts, "You play", column.topleft, theme.HEADING, theme.ACCENT, bold=True)
+        y = draw_paragraph(
+            surface,
+            fonts,
+            f"{task.description} {PRACTICE_INSTRUCTIONS}",
+            pygame.Rect(column.left, column.top + 44, column.width, 220),
+            theme.BODY,
+        )
+        draw_legend(
+            surface,
+            fonts,
+            action_rows(task.key_map, task.action_names),
+            (column.left, y + 16),
+            active=frozenset(self.held_keys),
+        )
+        if self.view == "running" and self.session.state is PracticeState.BETWEEN_EPISODES:
+            draw_banner(surface, fonts, game_rect, "New episode")
+        if self.view in ("intro", "complete"):
+            title, body = (
+                ("Practice", "Play the game yourself for a few minutes. Press Start when ready.")
+                if self.view == "intro"
+                else ("Practice complete", "Well done. Press Continue.")
+            )
+            card = layout.card(660, 300)
+            draw_card(surface, fonts, card, title, body, None, focused=False, hovered=False)
+            self.draw_buttons(surface)
+
+    def screenshot_tags(self) -> tuple[str, ...]:
+        return ("practice",) if self.view == "running" else (f"practice-{self.view}",)

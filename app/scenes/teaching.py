@@ -1,0 +1,274 @@
+"""The teaching screen: the agent plays and learns; the teacher corrects, rewards, punishes (Fig. 4).
+
+The game is on the left, the dark query window on the right shows a smiley
+whenever the condition's queries fire (PL never), with a discreet confirmation
+of each feedback under it and the key legend below. The session
+(``app.live.teaching.TeachingSession``) starts when the participant presses
+Start and runs for the planned minutes; then the final policy is evaluated off
+screen while the screen says the session is complete, and Continue leads on.
+
+In free play (``icreate play``) Escape asks whether to end the session.
+"""
+
+from __future__ import annotations
+
+import pygame
+
+from app import theme
+from app.intents import (
+    ActionPressed,
+    ActionReleased,
+    Cancel,
+    HoldToggled,
+    InputContext,
+    Intent,
+    PunishPressed,
+    RewardPressed,
+    UnsurePressed,
+    UnsureReleased,
+)
+from app.live.feedback import Given, feedback_kind
+from app.live.teaching import SessionState, TeachingSession
+from app.scenes.base import ButtonScene, Outcome, SceneContext
+from app.scenes.breaks import clock_text
+from app.scenes.game_layout import GameLayout, draw_banner, draw_card, draw_game, draw_header
+from app.widgets.button import Button
+from app.widgets.game_view import image_surface
+from app.widgets.keycaps import action_rows, draw_legend, feedback_rows, key_label
+from app.widgets.smiley import draw_smiley
+from app.widgets.text import draw_line
+
+_FEEDBACK_INTENTS = (ActionPressed, RewardPressed, PunishPressed, HoldToggled, UnsurePressed)
+
+
+class TeachingScene(ButtonScene):
+    """One teaching session on screen."""
+
+    name = "teaching"
+    context = InputContext.CONTROL
+
+    def __init__(
+        self,
+        ctx: SceneContext,
+        session: TeachingSession,
+        *,
+        title: str,
+        free_play: bool = False,
+        feedback_flash_s: float = 0.7,
+    ) -> None:
+        super().__init__(ctx)
+        self.session = session
+        self.title = title
+        self.free_play = free_play
+        self.feedback_flash_s = feedback_flash_s
+        self.layout = GameLayout(ctx.size)
+        self.view = "intro"
+        """'intro', 'running', 'confirm_stop', 'complete'."""
+        self.image: pygame.Surface | None = None
+        self._image_version = -1
+        self.held_keys: set[str] = set()
+        self.focus = "start"
+
+    # ------------------------------------------------------------------ life cycle
+    def on_enter(self) -> None:
+        self.session.start()
+        self._refresh_image()
+
+    def on_exit(self, reason: str) -> None:
+        if not self.session.over:
+            self.session.interrupt(reason)
+
+    def suspend(self) -> None:
+        """The keyboard goes elsewhere (pause, confirmation): forget held keys."""
+        self.session.gate.release_all()
+        self.held_keys.clear()
+
+    @property
+    def training_active(self) -> bool:
+        return self.session.training_active
+
+    # ------------------------------------------------------------------ buttons
+    def _card(self) -> pygame.Rect:
+        return self.layout.card(660, 320)
+
+    @property
+    def phase_done(self) -> bool:
+        """The session is finished and stored, whether or not Continue was pressed."""
+        return self.session.state is SessionState.FINISHED
+
+    def buttons(self) -> list[Button]:
+        card = self._card()
+        if self.view == "intro":
+            return [self.layout.card_button("start", "Start", card)]
+        if self.view == "complete" and self.session.state is SessionState.FINISHED:
+            return [self.layout.card_button("continue", "Continue", card)]
+        if self.view == "confirm_stop":
+            left = pygame.Rect(0, 0, 230, 54)
+            left.bottomright = (card.centerx - 10, card.bottom - 24)
+            right = pygame.Rect(0, 0, 230, 54)
+            right.bottomleft = (card.centerx + 10, card.bottom - 24)
+            return [Button("keep", "Keep teaching", left), Button("stop", "End session", right, primary=True)]
+        return []
+
+    def on_button(self, key: str) -> None:
+        if key == "start":
+            self.view = "running"
+            self.focus = None
+        elif key == "continue":
+            self.finish(Outcome.DONE, **self.session.summary())
+        elif key == "keep":
+            self.view = "running"
+            self.focus = None
+        elif key == "stop":
+            self.session.stop()
+            self.view = "running"
+            self.focus = None
+
+    # ------------------------------------------------------------------ intents
+    def on_intent(self, intent: Intent) -> None:
+        if self.view != "running":
+            if self.view == "complete" and isinstance(intent, _FEEDBACK_INTENTS):
+                self.session.ignore_press(type(intent).__name__, "session over")
+            self.handle_buttons(intent)
+            return
+        session = self.session
+        if isinstance(intent, ActionPressed):
+            session.press_action(intent.action)
+            self.held_keys.add(intent.control.split(":", 1)[1])
+        elif isinstance(intent, ActionReleased):
+            session.release_action(intent.action)
+            self.held_keys.discard(intent.control.split(":", 1)[1])
+        elif isinstance(intent, RewardPressed):
+            session.reward()
+        elif isinstance(intent, PunishPressed):
+            session.punish()
+        elif isinstance(intent, HoldToggled):
+            session.toggle_hold()
+        elif isinstance(intent, UnsurePressed):
+            session.press_unsure()
+        elif isinstance(intent, UnsureReleased):
+            session.release_unsure()
+        elif isinstance(intent, Cancel) and self.free_play and not session.over:
+            self.suspend()
+            self.view = "confirm_stop"
+            self.focus = "keep"
+
+    # ------------------------------------------------------------------ time
+    def on_update(self, dt: float) -> None:
+        if self.view != "running":
+            if self.view == "complete" and not self.session.over:
+                self.session.advance(dt)  # the evaluation finishes behind the card
+                if self.session.over:
+                    self.focus = "continue"
+            return
+        self.session.advance(dt)
+        if self.session.query_visible:
+            self.session.counts.query_frames += 1
+        self._refresh_image()
+        if self.session.state in (SessionState.EVALUATING, SessionState.FINISHED):
+            self.view = "complete"
+            self.focus = "continue" if self.session.over else None
+
+    def _refresh_image(self) -> None:
+        game = self.session.game
+        if not game.closed and game.version != self._image_version:
+            self.image = image_surface(game.frame(), self.layout.game_box.size)
+            self._image_version = game.version
+
+    # ------------------------------------------------------------------ drawing
+    def _right_header(self) -> str:
+        remaining = self.session.remaining_s
+        if remaining is None:
+            return f"Time {clock_text(self.session.time)}  ·  Esc ends"
+        return f"Time left {clock_text(remaining)}"
+
+    def on_draw(self, surface: pygame.Surface) -> None:
+        fonts = self.ctx.fonts
+        layout = self.layout
+        session = self.session
+        draw_header(surface, fonts, layout, self.title, self._right_header())
+        game_rect = draw_game(surface, layout, self.image)
+        window = layout.query_window
+        pygame.draw.rect(surface, theme.QUERY_WINDOW, window)
+        pygame.draw.rect(surface, theme.PANEL_EDGE, window, width=1)
+        if self.view == "running" and session.query_visible:
+            draw_smiley(surface, window.center, min(window.width, window.height) // 2 - 40)
+        self._draw_confirmation(surface)
+        task = session.plan.task
+        rows = action_rows(task.key_map, [f"correct: {n}" for n in task.action_names]) + feedback_rows(self.ctx.keys)
+        draw_legend(
+            surface,
+            fonts,
+            rows,
+            (layout.column.left, layout.legend_top),
+            row_height=38,
+            key_size=32,
+            active=frozenset(self.held_keys),
+        )
+        if self.view == "running" and session.state is SessionState.BETWEEN_EPISODES:
+            text = "The agent is learning..." if session.training_active else "New episode"
+            draw_banner(surface, fonts, game_rect, text)
+        if self.view == "intro":
+            body = (
+                "The agent plays now and learns from you. Correct it with the game keys, reward or punish "
+                "its last action, and help it when the smiley appears."
+            )
+            self._draw_card(surface, "Ready to teach?", body)
+        elif self.view == "complete":
+            body = (
+                "Well done - this session is over. Thank you!"
+                if session.over
+                else "This session is over. Saving what the agent learnt..."
+            )
+            self._draw_card(surface, "Session complete", body)
+        elif self.view == "confirm_stop":
+            self._draw_card(surface, "End this session?", "The agent's final policy is evaluated and saved.")
+
+    def _draw_card(self, surface: pygame.Surface, title: str, body: str) -> None:
+        card = self._card()
+        draw_card(surface, self.ctx.fonts, card, title, body, None, focused=False, hovered=False)
+        self.draw_buttons(surface)
+
+    def _draw_confirmation(self, surface: pygame.Surface) -> None:
+        rect = self.layout.confirmation
+        session = self.session
+        if session.gate.on_hold:
+            draw_line(
+                surface,
+                self.ctx.fonts,
+                "ON HOLD",
+                (rect.right, rect.centery),
+                theme.SMALL,
+                theme.WARNING,
+                bold=True,
+                anchor="midright",
+            )
+        if session.last_given is None or self.view != "running":
+            return
+        when, given = session.last_given
+        if session.time - when > self.feedback_flash_s:
+            return
+        text, colour = self._confirmation_text(given)
+        pill = pygame.Rect(rect.left, rect.top + 4, self.ctx.fonts.width(text, theme.SMALL, bold=True) + 28, 32)
+        pygame.draw.rect(surface, theme.PANEL, pill, border_radius=16)
+        pygame.draw.rect(surface, colour, pill, width=2, border_radius=16)
+        draw_line(surface, self.ctx.fonts, text, pill.center, theme.SMALL, colour, bold=True, anchor="center")
+
+    def _confirmation_text(self, given: Given) -> tuple[str, tuple[int, int, int]]:
+        kind, label = feedback_kind(given.feedback)
+        if kind == "correction":
+            task = self.session.plan.task
+            keys = [k for k, a in task.key_map.items() if a == label and not k.startswith("[")]
+            shown = f" ({key_label(keys[0])})" if keys else ""
+            return f"Correction: {task.action_names[label]}{shown}", theme.ACCENT
+        return {
+            "reward": ("Reward: good", theme.GOOD),
+            "punishment": ("Punishment: bad", theme.BAD),
+            "hold": ("Hold on" if label else "Hold off", theme.WARNING),
+            "unsure": ("I don't know", theme.MUTED),
+        }[kind]
+
+    def screenshot_tags(self) -> tuple[str, ...]:
+        if self.view == "running":
+            return ("teaching", "teaching-query") if self.session.query_visible else ("teaching",)
+        return (f"teaching-{self.view}",)

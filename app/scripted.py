@@ -1,0 +1,307 @@
+"""A scripted participant: it looks at the screen and answers with pygame events, like a person.
+
+It never calls a scene's methods: each frame the main loop shows it the scene
+(what a person would see: the game, the smiley, the form's widgets and where
+they are) and posts the key and mouse events it returns, which go through the
+same input layer as a real keyboard and mouse.
+
+- Reaction times follow TAMER's Gamma(2, 0.28) s model plus a minimum, in app time.
+- Practice: it plays the task's oracle (the expert) by holding the oracle's key.
+- Teaching: at each look it gives feedback with some probability (higher while
+  the smiley is shown): a correction with the oracle's action, or a reward /
+  punishment of the last action by whether it matches the oracle's; with the
+  mistake rate the correction is another action or the evaluation is flipped.
+  It sometimes puts the interaction on hold for a few seconds and sometimes says
+  "I don't know". Keys are tapped (pressed and released in one frame), so each
+  press is exactly one piece of feedback; it counts what it pressed per session.
+- Forms: it answers every item in order, with the mouse (clicking the box or
+  tick) or the keyboard (Tab to the item, digits or arrows and Enter), sometimes
+  changes one answer from the review page, then submits; it keeps its answers.
+- Every other screen: it reads, then presses the way forward (I agree, Start,
+  Continue, Begin).
+"""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pygame
+
+from app.scenes.base import ButtonScene, Scene
+from app.scenes.breaks import BreakScene
+from app.scenes.consent import ConsentScene
+from app.scenes.instructions import InstructionsScene
+from app.scenes.pages import MessageScene
+from app.scenes.practice import PracticeScene
+from app.scenes.questionnaire import QuestionnaireScene
+from app.scenes.setup import SetupScene
+from app.scenes.summary import SummaryScene
+from app.scenes.teaching import TeachingScene
+from app.settings import KeyBindings, ScriptSettings
+from questionnaires import TickScaleResponse
+from tasks import Task
+
+
+def key_event(kind: int, name: str, *, mod: int = 0, text: str = "") -> pygame.event.Event:
+    """A KEYDOWN / KEYUP event of the key called ``name``."""
+    return pygame.event.Event(kind, key=pygame.key.key_code(name), mod=mod, unicode=text, scancode=0)
+
+
+def tap(name: str, *, mod: int = 0) -> list[pygame.event.Event]:
+    """Press and release a key."""
+    text = name if len(name) == 1 else ""
+    return [key_event(pygame.KEYDOWN, name, mod=mod, text=text), key_event(pygame.KEYUP, name, mod=mod)]
+
+
+def click(pos: tuple[int, int]) -> list[pygame.event.Event]:
+    """Move there, press and release the left button."""
+    return [
+        pygame.event.Event(pygame.MOUSEMOTION, pos=pos, rel=(0, 0), buttons=(0, 0, 0)),
+        pygame.event.Event(pygame.MOUSEBUTTONDOWN, pos=pos, button=1),
+        pygame.event.Event(pygame.MOUSEBUTTONUP, pos=pos, button=1),
+    ]
+
+
+@dataclass
+class ScriptRecord:
+    """What the script did: presses per teaching session, the forms it filled, a log of its actions."""
+
+    presses: dict[int, Counter] = field(default_factory=dict)
+    """Store session id -> feedback kind ('correction', 'reward', 'punishment', 'hold', 'unsure') -> presses."""
+    forms: list[dict[str, Any]] = field(default_factory=list)
+    """One entry per submitted form, in order: instrument id, answers, items changed from the review."""
+    actions: list[tuple[float, str, str]] = field(default_factory=list)
+    """(app time, scene, what it did)."""
+
+    def as_json(self) -> dict[str, Any]:
+        """A JSON-ready copy."""
+        return {
+            "presses": {str(k): dict(v) for k, v in self.presses.items()},
+            "forms": self.forms,
+            "actions": [list(a) for a in self.actions],
+        }
+
+    def write(self, path: str | Path) -> None:
+        """Save as JSON (``icreate study --script-log``)."""
+        Path(path).write_text(json.dumps(self.as_json(), indent=1), encoding="utf-8")
+
+
+class ScriptedParticipant:
+    """Posts a simulated person's events (``app.loop.EventSource``)."""
+
+    def __init__(self, settings: ScriptSettings, task: Task, keys: KeyBindings) -> None:
+        self.settings = settings
+        self.task = task
+        self.keys = keys
+        self.rng = np.random.default_rng(settings.seed)
+        self.record = ScriptRecord()
+        self.oracle = task.make_oracle()
+        self._action_keys = {}
+        for name, action in task.key_map.items():
+            if not name.startswith("[") and action not in self._action_keys:
+                self._action_keys[action] = name
+        self._scene: Scene | None = None
+        self._next_at = 0.0
+        self._state: dict[str, Any] = {}
+        self._oracle_episode: tuple[int, int] | None = None
+        """(game, episode) the oracle was last reset for."""
+        self._held_key: str | None = None
+
+    # ------------------------------------------------------------------ timing
+    def reaction(self) -> float:
+        """One reaction time in seconds."""
+        s = self.settings
+        return s.minimum_reaction_s + float(self.rng.gamma(s.reaction_shape, s.reaction_scale))
+
+    def _wait(self, now: float, seconds: float) -> None:
+        self._next_at = now + seconds
+
+    def _note(self, now: float, what: str) -> None:
+        self.record.actions.append((round(now, 3), self._scene.name if self._scene else "", what))
+
+    # ------------------------------------------------------------------ the loop's interface
+    def events(self, scene: Scene, overlay: Scene | None, now: float) -> list[pygame.event.Event]:
+        """The events of this frame."""
+        if scene is not self._scene:
+            self._scene = scene
+            self._state = {}
+            self._held_key = None
+            self._wait(now, self.settings.reading_s)
+        if overlay is not None or now < self._next_at:
+            return []
+        if isinstance(scene, TeachingScene):
+            return self._teaching(scene, now)
+        if isinstance(scene, PracticeScene):
+            return self._practice(scene, now)
+        if isinstance(scene, QuestionnaireScene):
+            return self._form(scene, now)
+        if isinstance(scene, SetupScene):
+            self._wait(now, self.reaction())
+            self._note(now, "create the suggested participant")
+            return tap("return")
+        forward = {
+            ConsentScene: "agree",
+            InstructionsScene: "continue",
+            BreakScene: "continue",
+            SummaryScene: "begin",
+            MessageScene: "close",
+        }
+        for kind, button in forward.items():
+            if isinstance(scene, kind):
+                return self._press(scene, button, now)
+        return []
+
+    def _press(self, scene: ButtonScene, key: str, now: float) -> list[pygame.event.Event]:
+        try:
+            button = scene.button(key)
+        except KeyError:
+            return []
+        self._wait(now, self.reaction() + self.settings.reading_s)
+        self._note(now, f"click {key}")
+        return click(button.rect.center)
+
+    # ------------------------------------------------------------------ the game
+    def _expert_action(self, game) -> int:
+        episode = (id(game), game.episodes)
+        if episode != self._oracle_episode:
+            self.oracle.reset(game.env)
+            self._oracle_episode = episode
+        return int(self.oracle.act(game.env, game.observation))
+
+    def _practice(self, scene: PracticeScene, now: float) -> list[pygame.event.Event]:
+        if scene.view == "intro":
+            return self._press(scene, "start", now)
+        if scene.view == "complete":
+            events = [key_event(pygame.KEYUP, self._held_key)] if self._held_key else []
+            self._held_key = None
+            return events + self._press(scene, "continue", now)
+        game = scene.session.game
+        if game.closed:
+            return []
+        expert = self._expert_action(game)
+        self.oracle.observe(scene.session.last_action)
+        wanted = None if expert == self.task.noop_action else self._action_keys.get(expert)
+        events: list[pygame.event.Event] = []
+        if wanted != self._held_key:
+            if self._held_key is not None:
+                events.append(key_event(pygame.KEYUP, self._held_key))
+            if wanted is not None:
+                events.append(key_event(pygame.KEYDOWN, wanted))
+            self._held_key = wanted
+        self._wait(now, self.reaction())
+        return events
+
+    def _teaching(self, scene: TeachingScene, now: float) -> list[pygame.event.Event]:
+        session = scene.session
+        if scene.view == "intro":
+            return self._press(scene, "start", now)
+        if scene.view == "complete":
+            return self._press(scene, "continue", now) if session.over else []
+        if scene.view != "running" or not session.accepting_feedback:
+            self._wait(now, 0.2)
+            return []
+        s = self.settings
+        counts = self.record.presses.setdefault(session.recorder.session_id, Counter())
+        self._wait(now, self.reaction())
+        hold_until = self._state.get("hold_until")
+        if hold_until is not None:
+            if now < hold_until:
+                return []
+            del self._state["hold_until"]
+            counts["hold"] += 1
+            self._note(now, "hold off")
+            return tap(self.keys.hold)
+        roll = self.rng.random()
+        if roll < s.hold_probability:
+            self._state["hold_until"] = now + float(self.rng.uniform(2.0, 5.0))
+            counts["hold"] += 1
+            self._note(now, "hold on")
+            return tap(self.keys.hold)
+        if roll < s.hold_probability + s.unsure_probability:
+            counts["unsure"] += 1
+            self._note(now, "unsure")
+            return tap(self.keys.unsure)
+        chance = s.query_feedback_probability if session.query_visible else s.feedback_probability
+        if self.rng.random() >= chance:
+            return []
+        game = session.game
+        expert = self._expert_action(game)
+        if session.last_result is not None:
+            self.oracle.observe(session.last_result.action)
+        mistaken = self.rng.random() < s.mistake_rate
+        if self.rng.random() < s.correction_share or session.last_result is None:
+            action = expert
+            if mistaken:
+                others = [a for a in self._action_keys if a != expert]
+                action = int(self.rng.choice(others)) if others else expert
+            key = self._action_keys.get(action)
+            if key is None:
+                return []
+            counts["correction"] += 1
+            self._note(now, f"correct {self.task.action_names[action]}")
+            return tap(key)
+        good = session.last_result.action == expert
+        if mistaken:
+            good = not good
+        counts["reward" if good else "punishment"] += 1
+        self._note(now, "reward" if good else "punish")
+        return tap(self.keys.reward if good else self.keys.punish)
+
+    # ------------------------------------------------------------------ forms
+    def _plan_answer(self, scene: QuestionnaireScene, item_id: str) -> int:
+        answers = self._state.setdefault("answers", {})
+        if item_id not in answers:
+            values = list(scene.instrument.item(item_id).response.values)
+            answers[item_id] = int(self.rng.choice(values))
+        return answers[item_id]
+
+    def _form(self, scene: QuestionnaireScene, now: float) -> list[pygame.event.Event]:
+        form = scene.form
+        s = self.settings
+        state = self._state
+        if form.on_review:
+            if "changed" not in state and self.rng.random() < s.review_change_probability:
+                item_id = str(self.rng.choice(list(scene.instrument.item_ids)))
+                values = [v for v in scene.instrument.item(item_id).response.values if v != form.answers[item_id]]
+                state["answers"][item_id] = int(self.rng.choice(values))
+                state["changed"] = item_id
+                self._wait(now, self.reaction())
+                self._note(now, f"change {item_id} from the review")
+                return click(scene.review_targets()[item_id])
+            state.setdefault("changed", None)
+            self.record.forms.append(
+                {"instrument": scene.instrument.id, "answers": dict(state["answers"]), "changed": state["changed"]}
+            )
+            return self._press(scene, "submit", now)
+        page = [item.id for item in form.page_items]
+        planned = state.get("answers", {})
+        todo = [i for i in page if i not in form.answers or (i in planned and form.answers[i] != planned[i])]
+        if not todo:
+            key = "review" if form.complete else "next"
+            return self._press(scene, key, now)
+        item_id = todo[0]
+        value = self._plan_answer(scene, item_id)
+        self._wait(now, self.reaction() + 0.3)
+        use_mouse = state.setdefault(f"mouse:{item_id}", bool(self.rng.random() < s.mouse_share))
+        if use_mouse:
+            self._note(now, f"click {item_id}={value}")
+            return click(scene.item_targets()[item_id][value])
+        if scene.focused_item != item_id:
+            self._wait(now, 0.15)
+            return tap("tab")
+        item = scene.instrument.item(item_id)
+        if isinstance(item.response, TickScaleResponse):
+            cursor = form.cursor(item_id)
+            if cursor != value:
+                self._wait(now, 0.12)
+                return tap("right" if value > cursor else "left")
+            self._note(now, f"keys {item_id}={value}")
+            return tap("return")
+        number = list(item.response.values).index(value) + 1
+        self._note(now, f"key {number} for {item_id}")
+        return tap(str(number))

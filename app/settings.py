@@ -1,0 +1,286 @@
+"""Settings of the desktop application as frozen dataclasses, parsed only at the entry point (``app.cli``).
+
+``AppSettings`` groups what the window looks like (``DisplaySettings``), which
+keys and gamepad controls give feedback (``KeyBindings``, ``GamepadBindings``),
+how time passes (``RunSettings``: real time or a stepped clock, a time scale, a
+frame limit), how the live teaching loop behaves (``LiveSettings``) and, for
+headless runs, the scripted participant (``ScriptSettings``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+from app.errors import AppError, BindingError
+
+ClockKind = Literal["wall", "stepped"]
+
+
+def _require(condition: bool, message: str) -> None:
+    if not condition:
+        raise AppError(message)
+
+
+@dataclass(frozen=True)
+class DisplaySettings:
+    """The window."""
+
+    width: int = 1280
+    """Logical width in pixels; every scene lays itself out for this size."""
+    height: int = 720
+    """Logical height in pixels."""
+    fps: float = 60.0
+    """Display frames per second (the decision rate is separate, see ``LiveSettings``)."""
+    fullscreen: bool = False
+    """Scale the logical window to the whole screen."""
+    title: str = "ICREATe"
+    """Window caption."""
+
+    def __post_init__(self) -> None:
+        _require(
+            isinstance(self.width, int) and isinstance(self.height, int) and self.width >= 960 and self.height >= 600,
+            f"expected a window of at least 960x600 pixels, got {self.width}x{self.height}",
+        )
+        _require(
+            math.isfinite(self.fps) and 10 <= self.fps <= 240, f"expected 10..240 frames per second, got {self.fps}"
+        )
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """(width, height)."""
+        return (self.width, self.height)
+
+    @property
+    def frame_budget_s(self) -> float:
+        """Seconds per display frame (1 / fps)."""
+        return 1.0 / self.fps
+
+
+@dataclass(frozen=True)
+class KeyBindings:
+    """Keys (pygame key names, lowercase) of the feedback that does not name an action.
+
+    The actions' keys come from the task (``Task.key_map``); the authors used R to
+    reward and F to punish.
+    """
+
+    reward: str = "r"
+    """Reward the last action (h = +1)."""
+    punish: str = "f"
+    """Punish the last action (h = -1)."""
+    hold: str = "h"
+    """Toggle "on hold": no passive rewarding while the teacher is busy (Sect. 3.3)."""
+    unsure: str = "u"
+    """"I don't know": suspends passive rewarding while held (Sect. 3.3)."""
+    pause: str = "p"
+    """With Ctrl: the experimenter pauses and resumes."""
+
+    def feedback_keys(self) -> dict[str, str]:
+        """Role -> key name of the four feedback keys."""
+        return {"reward": self.reward, "punish": self.punish, "hold": self.hold, "unsure": self.unsure}
+
+    def check_against(self, task_name: str, key_map: Mapping[str, int]) -> None:
+        """Refuse a feedback key that is also one of the task's action keys, or a key used for two roles."""
+        seen: dict[str, str] = {}
+        for role, key in self.feedback_keys().items():
+            if key in seen:
+                raise BindingError(f"expected distinct feedback keys, got {key!r} for both {seen[key]} and {role}")
+            seen[key] = role
+            if key in key_map:
+                raise BindingError(
+                    f"the {role} key {key!r} is also an action key of task {task_name!r} "
+                    f"(action keys: {', '.join(key_map)}); choose another key"
+                )
+
+
+@dataclass(frozen=True)
+class GamepadBindings:
+    """Gamepad controls of the feedback that does not name an action; the task maps the others."""
+
+    reward: str = "button_rb"
+    punish: str = "button_lb"
+    hold: str = "button_start"
+    unsure: str = "button_back"
+    button_names: tuple[str, ...] = (
+        "button_a",
+        "button_b",
+        "button_x",
+        "button_y",
+        "button_lb",
+        "button_rb",
+        "button_back",
+        "button_start",
+        "button_guide",
+        "button_ls",
+        "button_rs",
+    )
+    """Names of joystick buttons 0, 1, 2, ... (the common XInput layout); later buttons are ``button_<n>``."""
+    axis_dead_zone: float = 0.5
+    """An axis counts as pressed (``axis<i>-`` / ``axis<i>+``) beyond this deflection."""
+
+    def __post_init__(self) -> None:
+        _require(0.05 <= self.axis_dead_zone <= 0.95, f"expected a dead zone in 0.05..0.95, got {self.axis_dead_zone}")
+
+    def feedback_controls(self) -> dict[str, str]:
+        """Role -> control name of the four feedback controls."""
+        return {"reward": self.reward, "punish": self.punish, "hold": self.hold, "unsure": self.unsure}
+
+    def button_name(self, index: int) -> str:
+        """The control name of joystick button ``index``."""
+        return self.button_names[index] if 0 <= index < len(self.button_names) else f"button_{index}"
+
+    def check_against(self, task_name: str, gamepad_map: Mapping[str, int]) -> None:
+        """Refuse a feedback control that the task also maps to an action."""
+        for role, control in self.feedback_controls().items():
+            if control in gamepad_map:
+                raise BindingError(
+                    f"the gamepad {role} control {control!r} is also an action control of task {task_name!r}; "
+                    "choose another control"
+                )
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """How time passes and when the program stops."""
+
+    clock: ClockKind = "wall"
+    """"wall": real time, frames paced at ``fps``; "stepped": every frame advances a fixed time, unpaced."""
+    time_scale: float = 1.0
+    """App seconds per real second (wall clock) or per ``1/fps`` of a frame (stepped clock)."""
+    frame_limit: int | None = None
+    """Stop after this many frames (as an interruption: the current phase is resumed later)."""
+    headless: bool = False
+    """SDL's dummy video and audio drivers: no window, the real application code."""
+
+    def __post_init__(self) -> None:
+        _require(self.clock in ("wall", "stepped"), f"expected clock 'wall' or 'stepped', got {self.clock!r}")
+        _require(
+            math.isfinite(self.time_scale) and 0 < self.time_scale <= 1000,
+            f"expected a time scale in (0, 1000], got {self.time_scale}",
+        )
+        _require(
+            self.frame_limit is None or (isinstance(self.frame_limit, int) and self.frame_limit >= 1),
+            f"expected a frame limit >= 1 or None, got {self.frame_limit!r}",
+        )
+
+
+@dataclass(frozen=True)
+class LiveSettings:
+    """The live teaching loop."""
+
+    decision_rate_hz: float | None = None
+    """Decisions per second; None takes the study's setting, else the task's rate for people."""
+    evaluation_episodes: int = 3
+    """Episodes of the final policy without feedback after each teaching session, off screen."""
+    evaluation_max_steps: int | None = None
+    """Cap of an evaluation episode in decisions; None keeps the task's episode cap."""
+    episode_pause_s: float = 0.6
+    """Pause between episodes (session time), so that a new run does not surprise the teacher."""
+    max_catch_up: int | None = None
+    """Most decisions run in one frame after a stall; None derives it from the rates (see ``catch_up``)."""
+    store_observations: bool = True
+    """Keep every decision's observation in the store (zlib-compressed when large)."""
+    learner_overrides: tuple[tuple[str, Any], ...] = ()
+    """``learner.LearnerSettings`` overrides for pilots and tests; recorded with every session."""
+    feedback_flash_s: float = 0.7
+    """How long the discreet confirmation of a feedback stays on screen (session time)."""
+
+    def __post_init__(self) -> None:
+        _require(
+            self.decision_rate_hz is None or (math.isfinite(self.decision_rate_hz) and 0 < self.decision_rate_hz <= 60),
+            f"expected a decision rate in (0, 60] Hz or None, got {self.decision_rate_hz!r}",
+        )
+        _require(
+            isinstance(self.evaluation_episodes, int) and self.evaluation_episodes >= 0,
+            f"expected evaluation_episodes >= 0, got {self.evaluation_episodes!r}",
+        )
+        _require(
+            self.evaluation_max_steps is None or self.evaluation_max_steps >= 1,
+            f"expected evaluation_max_steps >= 1 or None, got {self.evaluation_max_steps!r}",
+        )
+        _require(self.episode_pause_s >= 0, f"expected episode_pause_s >= 0, got {self.episode_pause_s}")
+        _require(
+            self.max_catch_up is None or self.max_catch_up >= 1, f"expected max_catch_up >= 1, got {self.max_catch_up}"
+        )
+
+    @property
+    def learner_settings(self) -> dict[str, Any]:
+        """The overrides as keyword arguments of ``learner.Agent``."""
+        return dict(self.learner_overrides)
+
+    def catch_up(self, decision_rate_hz: float, fps: float, time_scale: float) -> int:
+        """Decisions allowed in one frame: what the rates need (time-scaled runs) plus two after a stall."""
+        if self.max_catch_up is not None:
+            return self.max_catch_up
+        return math.ceil(decision_rate_hz * time_scale / fps) + 2
+
+
+@dataclass(frozen=True)
+class ScriptSettings:
+    """The scripted participant of headless runs (``app.scripted``)."""
+
+    seed: int = 0
+    """Seed of every random choice of the script (reaction times, answers, mistakes)."""
+    mistake_rate: float = 0.2
+    """Share of the feedback that is wrong (a wrong correction, or a flipped evaluation)."""
+    feedback_probability: float = 0.4
+    """Chance of giving feedback at a look at the game when the agent does not ask."""
+    query_feedback_probability: float = 0.6
+    """Chance of giving feedback at a look at the game while the smiley is shown."""
+    correction_share: float = 0.6
+    """Share of corrections (the rest are rewards and punishments)."""
+    reaction_shape: float = 2.0
+    """Gamma shape of the reaction time (TAMER's Gamma(2, 0.28) s model)."""
+    reaction_scale: float = 0.28
+    """Gamma scale of the reaction time in seconds."""
+    minimum_reaction_s: float = 0.25
+    """No person reacts faster than this."""
+    hold_probability: float = 0.02
+    """Chance per look of putting the interaction on hold for a few seconds."""
+    unsure_probability: float = 0.03
+    """Chance per look of pressing "I don't know"."""
+    mouse_share: float = 0.6
+    """Share of form answers given with the mouse (the rest with the keyboard)."""
+    review_change_probability: float = 0.3
+    """Chance of changing one answer from the review page before submitting."""
+    reading_s: float = 1.5
+    """Time spent reading a screen of text before acting."""
+
+    def __post_init__(self) -> None:
+        for name in (
+            "mistake_rate",
+            "feedback_probability",
+            "query_feedback_probability",
+            "correction_share",
+            "hold_probability",
+            "unsure_probability",
+            "mouse_share",
+            "review_change_probability",
+        ):
+            value = getattr(self, name)
+            _require(0.0 <= value <= 1.0, f"expected {name} between 0 and 1, got {value}")
+        _require(self.reaction_shape > 0 and self.reaction_scale > 0, "expected a positive reaction-time model")
+        _require(self.minimum_reaction_s >= 0 and self.reading_s >= 0, "expected non-negative script times")
+
+
+@dataclass(frozen=True)
+class AppSettings:
+    """Everything the application is configured with besides the study itself."""
+
+    display: DisplaySettings = field(default_factory=DisplaySettings)
+    keys: KeyBindings = field(default_factory=KeyBindings)
+    gamepad: GamepadBindings = field(default_factory=GamepadBindings)
+    run: RunSettings = field(default_factory=RunSettings)
+    live: LiveSettings = field(default_factory=LiveSettings)
+    script: ScriptSettings | None = None
+    """Run with the scripted participant instead of a person at the keyboard."""
+    screenshot_dir: Path | None = None
+    """Save the first frame of every new screen (``Scene.screenshot_tags``) as PNG here."""
+    screenshot_after_frames: int = 1
+    """Take a screen's picture once it has been shown for this many frames."""
+    consent_text: str | None = None
+    """The consent form's text; None uses the built-in text (``app.texts.DEFAULT_CONSENT``)."""

@@ -1,0 +1,454 @@
+"""``icreate study``: the user-study flow, from the experimenter's setup to the participant's end screen.
+
+The flow follows the participant's phase plan (``study_protocol``) as the store
+rebuilds it (``StudyStore.progress``): consent, instructions, practice, then
+for each condition in the allocated order a teaching session, its
+questionnaires and an optional break, and the end. Each phase is begun in the
+store when its scene opens and completed when the scene is done; a teaching
+session's steps, episodes and events are written as they happen. A returning
+participant continues at the first phase not completed (restarted from its
+beginning if it had been started).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from app.clock import WallTime
+from app.errors import SetupError
+from app.live.practice import PracticePlan, PracticeSession
+from app.live.recording import SessionRecorder
+from app.live.teaching import TeachingPlan, TeachingSession
+from app.priority import lower_background_threads
+from app.scenes.base import Outcome, Scene, SceneContext
+from app.scenes.breaks import BreakScene
+from app.scenes.consent import ConsentScene
+from app.scenes.instructions import InstructionsScene
+from app.scenes.pages import MessageScene
+from app.scenes.practice import PracticeScene
+from app.scenes.questionnaire import QuestionnaireScene
+from app.scenes.setup import ParticipantLine, SetupScene
+from app.scenes.summary import ParticipantPreview, SummaryScene
+from app.scenes.teaching import TeachingScene
+from app.settings import AppSettings
+from app.texts import DEFAULT_CONSENT
+from data import EventRecord, StudyStore, UnknownRecordError
+from questionnaires import builtin_instrument
+from study_protocol import (
+    AllocationTable,
+    Phase,
+    PhaseKind,
+    ProtocolError,
+    StudyConfig,
+    check_new_participant_id,
+    participant_schedule,
+    phase_plan,
+)
+from tasks import Task
+
+
+@dataclass(frozen=True)
+class ParticipantRequest:
+    """Who the command line asked for (all empty: the setup screen decides)."""
+
+    new_id: str | None = None
+    """Create this participant."""
+    generate: bool = False
+    """Create a participant with the next free id."""
+    resume_id: str | None = None
+    """Continue this participant."""
+
+    def __post_init__(self) -> None:
+        chosen = sum((self.new_id is not None, self.generate, self.resume_id is not None))
+        if chosen > 1:
+            raise SetupError(
+                f"expected at most one of --participant, --new-participant and --resume, got {chosen} of them"
+            )
+
+    @property
+    def empty(self) -> bool:
+        """Nothing was asked: show the setup screen."""
+        return self.new_id is None and not self.generate and self.resume_id is None
+
+
+def phase_label(phase: Phase, config: StudyConfig) -> str:
+    """A phase in words, for the experimenter."""
+    n = config.n_conditions
+    if phase.kind is PhaseKind.PRACTICE:
+        return f"practice ({phase.minutes:g} min)"
+    if phase.kind is PhaseKind.SESSION:
+        return f"teaching session {phase.position} of {n} ({phase.condition}, {phase.minutes:g} min)"
+    if phase.kind is PhaseKind.QUESTIONNAIRE:
+        return f"{phase.instrument} questionnaire after session {phase.position} ({phase.condition})"
+    if phase.kind is PhaseKind.BREAK:
+        return f"break after session {phase.position}"
+    return str(phase.kind)
+
+
+class StoreDirectory:
+    """The study's participants as the setup screen needs them (``scenes.setup.ParticipantDirectory``)."""
+
+    def __init__(self, store: StudyStore, config: StudyConfig) -> None:
+        self.store = store
+        self.config = config
+        self.humans = [p for p in store.participants() if p.kind == "human"]
+        self._ids = [p.participant_id for p in store.participants()]
+        self.study_lines = (
+            f"Study '{config.name}' (seed {config.seed}) - store {store.path}",
+            f"Task {config.task}; conditions {', '.join(config.conditions)}; practice {config.practice_minutes:g} min; "
+            f"sessions {config.session_minutes:g} min; questionnaires {', '.join(config.questionnaires)}",
+            f"{len(self.humans)} participant(s) so far",
+        )
+        self._checked: dict[str, tuple[bool, str]] = {}
+
+    def suggest_id(self) -> str:
+        taken = {i.casefold() for i in self._ids}
+        number = len(self.humans) + 1
+        while f"p{number:03d}" in taken:
+            number += 1
+        return f"P{number:03d}"
+
+    def check_new(self, participant_id: str) -> tuple[bool, str]:
+        if participant_id not in self._checked:
+            try:
+                check_new_participant_id(participant_id, self._ids)
+            except ProtocolError as error:
+                self._checked[participant_id] = (False, str(error))
+            else:
+                table = AllocationTable.for_conditions(self.config.conditions)
+                index = len(self.humans)
+                order = " -> ".join(table.order(index))
+                self._checked[participant_id] = (True, f"gets order #{table.order_id(index)}:\n{order}")
+        return self._checked[participant_id]
+
+    def participants(self) -> tuple[ParticipantLine, ...]:
+        lines = []
+        for participant in self.humans:
+            current = self.store.progress(participant.participant_id).current
+            lines.append(
+                ParticipantLine(
+                    participant.participant_id,
+                    participant.status,
+                    "-" if current is None else phase_label(current, self.config),
+                )
+            )
+        return tuple(lines)
+
+
+def preview_participant(
+    store: StudyStore, config: StudyConfig, participant_id: str, *, new: bool
+) -> ParticipantPreview:
+    """What a new or returning participant will go through."""
+    if new:
+        index = len([p for p in store.participants() if p.kind == "human"])
+        schedule = participant_schedule(config, index)
+        plan = phase_plan(config, schedule)
+        return ParticipantPreview(
+            participant_id,
+            True,
+            index,
+            schedule.order_id,
+            schedule.conditions,
+            0,
+            len(plan),
+            plan[0].id,
+            phase_label(plan[0], config),
+            False,
+            "active",
+        )
+    record = store.participant(participant_id)
+    schedule = store.schedule(record.participant_id)
+    progress = store.progress(record.participant_id)
+    current = progress.current
+    return ParticipantPreview(
+        record.participant_id,
+        False,
+        schedule.participant_index,
+        schedule.order_id,
+        schedule.conditions,
+        progress.completed,
+        len(progress.plan),
+        None if current is None else current.id,
+        "-" if current is None else phase_label(current, config),
+        progress.redoing,
+        record.status,
+    )
+
+
+class StudyFlow:
+    """Scenes of the user study, driven by the store's record of the participant's progress."""
+
+    def __init__(
+        self,
+        store: StudyStore,
+        config: StudyConfig,
+        task: Task,
+        settings: AppSettings,
+        ctx_parts: Mapping[str, Any],
+        request: ParticipantRequest,
+        *,
+        wall_time: WallTime,
+    ) -> None:
+        self.store = store
+        self.config = config
+        self.task = task
+        self.settings = settings
+        self.request = request
+        self.wall_time = wall_time
+        self.ctx = SceneContext(journal=self.log, wall_time=wall_time, **ctx_parts)
+        self.participant_id: str | None = None
+        self.phase: Phase | None = None
+        self.session_id: int | None = None
+        self._pending_new: str | None = None
+        self._shown_setup = False
+
+    # ------------------------------------------------------------------ the loop's interface
+    def first_scene(self) -> Scene:
+        request = self.request
+        if request.empty:
+            return self._setup_scene()
+        if request.resume_id is not None:
+            try:
+                self.store.participant(request.resume_id)
+            except UnknownRecordError:
+                known = ", ".join(p.participant_id for p in self.store.participants() if p.kind == "human") or "none"
+                raise SetupError(
+                    f"cannot resume {request.resume_id!r}: no such participant in {self.store.path} "
+                    f"(participants: {known})"
+                ) from None
+            return self._summary(request.resume_id, new=False)
+        new_id = request.new_id if request.new_id is not None else StoreDirectory(self.store, self.config).suggest_id()
+        try:
+            check_new_participant_id(new_id, [p.participant_id for p in self.store.participants()])
+        except ProtocolError as error:
+            raise SetupError(f"{error} (resume with --resume {new_id})") from None
+        return self._summary(new_id, new=True)
+
+    def next_scene(self, finished: Scene) -> Scene | None:
+        finished.exit("done")
+        result = finished.result
+        assert result is not None
+        if isinstance(finished, SetupScene):
+            return self._summary(result.data["participant_id"], new=result.data["mode"] == "new")
+        if isinstance(finished, SummaryScene):
+            if result.outcome is Outcome.BACK:
+                return self._setup_scene()
+            if result.outcome is Outcome.QUIT:
+                return None
+            self._begin_participant(finished.preview)
+            return self._phase_scene()
+        if isinstance(finished, MessageScene):
+            return None
+        self._record_result(finished)
+        if self.participant_id is None or self.store.participant(self.participant_id).status == "withdrawn":
+            return self._withdrawn_scene()
+        return self._phase_scene()
+
+    def log(self, kind: str, payload: Mapping[str, Any]) -> None:
+        extra = {"phase_id": self.phase.id} if self.phase is not None else {}
+        self.store.log_event(
+            EventRecord(
+                kind,
+                self.wall_time(),
+                participant_id=self.participant_id,
+                session_id=self.session_id,
+                payload={**extra, **payload},
+            )
+        )
+
+    def close_detail(self, scene: Scene) -> str:
+        if self.participant_id is None or self.phase is None:
+            return "No participant has started yet."
+        return (
+            f"Everything recorded so far is kept. Participant {self.participant_id} continues at the start of "
+            f"'{phase_label(self.phase, self.config)}' when resumed (icreate study --resume {self.participant_id})."
+        )
+
+    def shutdown(self, scene: Scene | None, reason: str) -> None:
+        try:
+            if scene is not None:
+                scene.exit(reason)
+                if scene.phase_done and not isinstance(scene, SetupScene | SummaryScene | MessageScene):
+                    self._record_result(scene)  # e.g. a session finished and stored, Continue not yet pressed
+            if not self.store.closed:
+                self.log("app_exit", {"reason": reason})
+        finally:
+            if not self.store.closed:
+                self.store.close()
+
+    # ------------------------------------------------------------------ participants
+    def _setup_scene(self) -> Scene:
+        self._shown_setup = True
+        return SetupScene(self.ctx, StoreDirectory(self.store, self.config))
+
+    def _summary(self, participant_id: str, *, new: bool) -> Scene:
+        preview = preview_participant(self.store, self.config, participant_id, new=new)
+        return SummaryScene(self.ctx, preview, can_go_back=self._shown_setup)
+
+    def _begin_participant(self, preview: ParticipantPreview) -> None:
+        if preview.new:
+            record = self.store.add_participant(preview.participant_id, wall_time=self.wall_time())
+            if record.order_id != preview.order_id:
+                raise SetupError(
+                    f"participant {record.participant_id} got order #{record.order_id}, but #"
+                    f"{preview.order_id} was shown; another program registered a participant meanwhile"
+                )
+            self.participant_id = record.participant_id
+        else:
+            self.participant_id = self.store.participant(preview.participant_id).participant_id
+        self.log(
+            "participant_start",
+            {
+                "new": preview.new,
+                "order_id": preview.order_id,
+                "completed_phases": preview.completed,
+                "next_phase": preview.next_phase,
+            },
+        )
+
+    # ------------------------------------------------------------------ phases
+    def _phase_scene(self) -> Scene:
+        pid = self.participant_id
+        assert pid is not None
+        progress = self.store.progress(pid)
+        phase = progress.current
+        self.phase, self.session_id = phase, None
+        if phase is None:
+            if progress.withdrawn:
+                return self._withdrawn_scene()
+            return MessageScene(
+                self.ctx,
+                "Nothing left to do",
+                f"Participant {pid} has completed every phase of the study.",
+                name="finished",
+            )
+        self.store.begin_phase(pid, phase.id, wall_time=self.wall_time())
+        kind = phase.kind
+        if kind is PhaseKind.CONSENT:
+            return ConsentScene(self.ctx, self.settings.consent_text or DEFAULT_CONSENT)
+        if kind is PhaseKind.INSTRUCTIONS:
+            return InstructionsScene(self.ctx, self.task)
+        if kind is PhaseKind.PRACTICE:
+            return self._practice_scene(phase)
+        if kind is PhaseKind.SESSION:
+            return self._teaching_scene(phase)
+        if kind is PhaseKind.QUESTIONNAIRE:
+            instrument = builtin_instrument(phase.instrument)
+            number = self.config.questionnaires.index(phase.instrument) + 1
+            return QuestionnaireScene(self.ctx, instrument, number=number, total=len(self.config.questionnaires))
+        if kind is PhaseKind.BREAK:
+            return BreakScene(self.ctx, phase.minutes or 0.0, phase.position or 0, self.config.n_conditions)
+        self.store.complete_phase(pid, phase.id, wall_time=self.wall_time())
+        return MessageScene(
+            self.ctx,
+            "Thank you!",
+            "The study is complete. Thank you very much for taking part.\n\n"
+            "Please tell the experimenter that you have finished.",
+            name="end",
+        )
+
+    def _decision_rate(self) -> float:
+        live = self.settings.live.decision_rate_hz
+        return live or self.config.decision_rate_hz or self.task.decision_rate_hz
+
+    def _catch_up(self) -> int:
+        run = self.settings.run
+        return self.settings.live.catch_up(self._decision_rate(), self.settings.display.fps, run.time_scale)
+
+    def _recorder(self, session_id: int) -> SessionRecorder:
+        assert self.participant_id is not None
+        self.session_id = session_id
+        return SessionRecorder(
+            self.store,
+            session_id,
+            self.participant_id,
+            self.wall_time,
+            store_observations=self.settings.live.store_observations,
+        )
+
+    def _practice_scene(self, phase: Phase) -> Scene:
+        plan = PracticePlan(
+            self.task,
+            phase.seed or 0,
+            self._decision_rate(),
+            phase.minutes or 0.0,
+            self.settings.live.episode_pause_s,
+            self._catch_up(),
+        )
+        session_id = self.store.start_phase_session(
+            self.participant_id, phase.id, wall_time=self.wall_time(), settings=plan.record()
+        )
+        return PracticeScene(self.ctx, PracticeSession(plan, self._recorder(session_id)))
+
+    def _teaching_scene(self, phase: Phase) -> Scene:
+        live = self.settings.live
+        plan = TeachingPlan(
+            task=self.task,
+            condition=phase.condition,
+            seed=phase.seed or 0,
+            decision_rate_hz=self._decision_rate(),
+            minutes=phase.minutes,
+            evaluation_episodes=live.evaluation_episodes,
+            evaluation_max_steps=live.evaluation_max_steps,
+            episode_pause_s=live.episode_pause_s,
+            max_catch_up=self._catch_up(),
+            learner_settings=live.learner_settings,
+            blocking_waits=self.settings.run.clock == "stepped",
+        )
+        session_id = self.store.start_phase_session(
+            self.participant_id, phase.id, wall_time=self.wall_time(), settings=plan.record()
+        )
+        session = TeachingSession(plan, self._recorder(session_id), background_started=lower_background_threads)
+        title = f"Teaching session {phase.position} of {self.config.n_conditions}"
+        return TeachingScene(self.ctx, session, title=title, feedback_flash_s=live.feedback_flash_s)
+
+    def _record_result(self, scene: Scene) -> None:
+        """Store what a phase's scene produced and complete the phase (or withdraw the participant)."""
+        pid, phase, result = self.participant_id, self.phase, scene.result
+        if pid is None or phase is None or not scene.phase_done:
+            return
+        now = self.wall_time()
+        if isinstance(scene, ConsentScene):
+            if result.outcome is Outcome.DECLINED:
+                self.log("consent_declined", dict(result.data))
+                self.store.withdraw(pid, reason="consent declined", wall_time=now)
+                self.phase = None
+                return
+            self.log("consent", dict(result.data))
+        elif isinstance(scene, QuestionnaireScene):
+            self.store.record_questionnaire(
+                pid,
+                scene.instrument,
+                result.data["answers"],
+                phase_id=phase.id,
+                item_times=result.data["item_times"],
+                wall_time=now,
+            )
+            self.log("questionnaire_submitted", {"instrument": scene.instrument.id, "changes": result.data["changes"]})
+        elif isinstance(scene, BreakScene):
+            self.log("break_end", dict(result.data))
+        self.store.complete_phase(pid, phase.id, wall_time=now)
+        self.phase, self.session_id = None, None
+
+    def _withdrawn_scene(self) -> Scene:
+        return MessageScene(
+            self.ctx,
+            "Thank you",
+            "You chose not to take part. Nothing more will be asked and no further data are recorded.",
+            name="withdrawn",
+        )
+
+
+def describe_exit(store_path: Path, participant_id: str | None, reason: str) -> str:
+    """The line printed when ``icreate study`` ends."""
+    if participant_id is None:
+        return f"icreate study: {reason}; store {store_path}"
+    if reason == "finished":
+        return f"icreate study: participant {participant_id} done; data in {store_path}"
+    return (
+        f"icreate study: {reason}; participant {participant_id} continues with "
+        f"'icreate study --store {store_path} --resume {participant_id}'"
+    )

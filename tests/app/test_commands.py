@@ -1,0 +1,146 @@
+"""The ``study`` and ``play`` commands: the embedded default study, the setup screen, free play, clear errors."""
+
+import json
+
+import pytest
+
+from app.cli import build_parser, main
+from data import StudyStore
+
+
+def test_with_no_arguments_the_default_study_is_created_and_the_setup_screen_opens(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["study", "--frame-limit", "3"]) == 0  # a newcomer's one command (a frame limit to stop it here)
+    assert (tmp_path / "studies" / "default.toml").is_file()
+    with StudyStore.open(tmp_path / "studies" / "default.sqlite", read_only=True) as store:
+        assert store.config.conditions == ("PL", "EQ", "AQ", "EAQ", "EAQPR") and store.config.task == "skiing"
+        assert store.participants() == ()
+        assert [e.payload["reason"] for e in store.events(kind="app_exit")] == ["frame limit"]
+    assert "frame limit" in capsys.readouterr().out
+    assert main(["study", "--frame-limit", "2"]) == 0  # the second time the same study opens again
+
+
+def test_the_setup_screen_creates_the_suggested_participant(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    log = tmp_path / "script.json"
+    assert (
+        main(["study", "--headless", "--script", "--time-scale", "6", "--frame-limit", "60", "--script-log", str(log)])
+        == 0
+    )
+    with StudyStore.open(tmp_path / "studies" / "default.sqlite", read_only=True) as store:
+        (participant,) = store.participants()
+        assert participant.participant_id == "P001" and participant.order_id == 0
+        assert store.phase_history("P001")[0].phase_id == "consent"
+        assert [e.kind for e in store.events("P001")][:2] == ["participant_start", "consent"]
+    actions = [a[2] for a in json.loads(log.read_text())["actions"]]
+    assert actions[:3] == ["create the suggested participant", "click begin", "click agree"]
+
+
+def test_play_teaches_any_task_with_the_same_screen_and_store(tmp_path):
+    store_path = tmp_path / "play.sqlite"
+    assert (
+        main(
+            [
+                "play",
+                "--task",
+                "cartpole",
+                "--condition",
+                "EAQPR",
+                "--minutes",
+                "0.2",
+                "--headless",
+                "--script",
+                "--time-scale",
+                "6",
+                "--store",
+                str(store_path),
+                "--learner",
+                "episode_update_steps=20",
+                "--evaluation-episodes",
+                "1",
+                "--seed",
+                "4",
+            ]
+        )
+        == 0
+    )
+    with StudyStore.open(store_path, read_only=True) as store:
+        (session,) = store.sessions("demo")
+        assert (session.task, session.condition, session.status, session.seed) == ("cartpole", "EAQPR", "completed", 4)
+        assert session.settings["mode"] == "play"
+        steps = store.steps(session.session_id)
+        episodes = store.episodes(session.session_id)
+        assert 60 < len(steps) <= 121 and any(s.feedback_kind for s in steps)  # 12 s at 10 Hz, minus pauses
+        assert len([e for e in episodes if not e.evaluation]) >= 2  # CartPole episodes are short: several updates
+        assert [e.evaluation for e in episodes].count(True) == 1
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["study", "--participant", "P1", "--resume", "P1"], "not allowed with argument"),
+        (["play", "--learner", "nonsense"], "expected NAME=VALUE"),
+        (["play", "--window", "big"], "expected WIDTHxHEIGHT"),
+    ],
+)
+def test_bad_arguments_are_refused_by_the_parser(argv, message, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        build_parser().parse_args(argv)
+    assert exit_info.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+def test_user_errors_are_one_clear_line(tmp_path, capsys):
+    config = tmp_path / "other.toml"
+    config.write_text('[study]\nname = "other"\nsession_minutes = 3\n', encoding="utf-8")
+    store = tmp_path / "study.sqlite"
+    assert main(["study", "--store", str(store), "--frame-limit", "1"]) == 0
+    assert main(["study", "--store", str(store), "--config", str(config), "--frame-limit", "1"]) == 2
+    assert "differs from the one" in capsys.readouterr().err
+    assert main(["study", "--store", str(store), "--resume", "P404", "--frame-limit", "1"]) == 2
+    assert "cannot resume 'P404': no such participant" in capsys.readouterr().err
+    assert main(["play", "--learner", "no_such_setting=1", "--frame-limit", "1"]) == 2
+    assert "unknown learner settings ['no_such_setting']" in capsys.readouterr().err
+    assert main(["play", "--condition", "XYZ", "--frame-limit", "1", "--store", str(tmp_path / "p.sqlite")]) == 2
+    assert "unknown condition 'XYZ'" in capsys.readouterr().err
+
+
+def test_a_generated_participant_id_and_the_order_it_gets(tmp_path):
+    store = tmp_path / "study.sqlite"
+    assert (
+        main(
+            [
+                "study",
+                "--store",
+                str(store),
+                "--new-participant",
+                "--headless",
+                "--script",
+                "--time-scale",
+                "6",
+                "--frame-limit",
+                "40",
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "study",
+                "--store",
+                str(store),
+                "--new-participant",
+                "--headless",
+                "--script",
+                "--time-scale",
+                "6",
+                "--frame-limit",
+                "40",
+            ]
+        )
+        == 0
+    )
+    with StudyStore.open(store, read_only=True) as reader:
+        assert [(p.participant_id, p.order_id) for p in reader.participants()] == [("P001", 0), ("P002", 1)]
+        assert reader.schedule("P002").conditions == reader.allocation.order(1)

@@ -1,0 +1,110 @@
+"""The pieces of the live loop: the feedback gate, decision ticks, the clocks."""
+
+import pytest
+
+from app.clock import RealTimeClock, SteppedClock
+from app.errors import AppError
+from app.live.feedback import FeedbackGate, feedback_kind
+from app.live.ticks import DecisionTicker
+from learner import HOLD_OFF, HOLD_ON, PUNISHMENT, REWARD, UNSURE, Correction
+
+
+def kinds(gate, decisions, start=0.0):
+    out = []
+    for i in range(decisions):
+        given = gate.next_feedback(start + i)
+        out.append(None if given is None else given.feedback)
+    return out
+
+
+def test_a_tap_between_decisions_counts_once():
+    gate = FeedbackGate()
+    gate.press_action(1, 0.05)
+    gate.release_action(1)
+    assert kinds(gate, 3) == [Correction(1), None, None]
+
+
+def test_a_held_correction_repeats_every_decision_until_released():
+    gate = FeedbackGate()
+    gate.press_action(2, 0.0)
+    given = [gate.next_feedback(t) for t in (0.1, 0.2, 0.3)]
+    assert [g.feedback for g in given] == [Correction(2)] * 3
+    assert [g.repeat for g in given] == [False, True, True]
+    gate.release_action(2)
+    assert gate.next_feedback(0.4) is None
+
+
+def test_presses_keep_their_order_one_per_decision_and_the_latest_held_key_wins():
+    gate = FeedbackGate()
+    gate.press_action(1, 0.0)
+    gate.reward(0.01)
+    gate.press_action(2, 0.02)
+    gate.punish(0.03)
+    assert kinds(gate, 6) == [Correction(1), REWARD, Correction(2), PUNISHMENT, Correction(2), Correction(2)]
+
+
+def test_hold_toggles_and_unsure_lasts_while_held():
+    gate = FeedbackGate()
+    gate.toggle_hold(0.0)
+    gate.toggle_hold(0.0)
+    gate.press_unsure(0.0)
+    assert kinds(gate, 5) == [HOLD_ON, HOLD_OFF, UNSURE, UNSURE, UNSURE]
+    gate.release_unsure()
+    assert gate.next_feedback(9.0) is None
+    assert not gate.on_hold
+
+
+def test_discarded_presses_are_reported_by_kind():
+    gate = FeedbackGate()
+    gate.press_action(0, 0.0)
+    gate.toggle_hold(0.0)
+    gate.reward(0.0)
+    assert gate.discard_pending() == ("correction", "hold", "reward")
+    assert gate.pending == 0
+    assert feedback_kind(HOLD_OFF) == ("hold", 0)
+    assert feedback_kind(UNSURE) == ("unsure", None)
+
+
+def test_decisions_come_at_the_rate_and_a_stall_runs_at_most_the_catch_up():
+    ticker = DecisionTicker(10.0, max_catch_up=3)
+    assert ticker.advance(0.0) == [0.0]
+    assert ticker.advance(0.05) == []
+    assert ticker.advance(0.05) == pytest.approx([0.1])
+    due = ticker.advance(1.0)  # a one-second stall: 10 decisions due
+    assert due == pytest.approx([0.9, 1.0, 1.1])
+    assert ticker.dropped == 7
+    ticker.idle(0.5)
+    ticker.restart()
+    assert ticker.advance(0.0) == pytest.approx([1.6])
+    with pytest.raises(AppError, match="expected a positive decision rate"):
+        DecisionTicker(0.0, 1)
+    with pytest.raises(AppError, match="expected a finite dt >= 0 seconds, got -1"):
+        ticker.advance(-1)
+
+
+def test_a_stepped_clock_advances_time_scale_over_fps_per_frame():
+    clock = SteppedClock(60.0, time_scale=6.0)
+    times = [clock.begin_frame() for _ in range(4)]
+    assert times == pytest.approx([0.0, 0.1, 0.2, 0.3])
+
+
+def test_the_real_time_clock_paces_frames_and_does_not_burst_after_a_stall():
+    now = [100.0]
+    sleeps = []
+
+    def sleep(seconds):
+        sleeps.append(seconds)
+        now[0] += seconds
+
+    clock = RealTimeClock(50.0, time_scale=2.0, monotonic=lambda: now[0], sleep=sleep)
+    assert clock.begin_frame() == 0.0
+    now[0] += 0.005
+    clock.end_frame()
+    assert sleeps == [pytest.approx(0.015)]
+    assert clock.begin_frame() == pytest.approx(0.04)  # 20 ms of real time, scaled by 2
+    now[0] += 0.5  # a stall of many frames
+    clock.end_frame()
+    assert len(sleeps) == 1  # no sleep, and the deadline restarts from now
+    clock.begin_frame()
+    clock.end_frame()
+    assert sleeps[-1] == pytest.approx(0.02)

@@ -1,0 +1,120 @@
+"""The main loop: the experimenter's pause stops scene time, closing the window asks first, frame limits."""
+
+import pygame
+import pytest
+
+from app.clock import SteppedClock
+from app.input import InputLayer
+from app.loop import AppLoop
+from app.scenes.base import SceneContext
+from app.scenes.breaks import BreakScene
+from app.settings import GamepadBindings, KeyBindings
+
+
+class OneSceneFlow:
+    """A flow with one break scene; it keeps the events the loop reports."""
+
+    def __init__(self, ctx_parts):
+        self.events = []
+        self.ctx = SceneContext(journal=self.log, **ctx_parts)
+        self.scene = BreakScene(self.ctx, minutes=1.0, position=1, total=5)
+        self.shut = None
+
+    def first_scene(self):
+        return self.scene
+
+    def next_scene(self, finished):
+        finished.exit("done")
+        return None
+
+    def log(self, kind, payload):
+        self.events.append((kind, dict(payload)))
+
+    def close_detail(self, scene):
+        return "nothing is lost"
+
+    def shutdown(self, scene, reason):
+        scene.exit(reason)
+        self.shut = reason
+
+
+class Script:
+    """Posts the events planned for a frame (a list, or a function called when that frame comes)."""
+
+    def __init__(self, plan):
+        self.plan = plan
+        self.frame = 0
+
+    def events(self, scene, overlay, now):
+        self.frame += 1
+        planned = self.plan.get(self.frame, [])
+        return planned() if callable(planned) else planned
+
+
+def key(name, mod=0):
+    code = pygame.key.key_code(name)
+    return [
+        pygame.event.Event(pygame.KEYDOWN, key=code, mod=mod, unicode="", scancode=0),
+        pygame.event.Event(pygame.KEYUP, key=code, mod=mod, unicode="", scancode=0),
+    ]
+
+
+def clicks_on(flow_holder, key_name):
+    def events():
+        overlay = flow_holder["loop"].overlay
+        pos = overlay.button(key_name).rect.center
+        return [
+            pygame.event.Event(pygame.MOUSEBUTTONDOWN, pos=pos, button=1),
+            pygame.event.Event(pygame.MOUSEBUTTONUP, pos=pos, button=1),
+        ]
+
+    return events
+
+
+@pytest.fixture
+def make_loop(display, fonts, wall_clock, line_task):
+    def build(plan, frame_limit=None):
+        flow = OneSceneFlow({"size": (1280, 720), "fonts": fonts, "keys": KeyBindings(), "wall_time": wall_clock})
+        layer = InputLayer(line_task.key_map, line_task.gamepad_map, KeyBindings(), GamepadBindings())
+        loop = AppLoop(
+            flow, layer, SteppedClock(60.0, time_scale=6.0), display, script=Script(plan), frame_limit=frame_limit
+        )
+        return flow, loop
+
+    return build
+
+
+def test_the_pause_stops_the_scenes_time_and_is_recorded(make_loop):
+    ctrl = pygame.KMOD_LCTRL
+    flow, loop = make_loop({3: key("p", ctrl), 13: key("p", ctrl)}, frame_limit=20)
+    result = loop.run()
+    assert result.reason == "frame limit" and flow.shut == "frame limit"
+    # 20 frames of 0.1 s, 10 of them paused (frames 3..12); the first frame has dt 0
+    assert flow.scene.elapsed == pytest.approx(0.9)
+    assert [kind for kind, _ in flow.events] == ["pause", "resume"]
+
+
+def test_closing_the_window_asks_first_and_keep_going_keeps_going(make_loop):
+    holder = {}
+    quit_event = [pygame.event.Event(pygame.QUIT)]
+    flow, loop = make_loop({}, frame_limit=12)
+    loop.script = Script({2: quit_event, 4: clicks_on(holder, "stay")})
+    holder["loop"] = loop
+    assert loop.run().reason == "frame limit"
+    assert [p["confirmation"] for k, p in flow.events if k == "window_close"] == ["asked", "kept going"]
+
+
+def test_closing_confirmed_leaves_and_the_flow_shuts_down(make_loop):
+    holder = {}
+    flow, loop = make_loop({})
+    loop.script = Script({2: [pygame.event.Event(pygame.QUIT)], 3: clicks_on(holder, "close")})
+    holder["loop"] = loop
+    result = loop.run()
+    assert result.reason == "closed" and flow.shut == "closed"
+    assert [p["confirmation"] for k, p in flow.events if k == "window_close"] == ["asked", "closed"]
+
+
+def test_escape_on_the_close_confirmation_goes_back(make_loop):
+    flow, loop = make_loop({2: [pygame.event.Event(pygame.QUIT)], 4: key("escape")}, frame_limit=8)
+    assert loop.run().reason == "frame limit"
+    assert loop.overlay is None

@@ -1,0 +1,193 @@
+"""``icreate study`` end to end, headless, with the scripted participant, on a fresh store.
+
+The first run is cut by a frame limit in the middle of the protocol (as if the
+app went away); the second resumes the participant and finishes. Then the
+store is checked: five teaching sessions in the allocated order, every form
+answered as the script answered it and scored, feedback counts equal to what
+the script pressed, passive rewards only in EAQPR, no smiley in PL, and the
+resumed run continuing at the interrupted phase.
+"""
+
+import json
+from collections import Counter
+
+import pytest
+
+from app.cli import main
+from data import StudyStore
+from data.exports import scores_table
+from questionnaires import builtin_instrument, score
+
+CONFIG = """
+[study]
+name = "e2e"
+seed = 11
+task = "skiing"
+practice_minutes = 0.1
+session_minutes = 0.3
+break_minutes = 0.05
+"""
+
+FEEDBACK_KINDS = ("correction", "reward", "punishment", "hold", "unsure")
+
+
+def study_args(store, log, *extra):
+    return [
+        "study",
+        "--store",
+        str(store),
+        "--headless",
+        "--script",
+        "--time-scale",
+        "6",
+        "--learner",
+        "episode_update_steps=40",
+        "--evaluation-episodes",
+        "1",
+        "--evaluation-max-steps",
+        "300",
+        "--script-log",
+        str(log),
+        *extra,
+    ]
+
+
+@pytest.fixture(scope="module")
+def finished_study(tmp_path_factory):
+    """Run the protocol twice (interrupted, then resumed); the store path, both script logs, the state in between."""
+    directory = tmp_path_factory.mktemp("e2e")
+    store, config = directory / "study.sqlite", directory / "study.toml"
+    config.write_text(CONFIG, encoding="utf-8")
+    first, second = directory / "first.json", directory / "second.json"
+    assert (
+        main(
+            study_args(
+                store,
+                first,
+                "--config",
+                str(config),
+                "--participant",
+                "P001",
+                "--frame-limit",
+                "1800",
+                "--script-seed",
+                "5",
+            )
+        )
+        == 0
+    )
+    with StudyStore.open(store, read_only=True) as reader:
+        between = reader.progress("P001")
+        history_before = reader.phase_history("P001")
+    assert main(study_args(store, second, "--resume", "P001", "--script-seed", "6")) == 0
+    logs = [json.loads(path.read_text()) for path in (first, second)]
+    return store, logs, between, history_before
+
+
+def test_the_interrupted_participant_resumes_at_the_phase_that_was_cut(finished_study):
+    store, _, between, history_before = finished_study
+    assert 3 < between.completed < len(between.plan) - 3, "the frame limit should cut the protocol in its middle"
+    cut = between.current
+    assert between.redoing  # it had been begun, so it restarts from its beginning
+    with StudyStore.open(store, read_only=True) as reader:
+        history = reader.phase_history("P001")
+        redone = reader.events("P001", kind="phase_redone")
+        cut_sessions = [s for s in reader.sessions("P001") if s.phase_id == cut.id]
+        cut_steps = [len(reader.steps(s.session_id)) for s in cut_sessions]
+    if cut.kind == "session":  # the interrupted session stays, with its steps; the redone one completes
+        assert [(s.attempt, s.status) for s in cut_sessions] == [(1, "interrupted"), (2, "completed")]
+        assert cut_steps[0] > 0
+    assert history[: len(history_before)] == history_before
+    resumed = history[len(history_before)]
+    assert (resumed.phase_id, resumed.attempt) == (cut.id, 2)
+    assert [e.payload["phase_id"] for e in redone] == [cut.id]
+    done_before = {a.phase_id for a in history_before if a.status == "completed"}
+    assert all(a.attempt == 1 for a in history if a.phase_id in done_before)  # nothing completed is redone
+
+
+def test_five_sessions_in_the_allocated_order_then_the_end(finished_study):
+    store, *_ = finished_study
+    with StudyStore.open(store, read_only=True) as reader:
+        schedule = reader.schedule("P001")
+        teaching = [s for s in reader.sessions("P001") if s.kind == "teaching" and s.status == "completed"]
+        assert [s.condition for s in teaching] == list(schedule.conditions)
+        assert [s.position for s in teaching] == [1, 2, 3, 4, 5]
+        assert [s.seed for s in teaching] == list(schedule.seeds)
+        assert all(s.settings["agent_seed"] == s.seed for s in teaching)
+        assert reader.participant("P001").status == "finished" and reader.progress("P001").finished
+        for session in teaching:
+            episodes = reader.episodes(session.session_id)
+            assert [e.evaluation for e in episodes].count(True) == 1  # the final policy, without feedback
+            assert sum(e.length for e in episodes if not e.evaluation) == len(reader.steps(session.session_id))
+
+
+def test_every_form_is_answered_as_the_script_answered_and_scored(finished_study):
+    store, logs, *_ = finished_study
+    scripted = logs[0]["forms"] + logs[1]["forms"]
+    with StudyStore.open(store, read_only=True) as reader:
+        answers = reader.answers("P001")
+        forms: dict[int, dict] = {}
+        for answer in answers:
+            forms.setdefault(
+                answer.form_id, {"instrument": answer.instrument, "condition": answer.condition, "answers": {}}
+            )["answers"][answer.item] = answer.value
+        table = scores_table(reader)
+    stored = [forms[form_id] for form_id in sorted(forms)]
+    assert [(f["instrument"], f["answers"]) for f in stored] == [(f["instrument"], f["answers"]) for f in scripted]
+    assert len(stored) == 15
+    assert Counter((f["condition"], f["instrument"]) for f in stored) == Counter(
+        {(c, i): 1 for c in ("PL", "EQ", "AQ", "EAQ", "EAQPR") for i in ("sus", "tlx", "acceptance")}
+    )
+    for form in stored:
+        instrument = builtin_instrument(form["instrument"])
+        assert set(form["answers"]) == set(instrument.item_ids)
+        score(instrument, form["answers"])  # every item answered within its scale
+    rows = table[table["participant_id"] == "P001"]
+    assert len(rows) == 5
+    score_columns = ["sus_score", "tlx_mean", "acceptance_usefulness", "acceptance_satisfying"]
+    assert not rows[score_columns].isna().any().any()
+
+
+def test_feedback_counts_equal_what_the_script_pressed(finished_study):
+    store, logs, *_ = finished_study
+    pressed: dict[int, Counter] = {}
+    for log in logs:
+        for session_id, counts in log["presses"].items():
+            pressed.setdefault(int(session_id), Counter()).update(counts)
+    with StudyStore.open(store, read_only=True) as reader:
+        teaching = [s for s in reader.sessions("P001") if s.kind == "teaching"]
+        assert set(pressed) <= {s.session_id for s in teaching}
+        for session in teaching:
+            stored = Counter(s.feedback_kind for s in reader.steps(session.session_id) if s.feedback_kind)
+            discarded = Counter(
+                kind
+                for e in reader.events(kind="feedback_discarded")
+                if e.session_id == session.session_id
+                for kind in e.payload["kinds"]
+            )
+            expected = pressed.get(session.session_id, Counter())
+            assert {k: stored[k] + discarded[k] for k in FEEDBACK_KINDS} == {k: expected[k] for k in FEEDBACK_KINDS}
+        total = sum((pressed[s.session_id] for s in teaching if s.session_id in pressed), Counter())
+        assert total["correction"] > 0 and total["reward"] + total["punishment"] > 0
+
+
+def test_passive_rewards_only_in_eaqpr_and_no_smiley_in_pl(finished_study):
+    store, *_ = finished_study
+    with StudyStore.open(store, read_only=True) as reader:
+        ends = {e.session_id: e.payload for e in reader.events(kind="session_end")}
+        for session in reader.sessions("P001"):
+            if session.kind != "teaching" or session.status != "completed":
+                continue
+            steps = reader.steps(session.session_id)
+            passive = sum(s.passive for s in steps)
+            if session.condition == "EAQPR":
+                assert passive > 0
+            else:
+                assert passive == 0, session.condition
+            if session.condition == "PL":
+                assert not any(s.query for s in steps)
+                assert ends[session.session_id]["query_frames"] == 0
+            if session.condition == "EQ":
+                assert all(s.query_cause in (None, "epistemic") for s in steps)
+            if session.condition == "AQ":
+                assert all(s.query_cause in (None, "aleatoric") for s in steps)

@@ -1,0 +1,124 @@
+"""A teaching session on the tiny line task: decisions, feedback, episodes, the final evaluation, records."""
+
+from collections import Counter
+
+import pytest
+
+from app.live.teaching import SessionState
+
+RIGHT, LEFT = 1, 2
+
+
+def stored(store, session):
+    return store.steps(session.recorder.session_id)
+
+
+def test_each_press_is_one_stored_feedback_and_a_correction_is_executed(make_session, line_store):
+    session = make_session("EAQPR")
+    session.advance(0.0)  # decision 0, no feedback
+    session.press_action(RIGHT)
+    session.release_action(RIGHT)
+    session.reward()
+    session.advance(0.1)  # decision 1 takes the correction
+    session.advance(0.1)  # decision 2 takes the reward
+    session.punish()
+    session.toggle_hold()
+    session.press_unsure()
+    session.release_unsure()
+    for _ in range(4):
+        session.advance(0.1)
+    steps = stored(line_store, session)
+    assert [s.feedback_kind for s in steps] == [None, "correction", "reward", "punishment", "hold", "unsure", None]
+    assert steps[1].executed_action == RIGHT and steps[1].feedback_label == RIGHT
+    assert steps[4].feedback_label == 1 and session.gate.on_hold
+    assert session.counts.corrections == 1 and session.counts.rewards == 1 and session.counts.punishments == 1
+    assert [s.monotonic_time for s in steps] == pytest.approx([0.1 * i for i in range(7)])
+
+
+def test_a_held_key_corrects_at_every_decision(make_session, line_store):
+    session = make_session("PL")
+    session.press_action(LEFT)
+    session.advance(0.0)  # the first decision is due at once
+    for _ in range(4):
+        session.advance(0.1)
+    session.release_action(LEFT)
+    session.advance(0.1)
+    kinds = [s.feedback_kind for s in stored(line_store, session)]
+    assert kinds == ["correction"] * 5 + [None]
+    assert session.counts.repeats == 4
+
+
+def test_episodes_end_train_in_the_background_and_continue(make_session, line_store, run_until):
+    session = make_session("EAQ", episode_steps=8)
+    run_until(session, lambda s: len(s.returns) >= 3)
+    episodes = line_store.episodes(session.recorder.session_id)
+    assert [e.length for e in episodes] == [8, 8, 8]
+    assert [e.episode_index for e in episodes] == [0, 1, 2]
+    assert len(session.summaries) >= 2  # the agent's own summaries agree with the stored episodes
+    for summary, episode in zip(session.summaries, episodes, strict=False):
+        assert (summary.steps, summary.queries_epistemic, summary.queries_aleatoric) == (
+            episode.length,
+            episode.queries_epistemic,
+            episode.queries_aleatoric,
+        )
+
+
+def test_presses_between_episodes_are_discarded_and_recorded(make_session, line_store, run_until):
+    session = make_session("EAQ", episode_steps=4)
+    run_until(session, lambda s: s.state is SessionState.BETWEEN_EPISODES)
+    assert not session.accepting_feedback
+    session.reward()
+    run_until(session, lambda s: s.state is SessionState.RUNNING)
+    events = [e for e in line_store.events(kind="feedback_discarded")]
+    assert [e.payload["kinds"] for e in events] == [["reward"]]
+    assert events[0].payload["reason"] == "between episodes" and session.counts.discarded == 1
+
+
+def test_time_up_evaluates_the_final_policy_off_screen_and_completes(make_session, line_store, run_until):
+    session = make_session("EAQPR", minutes=0.05, evaluation_episodes=2)  # 3 s of session time
+    session.press_action(RIGHT)
+    run_until(session, lambda s: s.over, dt=0.5)
+    assert session.state is SessionState.FINISHED
+    sid = session.recorder.session_id
+    episodes = line_store.episodes(sid)
+    assert [e.evaluation for e in episodes][-2:] == [True, True]
+    assert all(e.length == 20 for e in episodes if e.evaluation)  # capped by evaluation_max_steps
+    assert line_store.session(sid).status == "completed"
+    end = line_store.events(kind="session_end")[-1]
+    assert end.payload["corrections"] == session.counts.corrections > 0
+    assert end.payload["evaluation_returns"] == [round(e.episode_return, 3) for e in episodes if e.evaluation]
+
+
+def test_the_last_presses_before_the_end_still_reach_a_decision(make_session, line_store, run_until):
+    session = make_session("PL", minutes=0.01)  # 0.6 s: decisions at 0.0 .. 0.5
+    session.advance(0.55)
+    session.reward()
+    session.punish()
+    session.advance(0.1)  # time is up: both presses are taken by decisions before the session closes
+    run_until(session, lambda s: s.over)
+    kinds = Counter(s.feedback_kind for s in stored(line_store, session))
+    assert kinds["reward"] == 1 and kinds["punishment"] == 1
+    assert not line_store.events(kind="feedback_discarded")
+
+
+def test_passive_learning_never_queries_and_interrupting_closes_the_session(make_session, line_store):
+    session = make_session("PL")
+    for _ in range(30):
+        session.advance(0.1)
+    assert session.counts.queries == 0 and not any(s.query for s in stored(line_store, session))
+    session.interrupt("test")
+    sid = session.recorder.session_id
+    assert line_store.session(sid).status == "interrupted"
+    assert line_store.events(kind="session_interrupted")[-1].payload["reason"] == "test"
+    assert len(stored(line_store, session)) == session.counts.decisions > 20  # every decision stays stored
+
+
+def test_passive_rewards_come_only_with_the_passive_condition(make_session, line_store):
+    with_passive = make_session("EAQPR")
+    without = make_session("EAQ")
+    for session in (with_passive, without):
+        for _ in range(40):  # 4 s of silent queries: longer than the 1.3 s grace period
+            session.advance(0.1)
+    assert with_passive.counts.queries > 0 and with_passive.counts.passive_rewards > 0
+    assert without.counts.queries > 0 and without.counts.passive_rewards == 0
+    assert sum(s.passive for s in stored(line_store, with_passive)) == with_passive.counts.passive_rewards
