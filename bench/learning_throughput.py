@@ -42,7 +42,7 @@ def main() -> None:
             "bench",
         )
         ends: list[float] = []
-        result = run_learning(spec, on_episode=lambda _: ends.append(time.perf_counter()))
+        result = run_learning(spec, on_episode=lambda _, ends=ends: ends.append(time.perf_counter()))
         # time from the end of the first episode on, so that building the agent and env is not counted
         steps = sum(e["steps"] for e in result.episodes[1:])
         seconds = ends[-1] - ends[0]
