@@ -11,7 +11,7 @@ normalised objective over teaching time of ICREATe on the MuJoCo robot tasks.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,9 +28,18 @@ ROBOT_TASKS = ("box_pushing", "goalkeeper", "pendulum_1d", "pendulum_2d")
 """The MuJoCo versions of the paper's robot tasks (Sect. 4.1.3, Fig. 7)."""
 
 
-def row_spec(table: Table, row: TableRow, seed: int, *, episodes: int | None, evaluation_episodes: int) -> RunSpec:
-    """The run of ``row`` with ``seed``; ``episodes`` overrides the task's feedback episodes."""
-    overrides = {
+def row_spec(
+    table: Table,
+    row: TableRow,
+    seed: int,
+    *,
+    episodes: int | None,
+    evaluation_episodes: int,
+    teacher: Mapping[str, object] | None = None,
+) -> RunSpec:
+    """The run of ``row`` with ``seed``; ``episodes`` overrides the task's feedback episodes and
+    ``teacher`` any other ``TeacherConfig`` field the row does not fix."""
+    overrides = dict(teacher or {}) | {
         "correction_share": row.correction_share,
         "no_mistakes_in_aq": row.no_mistakes_in_aq,
         "rate_multiplier": row.rate_multiplier,
@@ -110,6 +119,7 @@ def reproduce_table(
     workers: int | None = None,
     ray_address: str | None = None,
     rows: Sequence[int] | None = None,
+    teacher: Mapping[str, object] | None = None,
     progress: bool = True,
 ) -> Path:
     """Run and write one table; returns the Markdown file's path."""
@@ -122,7 +132,7 @@ def reproduce_table(
     if not chosen:
         raise ValueError(f"no rows selected; {name} has rows 1..{len(table.rows)}")
     specs = [
-        row_spec(table, r, s, episodes=episodes, evaluation_episodes=evaluation_episodes)
+        row_spec(table, r, s, episodes=episodes, evaluation_episodes=evaluation_episodes, teacher=teacher)
         for r in chosen
         for s in range(seeds)
     ]

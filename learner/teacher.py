@@ -30,6 +30,10 @@ Where the paper is silent (our choices, all settings):
   ``query_response_probability``; engaged, it gives feedback at each queried
   step with probability ``query_feedback_rate``; not engaged, it stays silent for
   the whole stretch (so passive rewarding can happen after the grace period).
+  With ``attention_span_steps`` set, the decision to engage or not is drawn
+  again after that many queried steps, so a silent spell inside a long stretch
+  of queries lasts at most that long (a person's lapse of attention, not a
+  whole episode's silence).
 * Compensation is a running budget over the episode's steps so far, n of them,
   u unqueried: at an unqueried step random feedback comes with probability
   (rate x n - feedback given at queries) / u, clipped to [0, 1], and queries are
@@ -69,6 +73,8 @@ class TeacherConfig:
     """Per-step feedback probability while engaged with a stretch of queries."""
     rate_multiplier: float = 1.0
     """Scales feedback_rate (CEILing 3x uses 3)."""
+    attention_span_steps: int | None = None
+    """If set, redraw the engagement decision after this many queried steps of one stretch (None: once per stretch)."""
 
     def __post_init__(self) -> None:
         for name in (
@@ -89,6 +95,9 @@ class TeacherConfig:
             or self.feedback_episodes < 0
         ):
             raise SettingsError(f"teacher feedback_episodes must be an int >= 0, got {self.feedback_episodes!r}")
+        span = self.attention_span_steps
+        if span is not None and (isinstance(span, bool) or not isinstance(span, int) or span < 1):
+            raise SettingsError(f"teacher attention_span_steps must be None or an int >= 1, got {span!r}")
 
     @property
     def effective_rate(self) -> float:
@@ -107,6 +116,8 @@ class TeacherState:
     query_feedback: int = 0
     engaged: bool = False
     querying: bool = False
+    stretch_steps: int = 0
+    """Queried steps since the engagement decision was last drawn."""
 
 
 @dataclass(frozen=True)
@@ -161,10 +172,12 @@ class SimulatedTeacher:
         c, s, rng = self.config, self.state, self.rng
         steps = s.steps + 1
         target = c.effective_rate * steps  # feedback due over the episode's steps so far
-        engaged, give = s.engaged, False
+        engaged, give, stretch_steps = s.engaged, False, s.stretch_steps + 1 if seen.query else 0
         if self.active and seen.query:
-            if not s.querying:  # a new stretch of queries begins
+            span_over = c.attention_span_steps is not None and s.stretch_steps >= c.attention_span_steps
+            if not s.querying or span_over:  # a new stretch of queries begins, or attention is redrawn
                 engaged = bool(rng.random() < c.query_response_probability)
+                stretch_steps = 1
             give = engaged and s.feedback_given < target + 1 and bool(rng.random() < c.query_feedback_rate)
         elif self.active:
             unqueried = s.unqueried_steps + 1
@@ -180,6 +193,7 @@ class SimulatedTeacher:
             query_feedback=s.query_feedback + (given and seen.query),
             engaged=engaged and seen.query,
             querying=seen.query,
+            stretch_steps=stretch_steps,
         )
         return () if result is None else (result,)
 

@@ -100,3 +100,19 @@ def test_bad_teacher_settings():
         TeacherConfig(mistake_rate=1.5)
     with pytest.raises(SettingsError, match="feedback_episodes"):
         TeacherConfig(feedback_episodes=-1)
+
+
+def test_attention_span_limits_silent_spells_inside_a_long_stretch():
+    base = {"feedback_rate": 0.5, "query_response_probability": 0.5, "query_feedback_rate": 0.5}
+
+    def silent_windows(config):
+        out = _run(config, 1000, lambda t: True)  # one stretch of 1000 queried steps
+        windows = [out[i : i + 20] for i in range(1, 1000, 20)]
+        return [all(not f for _, f in w) for w in windows]
+
+    spans = silent_windows(TeacherConfig(attention_span_steps=20, **base))
+    assert 0.3 < np.mean(spans) < 0.7  # engagement redrawn every 20 steps: about half the windows silent
+    whole = silent_windows(TeacherConfig(**base))
+    assert all(whole) or not any(whole)  # drawn once: the whole stretch is silent or engaged
+    with pytest.raises(SettingsError, match="attention_span_steps"):
+        TeacherConfig(attention_span_steps=0)
