@@ -90,6 +90,8 @@ def test_table_rows_map_to_valid_specs():
             "only from corrections",
         ),
         (["reproduce", "table7"], "expected one of: table1"),
+        (["reproduce", "table1", "--teacher", "speed=1"], "--teacher expects NAME=VALUE"),
+        (["reproduce", "table1", "--teacher", "mistake_rate=abc"], "expected a number or true/false"),
     ],
 )
 def test_cli_errors_are_one_clear_line(argv, message, capsys):
