@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from learner import Agent, SimulatedTeacher, TeacherConfig, TeacherObservation, get_condition
-from tasks import get_task
+from tasks import get_task, unfinished_episode_penalty
 
 
 @dataclass(frozen=True)
@@ -179,8 +179,7 @@ def run_learning(spec: RunSpec, on_episode: Callable[[dict], None] | None = None
                 steps += 1
                 now += task.step_seconds
                 done = terminated or truncated
-            if truncated and not terminated:  # e.g. Skiing's unpassed gates, as the game would charge them
-                episode_return += float(info.get("truncation_penalty", 0.0))
+            episode_return += unfinished_episode_penalty(terminated, info)  # e.g. Skiing's unpassed gates
             record = {
                 "run": spec.key,
                 "task": spec.task,

@@ -288,3 +288,13 @@ class Task:
     def observation_dtype(self) -> np.dtype:
         """Dtype of one learner observation (float32 for states, uint8 for RAM and pixels)."""
         return np.dtype(self.observation_space.dtype)
+
+
+def unfinished_episode_penalty(terminated: bool, info: Mapping[str, Any]) -> float:
+    """What an episode that ended without terminating (step cap, or a caller's own cap) is charged.
+
+    Environments report it as ``info["truncation_penalty"]`` (Skiing: 500 per unpassed gate,
+    as the game charges missed gates at the finish); 0 when they report none or the episode
+    terminated on its own.
+    """
+    return 0.0 if terminated else float(info.get("truncation_penalty", 0.0))

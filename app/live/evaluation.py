@@ -14,7 +14,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 
 from app.live.recording import EvaluationEpisode
 from learner import Agent
-from tasks import Task
+from tasks import Task, unfinished_episode_penalty
 
 
 def evaluate_policy(
@@ -27,7 +27,7 @@ def evaluate_policy(
     try:
         for _ in range(episodes):
             observation, _ = env.reset()
-            total, length = 0.0, 0
+            total, length, terminated, info = 0.0, 0, False, {}
             counts = dict.fromkeys(("qe", "qa", "q", "ue", "ua", "u"), 0)
             while length < max_steps:
                 prediction = agent.predict(observation)
@@ -39,11 +39,12 @@ def evaluate_policy(
                 counts["ue"] += ue
                 counts["ua"] += ua
                 counts["u"] += ue or ua
-                observation, reward, terminated, truncated, _ = env.step(prediction.policy_action)
+                observation, reward, terminated, truncated, info = env.step(prediction.policy_action)
                 total += float(reward)
                 length += 1
                 if terminated or truncated:
                     break
+            total += unfinished_episode_penalty(terminated, info)  # e.g. Skiing's unpassed gates
             results.append(
                 EvaluationEpisode(
                     total, length, counts["qe"], counts["qa"], counts["q"], counts["ue"], counts["ua"], counts["u"]

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from tasks import Task
+from tasks import Task, unfinished_episode_penalty
 
 
 @contextlib.contextmanager
@@ -66,9 +66,11 @@ class GameEnvironment:
 
     def step(self, action: int) -> tuple[Any, float, bool]:
         """Execute ``action``: the next observation, the reward, and whether the episode is over."""
-        self.observation, reward, terminated, truncated, _ = self.env.step(int(action))
+        self.observation, reward, terminated, truncated, info = self.env.step(int(action))
         self.episode_steps += 1
         self.episode_return += float(reward)
+        if truncated:  # e.g. Skiing's unpassed gates, as the game charges missed gates at the finish
+            self.episode_return += unfinished_episode_penalty(terminated, info)
         self.version += 1
         return self.observation, float(reward), bool(terminated or truncated)
 

@@ -118,3 +118,11 @@ def test_skiing_reports_gates_remaining():
     *_, info = env.step(0)
     assert info["gates_remaining"] == 20
     assert info["truncation_penalty"] == -500.0 * 20  # every unpassed gate counted as missed
+
+
+def test_unfinished_episode_penalty():
+    from tasks import unfinished_episode_penalty
+
+    assert unfinished_episode_penalty(False, {"truncation_penalty": -1500.0}) == -1500.0
+    assert unfinished_episode_penalty(True, {"truncation_penalty": -1500.0}) == 0.0  # finished: the game charged it
+    assert unfinished_episode_penalty(False, {}) == 0.0
