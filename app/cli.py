@@ -139,23 +139,21 @@ def _add_reproduce(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--ray-address", help="run on a Ray cluster at this address ('local' starts one)")
 
 
-def _teacher_overrides(pairs: Sequence[str]) -> dict[str, object]:
-    """NAME=VALUE pairs as TeacherConfig overrides, values parsed as TOML scalars (20, 0.5, true)."""
+def _overrides(pairs: Sequence[str], settings_type: type, flag: str) -> dict[str, object]:
+    """NAME=VALUE pairs as overrides of a settings dataclass, values parsed as TOML scalars (20, 0.5, true)."""
     import tomllib
     from dataclasses import fields
 
-    from learner import TeacherConfig
-
-    valid = {f.name for f in fields(TeacherConfig)}
+    valid = {f.name for f in fields(settings_type)}
     overrides: dict[str, object] = {}
     for pair in pairs:
         name, sep, text = pair.partition("=")
         if not sep or name not in valid:
-            raise ValueError(f"--teacher expects NAME=VALUE with NAME one of {', '.join(sorted(valid))}; got {pair!r}")
+            raise ValueError(f"{flag} expects NAME=VALUE with NAME one of {', '.join(sorted(valid))}; got {pair!r}")
         try:
             overrides[name] = tomllib.loads(f"v = {text}")["v"]
         except tomllib.TOMLDecodeError:
-            raise ValueError(f"--teacher {name}: expected a number or true/false, got {text!r}") from None
+            raise ValueError(f"{flag} {name}: expected a number or true/false, got {text!r}") from None
     return overrides
 
 
@@ -170,15 +168,20 @@ def _run_reproduce(args: argparse.Namespace) -> int:
             rows = [int(x) for x in args.rows.split(",")]
         except ValueError:
             raise ValueError(f"--rows expects comma-separated numbers such as 1,7,15, got {args.rows!r}") from None
-    teacher = _teacher_overrides(args.teacher)
+    from learner import LearnerSettings, TeacherConfig
+
+    teacher = _overrides(args.teacher, TeacherConfig, "--teacher")
+    learner_settings = _overrides(args.learner, LearnerSettings, "--learner")
     args.out.mkdir(parents=True, exist_ok=True)
     common = {"seeds": args.seeds, "episodes": args.episodes, "workers": args.workers, "ray_address": args.ray_address}
     if args.target in ("fig6", "fig7"):
-        if teacher:
-            raise ValueError("--teacher applies to the tables only")
+        if teacher or learner_settings:
+            raise ValueError("--teacher and --learner apply to the tables only")
         path = (reproduce_fig6 if args.target == "fig6" else reproduce_fig7)(args.out, **common)
     else:
-        path = reproduce_table(args.target, args.out, rows=rows, teacher=teacher, **common)
+        path = reproduce_table(
+            args.target, args.out, rows=rows, teacher=teacher, learner_settings=learner_settings, **common
+        )
         print(path.read_text())
     print(f"written: {path}")
     return 0

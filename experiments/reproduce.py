@@ -36,9 +36,11 @@ def row_spec(
     episodes: int | None,
     evaluation_episodes: int,
     teacher: Mapping[str, object] | None = None,
+    learner_settings: Mapping[str, object] | None = None,
 ) -> RunSpec:
-    """The run of ``row`` with ``seed``; ``episodes`` overrides the task's feedback episodes and
-    ``teacher`` any other ``TeacherConfig`` field the row does not fix."""
+    """The run of ``row`` with ``seed``; ``episodes`` overrides the task's feedback episodes,
+    ``teacher`` any other ``TeacherConfig`` field the row does not fix, ``learner_settings``
+    fields of ``LearnerSettings``."""
     overrides = dict(teacher or {}) | {
         "correction_share": row.correction_share,
         "no_mistakes_in_aq": row.no_mistakes_in_aq,
@@ -52,6 +54,7 @@ def row_spec(
         seed=seed,
         teacher=task_teacher(table.task, **overrides),
         evaluation_episodes=evaluation_episodes,
+        learner_settings=tuple(sorted((learner_settings or {}).items())),
         label=f"{table.name}-{row.number}",
     )
 
@@ -120,6 +123,7 @@ def reproduce_table(
     ray_address: str | None = None,
     rows: Sequence[int] | None = None,
     teacher: Mapping[str, object] | None = None,
+    learner_settings: Mapping[str, object] | None = None,
     progress: bool = True,
 ) -> Path:
     """Run and write one table; returns the Markdown file's path."""
@@ -132,7 +136,15 @@ def reproduce_table(
     if not chosen:
         raise ValueError(f"no rows selected; {name} has rows 1..{len(table.rows)}")
     specs = [
-        row_spec(table, r, s, episodes=episodes, evaluation_episodes=evaluation_episodes, teacher=teacher)
+        row_spec(
+            table,
+            r,
+            s,
+            episodes=episodes,
+            evaluation_episodes=evaluation_episodes,
+            teacher=teacher,
+            learner_settings=learner_settings,
+        )
         for r in chosen
         for s in range(seeds)
     ]
