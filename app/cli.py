@@ -134,6 +134,13 @@ def _add_reproduce(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=VALUE",
         help="override a simulated-teacher setting, e.g. attention_span_steps=20 (repeatable)",
     )
+    parser.add_argument(
+        "--learner",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a learner setting, e.g. aleatoric_threshold=0.5 (repeatable)",
+    )
     parser.add_argument("--out", type=Path, default=Path("runs/reproduce"), help="output folder (resumable)")
     parser.add_argument("--workers", type=_positive_int, help="local worker processes (default: all cores)")
     parser.add_argument("--ray-address", help="run on a Ray cluster at this address ('local' starts one)")

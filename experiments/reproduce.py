@@ -207,7 +207,7 @@ def reproduce_fig6(
         axis.grid(alpha=0.3)
     axes[0].set_ylabel("uncertain states ratio")
     axes[0].legend()
-    figure.suptitle(f"ICREATe on CartPole, teacher wrong 40% of the time ({seeds} seeds)")
+    figure.suptitle(f"ICREATe on CartPole, teacher wrong 40% of the time ({seeds} seed{'s' if seeds > 1 else ''})")
     figure.tight_layout()
     path = Path(out_dir) / "fig6.png"
     figure.savefig(path, dpi=120)
@@ -275,7 +275,7 @@ def reproduce_fig7(
     axis.set_ylim(-0.05, 1.05)
     axis.grid(alpha=0.3)
     axis.legend()
-    axis.set_title(f"ICREATe on the MuJoCo robot tasks, expert simulated teacher ({seeds} seeds)")
+    axis.set_title(f"ICREATe on the MuJoCo robot tasks, expert simulated teacher ({seeds} seed{'s' if seeds > 1 else ''})")
     figure.tight_layout()
     path = Path(out_dir) / "fig7.png"
     figure.savefig(path, dpi=120)

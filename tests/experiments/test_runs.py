@@ -136,3 +136,32 @@ def test_a_truncated_skiing_episode_is_charged_its_unpassed_gates(monkeypatch):
     assert episode["steps"] == 20
     # 20 decisions of the game clock (a few points each) plus 20 unpassed gates x -500
     assert -10_000 - 20 * 40 < episode["return"] < -10_000
+
+
+def test_reproduce_passes_learner_and_teacher_overrides(tmp_path):
+    assert (
+        main(
+            [
+                "reproduce",
+                "table1",
+                "--rows",
+                "15",
+                "--seeds",
+                "1",
+                "--episodes",
+                "1",
+                "--workers",
+                "1",
+                "--learner",
+                "episode_update_steps=5",
+                "--teacher",
+                "attention_span_steps=20",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
+    run = json.loads((tmp_path / "runs" / "table1-15-seed0.json").read_text())
+    assert run["spec"]["learner_settings"] == [["episode_update_steps", 5]]
+    assert run["spec"]["teacher"]["attention_span_steps"] == 20
