@@ -196,6 +196,7 @@ class Agent:
         ).to(s.device)
         self._policy_optimizer, self._mistake_optimizer = self._make_optimizers(self._net)
         self._snapshot = InferenceSnapshot(self._net)
+        self._last_prediction: tuple[InferenceSnapshot, QueryThresholds, np.ndarray, Prediction] | None = None
         self._weights_np = normalised_head_weights(
             None if s.head_weights is None else np.asarray(s.head_weights), s.ensemble_size
         )
@@ -297,9 +298,26 @@ class Agent:
         return self._pending is not None and not self._pending.done()
 
     def predict(self, obs) -> Prediction:
-        """pi(s), G(s), A(s) and the query decision for ``obs``; changes nothing."""
+        """pi(s), G(s), A(s) and the query decision for ``obs``; changes nothing.
+
+        The prediction is remembered, so a ``step`` on the same observation with the
+        same weights and thresholds (a simulated teacher looks at the query first)
+        does not evaluate the network twice.
+        """
         self._collect_finished_update()
-        return self._evaluate(self._check_observation(obs))
+        obs = self._check_observation(obs)
+        prediction = self._evaluate(obs)
+        self._last_prediction = (self._snapshot, self.thresholds, obs.copy(), prediction)
+        return prediction
+
+    def _prediction_for(self, obs: np.ndarray) -> Prediction:
+        """The remembered prediction if it is for ``obs`` under the current weights and thresholds."""
+        if self._last_prediction is not None:
+            snapshot, thresholds, seen, prediction = self._last_prediction
+            self._last_prediction = None
+            if snapshot is self._snapshot and thresholds == self.thresholds and np.array_equal(seen, obs):
+                return prediction
+        return self._evaluate(obs)
 
     def step(self, obs, feedback: Feedback | Iterable[Feedback] | None = None, now: float = 0.0) -> StepResult:
         """One pass of Algorithm 3 at state ``obs`` with the feedback gathered since the last step."""
@@ -328,7 +346,7 @@ class Agent:
                 unsure = True
 
         self._collect_finished_update()
-        prediction = self._evaluate(obs)
+        prediction = self._prediction_for(obs)
         self._last_now = now
         counts = self._counts
         counts.steps += 1

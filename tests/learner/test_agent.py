@@ -349,3 +349,17 @@ def test_every_table_method_is_a_preset():
         True,
     )
     assert CONDITIONS["EAQPR"] == type(icreate)(**{**icreate.__dict__, "name": "EAQPR"})
+
+
+def test_step_reuses_the_prediction_of_the_same_state(monkeypatch):
+    agent = Agent((4,), 2, "EAQ", seed=0)
+    s0, s1 = _states(2)
+    calls = []
+    original = agent._evaluate
+    monkeypatch.setattr(agent, "_evaluate", lambda obs: calls.append(1) or original(obs))
+    prediction = agent.predict(s0)
+    result = agent.step(s0.copy())
+    assert len(calls) == 1 and result.policy_action == prediction.policy_action
+    agent.predict(s0)
+    agent.step(s1)  # another state: evaluated again
+    assert len(calls) == 3
