@@ -7,40 +7,26 @@ import pygame
 from app import theme
 from app.intents import ActionPressed, ActionReleased, InputContext, Intent
 from app.live.practice import PracticeSession, PracticeState
-from app.scenes.base import ButtonScene, Outcome, SceneContext
+from app.scenes.base import Outcome, SceneContext
 from app.scenes.breaks import clock_text
-from app.scenes.game_layout import GameLayout, draw_banner, draw_card, draw_game, draw_header
+from app.scenes.game_layout import draw_banner, draw_card, draw_game, draw_header
+from app.scenes.game_scene import GameScene
 from app.texts import PRACTICE_INSTRUCTIONS
 from app.widgets.button import Button
-from app.widgets.game_view import image_surface
 from app.widgets.keycaps import action_rows, draw_legend
 from app.widgets.text import draw_line, draw_paragraph
 
 
-class PracticeScene(ButtonScene):
+class PracticeScene(GameScene):
     """Practice on screen."""
 
     name = "practice"
     context = InputContext.CONTROL
 
     def __init__(self, ctx: SceneContext, session: PracticeSession) -> None:
-        super().__init__(ctx)
-        self.session = session
-        self.layout = GameLayout(ctx.size)
-        self.view = "intro"
-        """'intro', 'running', 'complete'."""
-        self.image: pygame.Surface | None = None
-        self._image_version = -1
-        self.held_keys: set[str] = set()
-        self.focus = "start"
-
-    def on_enter(self) -> None:
-        self.session.start()
-        self._refresh_image()
-
-    def on_exit(self, reason: str) -> None:
-        if not self.session.over:
-            self.session.interrupt(reason)
+        super().__init__(ctx, session)
+        self.session: PracticeSession = session
+        # self.view: 'intro', 'running' or 'complete'
 
     def suspend(self) -> None:
         self.session.release_all()
@@ -85,12 +71,6 @@ class PracticeScene(ButtonScene):
         if self.session.over:
             self.view = "complete"
             self.focus = "continue"
-
-    def _refresh_image(self) -> None:
-        game = self.session.game
-        if not game.closed and game.version != self._image_version:
-            self.image = image_surface(game.frame(), self.layout.game_box.size)
-            self._image_version = game.version
 
     def on_draw(self, surface: pygame.Surface) -> None:
         fonts = self.ctx.fonts

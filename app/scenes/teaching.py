@@ -29,11 +29,11 @@ from app.intents import (
 )
 from app.live.feedback import Given, feedback_kind
 from app.live.teaching import SessionState, TeachingSession
-from app.scenes.base import ButtonScene, Outcome, SceneContext
+from app.scenes.base import Outcome, SceneContext
 from app.scenes.breaks import clock_text
-from app.scenes.game_layout import GameLayout, draw_banner, draw_card, draw_game, draw_header
+from app.scenes.game_layout import draw_banner, draw_card, draw_game, draw_header
+from app.scenes.game_scene import GameScene
 from app.widgets.button import Button
-from app.widgets.game_view import image_surface
 from app.widgets.keycaps import action_rows, draw_legend, feedback_rows, key_label
 from app.widgets.smiley import draw_smiley
 from app.widgets.text import draw_line
@@ -41,7 +41,7 @@ from app.widgets.text import draw_line
 _FEEDBACK_INTENTS = (ActionPressed, RewardPressed, PunishPressed, HoldToggled, UnsurePressed)
 
 
-class TeachingScene(ButtonScene):
+class TeachingScene(GameScene):
     """One teaching session on screen."""
 
     name = "teaching"
@@ -56,27 +56,14 @@ class TeachingScene(ButtonScene):
         free_play: bool = False,
         feedback_flash_s: float = 0.7,
     ) -> None:
-        super().__init__(ctx)
-        self.session = session
+        super().__init__(ctx, session)
+        self.session: TeachingSession = session
+        # self.view: 'intro', 'running', 'confirm_stop' or 'complete'
         self.title = title
         self.free_play = free_play
         self.feedback_flash_s = feedback_flash_s
-        self.layout = GameLayout(ctx.size)
-        self.view = "intro"
-        """'intro', 'running', 'confirm_stop', 'complete'."""
-        self.image: pygame.Surface | None = None
-        self._image_version = -1
-        self.held_keys: set[str] = set()
-        self.focus = "start"
 
     # ------------------------------------------------------------------ life cycle
-    def on_enter(self) -> None:
-        self.session.start()
-        self._refresh_image()
-
-    def on_exit(self, reason: str) -> None:
-        if not self.session.over:
-            self.session.interrupt(reason)
 
     def suspend(self) -> None:
         """The keyboard goes elsewhere (pause, confirmation): forget held keys."""
@@ -168,12 +155,6 @@ class TeachingScene(ButtonScene):
         if self.session.state in (SessionState.EVALUATING, SessionState.FINISHED):
             self.view = "complete"
             self.focus = "continue" if self.session.over else None
-
-    def _refresh_image(self) -> None:
-        game = self.session.game
-        if not game.closed and game.version != self._image_version:
-            self.image = image_surface(game.frame(), self.layout.game_box.size)
-            self._image_version = game.version
 
     # ------------------------------------------------------------------ drawing
     def _right_header(self) -> str:
