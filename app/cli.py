@@ -136,6 +136,7 @@ def _add_reproduce(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--learner",
+        type=_learner_setting,
         action="append",
         default=[],
         metavar="NAME=VALUE",
@@ -175,10 +176,12 @@ def _run_reproduce(args: argparse.Namespace) -> int:
             rows = [int(x) for x in args.rows.split(",")]
         except ValueError:
             raise ValueError(f"--rows expects comma-separated numbers such as 1,7,15, got {args.rows!r}") from None
-    from learner import LearnerSettings, TeacherConfig
+    from learner import TeacherConfig
+    from learner.settings import make_settings
 
     teacher = _overrides(args.teacher, TeacherConfig, "--teacher")
-    learner_settings = _overrides(args.learner, LearnerSettings, "--learner")
+    learner_settings = dict(args.learner)
+    make_settings(**learner_settings)  # an unknown or invalid setting fails here, with the valid names
     args.out.mkdir(parents=True, exist_ok=True)
     common = {"seeds": args.seeds, "episodes": args.episodes, "workers": args.workers, "ray_address": args.ray_address}
     if args.target in ("fig6", "fig7"):
