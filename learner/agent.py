@@ -42,13 +42,16 @@ from learner.errors import FeedbackError, ObservationError, SettingsError
 from learner.feedback import Correction, Evaluation, Feedback, Hold, Unsure, as_feedback_tuple
 from learner.grace import grace_period
 from learner.network import EnsembleNetwork, InferenceSnapshot
+from learner.optim import StackedAdam
 from learner.passive import PassiveRewardTimer, passive_reward_step
 from learner.queries import QueryDecision, QueryThresholds, decide_query, target_rate_threshold
 from learner.settings import LearnerSettings, default_architecture, make_settings
+from learner.threads import torch_threads
 from learner.training import UpdateReport, as_input, mistake_update, policy_update
 from learner.uncertainty import ensemble_mean, epistemic_uncertainty, normalised_head_weights
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+"""2: heads stored stacked per depth group (learner.network); frames stored in D as their fixed encoding."""
 
 
 @dataclass(frozen=True)
@@ -196,7 +199,9 @@ class Agent:
         ).to(s.device)
         self._policy_optimizer, self._mistake_optimizer = self._make_optimizers(self._net)
         self._snapshot = InferenceSnapshot(self._net)
-        self._last_prediction: tuple[InferenceSnapshot, QueryThresholds, np.ndarray, Prediction] | None = None
+        self._last_prediction: tuple[InferenceSnapshot, QueryThresholds, np.ndarray, Prediction, np.ndarray] | None = (
+            None
+        )
         self._weights_np = normalised_head_weights(
             None if s.head_weights is None else np.asarray(s.head_weights), s.ensemble_size
         )
@@ -225,11 +230,11 @@ class Agent:
         self.last_update: UpdateReport | None = None
 
     # ----------------------------------------------------------------- helpers
-    def _make_optimizers(self, net: EnsembleNetwork) -> tuple[torch.optim.Optimizer, torch.optim.Optimizer]:
+    def _make_optimizers(self, net: EnsembleNetwork) -> tuple[StackedAdam, StackedAdam]:
         s = self.settings
         return (
-            torch.optim.Adam(net.policy_parameters, lr=s.learning_rate, weight_decay=s.weight_decay),
-            torch.optim.Adam(net.mistake_parameters, lr=s.learning_rate, weight_decay=s.weight_decay),
+            StackedAdam(net.policy_parameters, lr=s.learning_rate, weight_decay=s.weight_decay),
+            StackedAdam(net.mistake_parameters, lr=s.learning_rate, weight_decay=s.weight_decay),
         )
 
     def _check_observation(self, obs) -> np.ndarray:
@@ -242,8 +247,21 @@ class Agent:
             raise ObservationError("expected a finite observation, got NaN or infinity")
         return array
 
-    def _evaluate(self, obs: np.ndarray) -> Prediction:
-        outputs, mistake_logit = self._snapshot.evaluate(as_input(obs[None]))
+    def _stored_form(self, obs: np.ndarray) -> np.ndarray:
+        """What D stores of an observation: the observation itself, or for frames their fixed encoding."""
+        if self._net.encoder is None:
+            return obs
+        with torch_threads(self.settings.torch_threads):
+            return self._net.encode(as_input(obs[None]))[0].numpy()
+
+    def _network_input(self, stored: np.ndarray) -> np.ndarray:
+        if stored.dtype == np.uint8:
+            return stored.astype(np.float64) / 255.0
+        return stored.astype(np.float64)
+
+    def _evaluate(self, obs: np.ndarray) -> tuple[Prediction, np.ndarray]:
+        stored = self._stored_form(obs)
+        outputs, mistake_logit = self._snapshot.evaluate(self._network_input(stored))
         aleatoric = float(1.0 / (1.0 + np.exp(-mistake_logit)))
         if self.condition.model is ModelKind.POLICY:
             heads = np.exp(outputs - outputs.max(axis=1, keepdims=True))
@@ -265,12 +283,13 @@ class Agent:
             epistemic_queries=self.condition.epistemic_queries,
             aleatoric_queries=self.condition.aleatoric_queries,
         )
-        return Prediction(policy_action, probabilities, heads, epistemic, aleatoric, query)
+        return Prediction(policy_action, probabilities, heads, epistemic, aleatoric, query), stored
 
-    def _aggregate(self, obs: np.ndarray, action: int, h: int, source: SampleSource) -> None:
+    def _aggregate(self, stored: np.ndarray, action: int, h: int, source: SampleSource) -> None:
+        """Add (s, a, h) to D; ``stored`` is the observation's stored form (``_stored_form``)."""
         if self.dataset is None:
-            self.dataset = FeedbackDataset(self.obs_shape, obs.dtype)
-        self.dataset.aggregate(obs, action, h, source)
+            self.dataset = FeedbackDataset(stored.shape, stored.dtype)
+        self.dataset.aggregate(stored, action, h, source)
 
     def _learns(self, feedback: Correction | Evaluation) -> bool:
         c = self.condition
@@ -306,17 +325,17 @@ class Agent:
         """
         self._collect_finished_update()
         obs = self._check_observation(obs)
-        prediction = self._evaluate(obs)
-        self._last_prediction = (self._snapshot, self.thresholds, obs.copy(), prediction)
+        prediction, stored = self._evaluate(obs)
+        self._last_prediction = (self._snapshot, self.thresholds, obs.copy(), prediction, stored)
         return prediction
 
-    def _prediction_for(self, obs: np.ndarray) -> Prediction:
-        """The remembered prediction if it is for ``obs`` under the current weights and thresholds."""
+    def _prediction_for(self, obs: np.ndarray) -> tuple[Prediction, np.ndarray]:
+        """The remembered prediction (and stored form) if it is for ``obs`` under the current weights and thresholds."""
         if self._last_prediction is not None:
-            snapshot, thresholds, seen, prediction = self._last_prediction
+            snapshot, thresholds, seen, prediction, stored = self._last_prediction
             self._last_prediction = None
             if snapshot is self._snapshot and thresholds == self.thresholds and np.array_equal(seen, obs):
-                return prediction
+                return prediction, stored
         return self._evaluate(obs)
 
     def step(self, obs, feedback: Feedback | Iterable[Feedback] | None = None, now: float = 0.0) -> StepResult:
@@ -346,7 +365,7 @@ class Agent:
                 unsure = True
 
         self._collect_finished_update()
-        prediction = self._prediction_for(obs)
+        prediction, stored = self._prediction_for(obs)
         self._last_now = now
         counts = self._counts
         counts.steps += 1
@@ -366,7 +385,7 @@ class Agent:
             action = correction.action
             counts.corrections += 1
             if self._learns(correction):
-                self._aggregate(obs, action, 1, SampleSource.CORRECTION)
+                self._aggregate(stored, action, 1, SampleSource.CORRECTION)
         credited = False
         if evaluation is not None:
             if evaluation.h > 0:
@@ -374,8 +393,8 @@ class Agent:
             else:
                 counts.punishments += 1
             if self._previous is not None and self._learns(evaluation):
-                previous_obs, previous_action = self._previous
-                self._aggregate(previous_obs, previous_action, evaluation.h, SampleSource.EVALUATION)
+                previous_stored, previous_action = self._previous
+                self._aggregate(previous_stored, previous_action, evaluation.h, SampleSource.EVALUATION)
                 credited = True
 
         passive = False
@@ -390,10 +409,10 @@ class Agent:
             )
             self._timer, passive = decision.timer, decision.reward
             if passive:
-                self._aggregate(obs, action, 1, SampleSource.PASSIVE)
+                self._aggregate(stored, action, 1, SampleSource.PASSIVE)
                 counts.passive_rewards += 1
 
-        self._previous = (obs.copy(), action)
+        self._previous = (stored.copy(), action)
         updated = False
         self.total_steps += 1
         if (
@@ -427,7 +446,7 @@ class Agent:
 
     def _update_job(self, net, policy_optimizer, mistake_optimizer, data, rng, policy_steps, mistake_steps):
         s = self.settings
-        with torch.enable_grad():
+        with torch_threads(s.torch_threads), torch.enable_grad():
             policy_loss = policy_update(
                 net,
                 policy_optimizer,
@@ -451,8 +470,8 @@ class Agent:
                     weights=self._weights,
                     device=s.device,
                 )
-        report = UpdateReport(policy_steps, mistake_steps, policy_loss, mistake_loss, data.size)
-        return net, policy_optimizer, mistake_optimizer, report, InferenceSnapshot(net)
+            report = UpdateReport(policy_steps, mistake_steps, policy_loss, mistake_loss, data.size)
+            return net, policy_optimizer, mistake_optimizer, report, InferenceSnapshot(net)
 
     def _run_update(self, *, policy_steps: int, mistake_steps: int, background: bool = False) -> None:
         data = self.dataset.view()
@@ -558,6 +577,12 @@ class Agent:
         if state.get("format_version") != FORMAT_VERSION:
             raise SettingsError(
                 f"expected an agent state of format {FORMAT_VERSION}, got {state.get('format_version')!r}"
+                + (
+                    " (saved by an earlier version, whose network stored each head separately; "
+                    "finish or restart that session with the version that saved it)"
+                    if state.get("format_version") == 1
+                    else ""
+                )
             )
         settings: LearnerSettings = state["settings"]
         condition = Condition(**state["condition"])

@@ -1,8 +1,7 @@
 """The network of Fig. 2 (Sect. 3.2.3): a shared hidden layer feeding K policy heads and
 the mistake-prediction head A(s).
 
-* The shared layer (gray in Fig. 2) is one tanh layer after the input (after a small
-  conv stack for stacked frames).
+* The shared layer (gray in Fig. 2) is one tanh layer after the input.
 * Each policy head (blue) is an MLP of its own width and depth ending in C outputs:
   logits of a softmax for ICREATe's policy, or values H(s, a) for Deep TAMER.
 * The mistake head (green) ends in one logit of a sigmoid, A(s) = sigmoid(logit).
@@ -26,6 +25,26 @@ from 0.000 without priors to 0.37 with ``prior_scale`` 3; a larger scale makes
 the heads disagree closer to the data but slows learning from noisy labels). This
 is our reading of the paper's "randomly initialize the weights, forcing each
 output to start in different ranges" (Sect. 3.2.1).
+
+**One fused computation for the ensemble.** Heads of equal depth form a group whose
+layers are stored stacked, one (G, in, out) weight per layer, padded with zeros to
+the widest head of the group. A padded unit has zero weights in and out, so it
+computes tanh(0) = 0, contributes nothing, and receives exactly zero gradient
+(and zero weight decay), so it stays zero through training: every head keeps its
+own width and depth, and the group's layer is one batched matrix product. Each
+head still sees its own batch: ``ensemble_outputs`` takes inputs of shape
+(K, B, n), row k for head k. ``head_layers`` returns a head's true, unpadded
+weights; ``reference_head_output`` computes a head the plain way from them (for
+the equivalence tests and the NumPy snapshot).
+
+**Frames go through a fixed encoder.** For stacked frames (C, H, W) the input of
+the trainable network is a fixed, untrained random convolutional encoding
+(``FrameEncoder``), computed once per observation when the agent sees it and
+stored in D instead of the frames, as Deep TAMER did with its fixed pretrained
+encoder (Warnell et al. 2018). Training a conv trunk end to end costs about
+18 MFLOP per sample and gradient step, 1.7 TFLOP per end-of-episode update of 300
+steps of five heads with 64 samples each: a minute on this CPU, too slow for an
+episode break. The paper does not specify its network for Enduro.
 """
 
 from __future__ import annotations
@@ -49,18 +68,12 @@ def _mlp(in_features: int, hidden: tuple[int, ...], out_features: int) -> nn.Seq
     return nn.Sequential(*layers)
 
 
-def _conv_trunk(obs_shape: tuple[int, ...], width: int) -> tuple[nn.Sequential, int]:
-    channels, height, wide = obs_shape
-    conv = nn.Sequential(
-        nn.Conv2d(channels, 16, kernel_size=8, stride=4),
-        nn.ReLU(),
-        nn.Conv2d(16, 32, kernel_size=4, stride=2),
-        nn.ReLU(),
-        nn.Flatten(),
-    )
-    with torch.no_grad():
-        flat = conv(torch.zeros(1, channels, height, wide)).shape[1]
-    return nn.Sequential(conv, nn.Linear(flat, width), nn.Tanh()), width
+def _uniform_linear(out_features: int, in_features: int, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+    """PyTorch's default Linear init, uniform(+-1/sqrt(fan_in)), weight (out, in) then bias, from ``generator``."""
+    bound = 1.0 / math.sqrt(in_features)
+    weight = torch.empty(out_features, in_features).uniform_(-bound, bound, generator=generator)
+    bias = torch.empty(out_features).uniform_(-bound, bound, generator=generator)
+    return weight, bias
 
 
 def _reinitialise(module: nn.Module, generator: torch.Generator) -> None:
@@ -74,11 +87,98 @@ def _reinitialise(module: nn.Module, generator: torch.Generator) -> None:
                 layer.bias.uniform_(-bound, bound, generator=generator)
 
 
-def _prior_input(observations: torch.Tensor) -> torch.Tensor:
-    """What the priors read: the input itself, or 4x4-pooled frames for pixels."""
-    if observations.dim() == 4:
-        observations = nn.functional.avg_pool2d(observations, 4)
-    return observations.flatten(1)
+def depth_groups(head_layers: tuple[tuple[int, ...], ...]) -> tuple[tuple[int, ...], ...]:
+    """The heads (by index) of each depth, in order of first appearance: the fused groups."""
+    groups: dict[int, list[int]] = {}
+    for k, hidden in enumerate(head_layers):
+        groups.setdefault(len(hidden), []).append(k)
+    return tuple(tuple(heads) for heads in groups.values())
+
+
+class FrameEncoder(nn.Module):
+    """A fixed random encoding of stacked frames (C, H, W) into ``width`` numbers.
+
+    Two ReLU conv layers (8x8 stride 4, 16 channels; 4x4 stride 2, 32 channels; He
+    initialisation, so activations keep their scale), a fixed random projection to
+    ``width`` numbers, then each encoding is standardised to mean 0 and standard
+    deviation 1 across its numbers, so the trainable layer sees inputs of unit
+    scale whatever the frames' brightness. Never trained.
+    """
+
+    def __init__(self, obs_shape: tuple[int, ...], width: int, generator: torch.Generator) -> None:
+        super().__init__()
+        channels, height, wide = obs_shape
+        self.conv = nn.Sequential(
+            nn.Conv2d(channels, 16, kernel_size=8, stride=4),
+            nn.ReLU(),
+            nn.Conv2d(16, 32, kernel_size=4, stride=2),
+            nn.ReLU(),
+            nn.Flatten(),
+        )
+        with torch.no_grad():
+            for layer in self.conv:
+                if isinstance(layer, nn.Conv2d):
+                    fan_in = layer.weight[0].numel()
+                    layer.weight.normal_(0.0, math.sqrt(2.0 / fan_in), generator=generator)
+                    layer.bias.zero_()
+            flat = self.conv(torch.zeros(1, channels, height, wide)).shape[1]
+        self.projection = nn.Linear(flat, width)
+        with torch.no_grad():
+            self.projection.weight.normal_(0.0, 1.0 / math.sqrt(flat), generator=generator)
+            self.projection.bias.zero_()
+        self.requires_grad_(False)
+
+    def forward(self, frames: torch.Tensor) -> torch.Tensor:
+        z = self.projection(self.conv(frames))
+        z = z - z.mean(-1, keepdim=True)
+        return z / (z.std(-1, keepdim=True) + 1e-6)
+
+
+class StackedHeads(nn.Module):
+    """Policy heads of one depth, their layers stacked (G, in, out) and zero-padded to the widest head."""
+
+    def __init__(
+        self,
+        in_features: int,
+        hidden: tuple[tuple[int, ...], ...],
+        out_features: int,
+        initial: list[list[tuple[torch.Tensor, torch.Tensor]]],
+    ) -> None:
+        super().__init__()
+        depth = len(hidden[0])
+        if any(len(h) != depth for h in hidden):
+            raise ValueError(f"a stacked group needs heads of one depth, got hidden widths {hidden}")
+        self.widths = tuple((in_features, *h, out_features) for h in hidden)
+        padded = [max(w[i] for w in self.widths) for i in range(depth + 2)]
+        self.weights = nn.ParameterList()
+        self.biases = nn.ParameterList()
+        for i in range(depth + 1):
+            weight = torch.zeros(len(hidden), padded[i], padded[i + 1])
+            bias = torch.zeros(len(hidden), 1, padded[i + 1])
+            for g, layers in enumerate(initial):
+                w, b = layers[i]  # (out, in), (out,)
+                weight[g, : w.shape[1], : w.shape[0]] = w.T
+                bias[g, 0, : b.shape[0]] = b
+            self.weights.append(nn.Parameter(weight))
+            self.biases.append(nn.Parameter(bias))
+
+    def forward(self, features: torch.Tensor) -> torch.Tensor:
+        """(G, B, in) features, row g for head g, to (G, B, C) outputs."""
+        h = features
+        last = len(self.weights) - 1
+        for i, (weight, bias) in enumerate(zip(self.weights, self.biases, strict=True)):
+            h = torch.baddbmm(bias, h, weight)
+            if i < last:
+                h = torch.tanh(h)
+        return h
+
+    def head_layers(self, g: int) -> list[tuple[torch.Tensor, torch.Tensor]]:
+        """Head g's true (unpadded) layers as (W (in, out), b (out,)) pairs."""
+        widths = self.widths[g]
+        return [
+            (self.weights[i][g, : widths[i], : widths[i + 1]], self.biases[i][g, 0, : widths[i + 1]])
+            for i in range(len(self.weights))
+        ]
 
 
 class EnsembleNetwork(nn.Module):
@@ -96,86 +196,135 @@ class EnsembleNetwork(nn.Module):
         prior_scale: float,
     ) -> None:
         super().__init__()
-        if architecture.convolutional:
-            self.trunk, width = _conv_trunk(obs_shape, architecture.trunk_width)
-        else:
-            width = architecture.trunk_width
-            self.trunk = nn.Sequential(nn.Linear(math.prod(obs_shape), width), nn.Tanh())
-        self.heads = nn.ModuleList(_mlp(width, h, n_actions) for h in architecture.head_layers)
-        self.mistake_head = _mlp(width, architecture.mistake_layers, 1)
-        self.n_actions = n_actions
-        self.prior_scale = prior_scale
-        with torch.no_grad():
-            prior_features = _prior_input(torch.zeros(1, *obs_shape)).shape[1]
-        self.priors = nn.ModuleList(nn.Linear(prior_features, n_actions) for _ in architecture.head_layers)
-        self.priors.requires_grad_(False)
-
         generator = torch.Generator().manual_seed(seed)
+        if architecture.convolutional:
+            if len(obs_shape) != 3:
+                raise ValueError(f"a convolutional architecture needs frames (C, H, W), got shape {obs_shape}")
+            self.encoder: FrameEncoder | None = FrameEncoder(obs_shape, architecture.encoding_width, generator)
+            in_features = architecture.encoding_width
+        else:
+            self.encoder = None
+            in_features = math.prod(obs_shape)
+        self.in_features = in_features
+        self.n_actions = n_actions
+        self.n_heads = len(architecture.head_layers)
+        self.prior_scale = prior_scale
+        width = architecture.trunk_width
+
+        # Draw order: trunk; each head (its layers, then its bias offsets); priors; mistake head.
+        self.trunk = nn.Sequential(nn.Linear(in_features, width), nn.Tanh())
         _reinitialise(self.trunk, generator)
-        for head in self.heads:
-            _reinitialise(head, generator)
-            with torch.no_grad():
-                head[-1].bias.add_(head_bias_std * torch.randn(n_actions, generator=generator))
-        for prior in self.priors:
-            _reinitialise(prior, generator)
+        initial = []
+        for hidden in architecture.head_layers:
+            sizes = (width, *hidden, n_actions)
+            layers = [_uniform_linear(sizes[i + 1], sizes[i], generator) for i in range(len(sizes) - 1)]
+            layers[-1][1].add_(head_bias_std * torch.randn(n_actions, generator=generator))
+            initial.append(layers)
+        prior_weight = torch.empty(self.n_heads, in_features, n_actions)
+        prior_bias = torch.empty(self.n_heads, 1, n_actions)
+        for k in range(self.n_heads):
+            w, b = _uniform_linear(n_actions, in_features, generator)
+            prior_weight[k], prior_bias[k, 0] = w.T, b
+        self.register_buffer("prior_weight", prior_weight)
+        self.register_buffer("prior_bias", prior_bias)
+        self.mistake_head = _mlp(width, architecture.mistake_layers, 1)
         _reinitialise(self.mistake_head, generator)
         with torch.no_grad():
             self.mistake_head[-1].bias.fill_(mistake_bias)
 
+        self.groups = depth_groups(architecture.head_layers)
+        self.head_groups = nn.ModuleList(
+            StackedHeads(width, tuple(architecture.head_layers[k] for k in g), n_actions, [initial[k] for k in g])
+            for g in self.groups
+        )
+        order = [k for g in self.groups for k in g]
+        self._order = None if order == sorted(order) else torch.tensor(order)
+        self._inverse = None if self._order is None else torch.from_numpy(np.argsort(order))
+        self._slices = []
+        start = 0
+        for g in self.groups:
+            self._slices.append(slice(start, start + len(g)))
+            start += len(g)
+
     @property
     def policy_parameters(self) -> list[nn.Parameter]:
         """theta: the shared layer and the ensemble heads."""
-        return [*self.trunk.parameters(), *self.heads.parameters()]
+        return [*self.trunk.parameters(), *self.head_groups.parameters()]
 
     @property
     def mistake_parameters(self) -> list[nn.Parameter]:
         """phi: the mistake head (it reads the shared features without changing them)."""
         return list(self.mistake_head.parameters())
 
-    def features(self, observations: torch.Tensor) -> torch.Tensor:
-        """The shared hidden layer for a batch of observations (B, n) or (B, C, H, W)."""
-        return self.trunk(observations)
+    def encode(self, observations: torch.Tensor) -> torch.Tensor:
+        """The trainable network's input: the fixed frame encoding, or the (flattened) observation itself."""
+        if self.encoder is None:
+            return observations.flatten(1)
+        with torch.no_grad():
+            return self.encoder(observations)
 
-    def head_output(self, k: int, features: torch.Tensor, observations: torch.Tensor) -> torch.Tensor:
-        """Head k's C outputs (B, C): its trainable part plus its fixed prior."""
-        output = self.heads[k](features)
+    def features(self, inputs: torch.Tensor) -> torch.Tensor:
+        """The shared hidden layer for encoded inputs (..., n)."""
+        return self.trunk(inputs)
+
+    def priors(self, inputs: torch.Tensor) -> torch.Tensor:
+        """Every head's fixed prior on its own inputs: (K, B, n) to (K, B, C)."""
+        return torch.baddbmm(self.prior_bias, inputs, self.prior_weight)
+
+    def _heads(self, features: torch.Tensor) -> torch.Tensor:
+        """The trainable part of every head: features (K, B, W) in group order to (K, B, C) in head order."""
+        outputs = torch.cat(
+            [heads(features[part]) for heads, part in zip(self.head_groups, self._slices, strict=True)], dim=0
+        )
+        return outputs if self._inverse is None else outputs[self._inverse]
+
+    def ensemble_outputs(self, inputs: torch.Tensor) -> torch.Tensor:
+        """Every head on its own batch: inputs (K, B, n), row k for head k, to outputs (K, B, C)."""
+        ordered = inputs if self._order is None else inputs[self._order]
+        outputs = self._heads(self.trunk(ordered))
         if self.prior_scale:
-            output = output + self.prior_scale * self.priors[k](_prior_input(observations))
-        return output
+            outputs = outputs + self.prior_scale * self.priors(inputs)
+        return outputs
 
-    def head_outputs(self, features: torch.Tensor, observations: torch.Tensor) -> torch.Tensor:
-        """Every head's C outputs, shape (B, K, C)."""
-        return torch.stack([self.head_output(k, features, observations) for k in range(len(self.heads))], dim=1)
+    def head_outputs(self, inputs: torch.Tensor) -> torch.Tensor:
+        """Every head on the same batch: inputs (B, n) to outputs (B, K, C); the shared layer runs once."""
+        features = self.trunk(inputs)
+        outputs = self._heads(features.unsqueeze(0).expand(self.n_heads, *features.shape)).transpose(0, 1)
+        if self.prior_scale:
+            priors = inputs @ self.prior_weight.permute(1, 0, 2).reshape(self.in_features, -1)
+            outputs = outputs + self.prior_scale * (priors.view_as(outputs) + self.prior_bias.view(1, self.n_heads, -1))
+        return outputs
 
     def mistake_logit(self, features: torch.Tensor) -> torch.Tensor:
         """The logit of A(s), shape (B,)."""
         return self.mistake_head(features).squeeze(-1)
 
-    def forward(self, observations: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """(head outputs (B, K, C), mistake logits (B,))."""
-        features = self.features(observations)
-        return self.head_outputs(features, observations), self.mistake_logit(features)
+    def forward(self, inputs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(head outputs (B, K, C), mistake logits (B,)) for encoded inputs (B, n)."""
+        return self.head_outputs(inputs), self.mistake_logit(self.features(inputs))
+
+    def head_layers(self, k: int) -> list[tuple[torch.Tensor, torch.Tensor]]:
+        """Head k's true (unpadded) layers as (W (in, out), b (out,)) pairs."""
+        for group, heads in zip(self.groups, self.head_groups, strict=True):
+            if k in group:
+                return heads.head_layers(group.index(k))
+        raise IndexError(f"head index must lie in 0..{self.n_heads - 1}, got {k}")
+
+    def reference_head_output(self, k: int, inputs: torch.Tensor) -> torch.Tensor:
+        """Head k computed the plain way, one Linear after another from its unpadded weights: (B, n) to (B, C)."""
+        h = self.trunk(inputs)
+        layers = self.head_layers(k)
+        for i, (weight, bias) in enumerate(layers):
+            h = h @ weight + bias
+            if i < len(layers) - 1:
+                h = torch.tanh(h)
+        if self.prior_scale:
+            h = h + self.prior_scale * (inputs @ self.prior_weight[k] + self.prior_bias[k, 0])
+        return h
 
 
-def _numpy_layers(sequential: nn.Sequential) -> tuple[tuple[np.ndarray, np.ndarray, bool], ...]:
-    """(W^T, b, tanh after?) for each Linear of an MLP built by ``_mlp``."""
-    modules = list(sequential)
-    layers = []
-    for i, module in enumerate(modules):
-        if isinstance(module, nn.Linear):
-            followed_by_tanh = i + 1 < len(modules) and isinstance(modules[i + 1], nn.Tanh)
-            weight = module.weight.detach().cpu().numpy().T.astype(np.float64)
-            bias = module.bias.detach().cpu().numpy().astype(np.float64)
-            layers.append((np.ascontiguousarray(weight), bias, followed_by_tanh))
-    return tuple(layers)
-
-
-def _apply(layers, x: np.ndarray) -> np.ndarray:
-    for weight, bias, tanh in layers:
-        x = x @ weight + bias
-        if tanh:
-            x = np.tanh(x)
-    return x
+def _numpy(tensor: torch.Tensor) -> np.ndarray:
+    return np.ascontiguousarray(tensor.detach().cpu().numpy().astype(np.float64))
 
 
 class InferenceSnapshot:
@@ -184,36 +333,45 @@ class InferenceSnapshot:
     Deciding with NumPy instead of torch avoids torch's per-operation overhead at
     batch size 1 (about 0.3 ms for the 5 heads, against about 0.05 ms here), and a
     snapshot never changes while a background update trains the torch network, so
-    swapping in a new snapshot is atomic. Frame stacks go through a frozen copy of
-    the torch conv trunk.
+    swapping in a new snapshot is atomic. Each head group is one batched product per
+    layer, as in training. Frames are encoded by the agent before (the encoder is
+    fixed, so it is shared, not copied).
     """
 
     def __init__(self, net: EnsembleNetwork) -> None:
-        self.convolutional = not isinstance(net.trunk[0], nn.Linear)
-        if self.convolutional:
-            import copy
-
-            self._torch_trunk = copy.deepcopy(net.trunk).cpu().eval()
-            self._trunk = ()
-        else:
-            weight, bias, _ = _numpy_layers(net.trunk[:1])[0]
-            self._trunk = ((weight, bias, True),)  # Linear then Tanh
-        self._heads = tuple(_numpy_layers(head) for head in net.heads)
-        self._priors = tuple(_numpy_layers(nn.Sequential(prior)) for prior in net.priors)
-        self._mistake = _numpy_layers(net.mistake_head)
+        self._trunk = (_numpy(net.trunk[0].weight.T), _numpy(net.trunk[0].bias))
+        self._groups = tuple(
+            tuple((_numpy(w), _numpy(b)) for w, b in zip(heads.weights, heads.biases, strict=True))
+            for heads in net.head_groups
+        )
+        order = [k for g in net.groups for k in g]
+        self._inverse = np.argsort(order)
+        self._prior_weight = _numpy(net.prior_weight.permute(1, 0, 2).reshape(net.in_features, -1))
+        self._prior_bias = _numpy(net.prior_bias.reshape(-1))
+        self._mistake = tuple(
+            (_numpy(m.weight.T), _numpy(m.bias)) for m in net.mistake_head if isinstance(m, nn.Linear)
+        )
         self.prior_scale = net.prior_scale
+        self.n_actions = net.n_actions
 
-    def evaluate(self, observation: torch.Tensor) -> tuple[np.ndarray, float]:
-        """(head outputs (K, C), mistake logit) for one observation given as a (1, ...) float tensor."""
-        if self.convolutional:
-            with torch.inference_mode():
-                features = self._torch_trunk(observation).numpy()[0].astype(np.float64)
-            prior_input = _prior_input(observation).numpy()[0].astype(np.float64)
-        else:
-            x = observation.numpy()[0].astype(np.float64)
-            features = _apply(self._trunk, x)
-            prior_input = x
-        outputs = np.stack([_apply(head, features) for head in self._heads])
+    def evaluate(self, inputs: np.ndarray) -> tuple[np.ndarray, float]:
+        """(head outputs (K, C), mistake logit) for one encoded input (n,)."""
+        x = np.asarray(inputs, dtype=np.float64).reshape(-1)
+        features = np.tanh(x @ self._trunk[0] + self._trunk[1])
+        outputs = []
+        for layers in self._groups:
+            h = features[None, None, :]
+            for i, (weight, bias) in enumerate(layers):
+                h = np.matmul(h, weight) + bias
+                if i < len(layers) - 1:
+                    h = np.tanh(h)
+            outputs.append(h[:, 0, : self.n_actions])
+        heads = np.concatenate(outputs)[self._inverse]
         if self.prior_scale:
-            outputs += self.prior_scale * np.stack([_apply(prior, prior_input) for prior in self._priors])
-        return outputs, float(_apply(self._mistake, features)[0])
+            heads += self.prior_scale * (x @ self._prior_weight + self._prior_bias).reshape(heads.shape)
+        h = features
+        for i, (weight, bias) in enumerate(self._mistake):
+            h = h @ weight + bias
+            if i < len(self._mistake) - 1:
+                h = np.tanh(h)
+        return heads, float(h[0])

@@ -20,20 +20,29 @@ class Architecture:
     mistake_layers: tuple[int, ...]
     """Hidden widths of the mistake-prediction head A(s)."""
     convolutional: bool = False
-    """A small conv stack before the shared layer, for stacked pixel frames (C, H, W)."""
+    """A fixed random conv encoder before the shared layer, for stacked pixel frames (C, H, W)."""
+    encoding_width: int = 256
+    """Numbers of the fixed frame encoding (used only when ``convolutional``)."""
 
     def __post_init__(self) -> None:
-        widths = [self.trunk_width, *self.mistake_layers, *(w for h in self.head_layers for w in h)]
+        widths = [
+            self.trunk_width,
+            self.encoding_width,
+            *self.mistake_layers,
+            *(w for h in self.head_layers for w in h),
+        ]
         if not self.head_layers or any(not isinstance(w, int) or w < 1 for w in widths):
             raise SettingsError(f"architecture widths must be positive ints and at least one head, got {self}")
 
 
-LOW_DIMENSIONAL = Architecture(32, ((16,), (32, 16), (64,), (64, 32), (128, 64)), (32,))
+# Heads of equal depth are listed together, so that each fused group (learner.network) is a contiguous
+# run of heads and training needs no reordering.
+LOW_DIMENSIONAL = Architecture(32, ((16,), (64,), (32, 16), (64, 32), (128, 64)), (32,))
 """For small state vectors such as CartPole's 4 numbers."""
-RAM = Architecture(128, ((32,), (64, 32), (128,), (128, 64), (256, 64)), (64,))
+RAM = Architecture(128, ((32,), (128,), (64, 32), (128, 64), (256, 64)), (64,))
 """For the 128 bytes of Atari RAM."""
-PIXELS = Architecture(256, ((64,), (128, 64), (128,), (256, 64), (64, 32)), (64,), convolutional=True)
-"""For stacked frames (4, 84, 84)."""
+PIXELS = Architecture(128, ((32,), (128,), (64, 32), (128, 64), (256, 64)), (64,), convolutional=True)
+"""For stacked frames (4, 84, 84): the RAM sizes on a fixed 256-number encoding of the frames."""
 
 
 def default_architecture(obs_shape: tuple[int, ...], ensemble_size: int) -> Architecture:
@@ -44,8 +53,8 @@ def default_architecture(obs_shape: tuple[int, ...], ensemble_size: int) -> Arch
         base = LOW_DIMENSIONAL if obs_shape[0] <= 32 else RAM
     else:
         raise SettingsError(f"observations must be vectors (n,) or frame stacks (C, H, W), got shape {obs_shape}")
-    heads = tuple(base.head_layers[k % len(base.head_layers)] for k in range(ensemble_size))
-    return Architecture(base.trunk_width, heads, base.mistake_layers, base.convolutional)
+    heads = tuple(sorted((base.head_layers[k % len(base.head_layers)] for k in range(ensemble_size)), key=len))
+    return Architecture(base.trunk_width, heads, base.mistake_layers, base.convolutional, base.encoding_width)
 
 
 @dataclass(frozen=True)
@@ -92,9 +101,20 @@ class LearnerSettings:
     """Optional w_k of Eq. (3); None = uniform."""
     device: str = "cpu"
     """Torch device of training ("cpu" or "cuda")."""
+    torch_threads: int = 1
+    """Torch intra-op threads of the agent's own torch work (updates, frame encoding), set and restored
+    around it. Tiny networks run fastest on one thread; torch's default (one per core) made an update 15x
+    slower here while another process used a core."""
 
     def __post_init__(self) -> None:
-        positive_ints = ("ensemble_size", "batch_size", "update_every", "step_update_steps", "query_rate_window")
+        positive_ints = (
+            "ensemble_size",
+            "batch_size",
+            "update_every",
+            "step_update_steps",
+            "query_rate_window",
+            "torch_threads",
+        )
         for name in positive_ints:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:

@@ -7,6 +7,12 @@ D), which keeps the ensemble diverse (Sect. 3.2.1, "different random batches").
 A is updated after pi (Sect. 3.2.2) with the mistake targets of Eq. (6) computed
 from the freshly updated policy; A's loss reaches only the mistake head, so
 training A never changes pi.
+
+The work is fused: the bootstrap indices, inputs and labels of a chunk of steps
+are drawn and built at once in NumPy, all heads train in one batched computation
+(``EnsembleNetwork.ensemble_outputs``), and one fused Adam (``learner.optim``) steps a few
+stacked tensors. Since pi does not change while A trains, the Eq. (6) targets (and the
+shared features A reads) of all of A's steps come from one batched forward pass.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ from learner.conditions import ModelKind
 from learner.dataset import DatasetView
 from learner.labels import binary_cross_entropy, categorical_cross_entropy, feedback_labels, mistake_targets
 from learner.network import EnsembleNetwork
+from learner.optim import StackedAdam
 
 
 def as_input(observations: np.ndarray, device: str | torch.device = "cpu") -> torch.Tensor:
@@ -49,9 +56,31 @@ class UpdateReport:
     """Size of D that the update saw."""
 
 
+CHUNK_STEPS = 50
+"""Gradient steps whose batches are drawn and built at once (bounds the memory of an update)."""
+
+
+def _chunks(steps: int) -> list[int]:
+    return [min(CHUNK_STEPS, steps - start) for start in range(0, steps, CHUNK_STEPS)]
+
+
+def ensemble_loss(outputs: torch.Tensor, actions: torch.Tensor, labels_or_h: torch.Tensor, model: ModelKind):
+    """The sum over heads of each head's loss on its own batch; outputs (K, B, C).
+
+    POLICY: Eq. (2), the CCE of each head against the Eq. (1) labels (K, B, C).
+    HUMAN_REWARD (Deep TAMER): the MSE between H(s, a) of the labelled action and h (K, B).
+    Both are batch means per head, summed over the K heads.
+    """
+    n_heads = outputs.shape[0]
+    if model is ModelKind.POLICY:
+        return n_heads * categorical_cross_entropy(outputs.log_softmax(-1), labels_or_h)
+    chosen = outputs.gather(-1, actions[..., None]).squeeze(-1)
+    return n_heads * torch.nn.functional.mse_loss(chosen, labels_or_h)
+
+
 def policy_update(
     net: EnsembleNetwork,
-    optimizer: torch.optim.Optimizer,
+    optimizer: StackedAdam,
     data: DatasetView,
     rng: np.random.Generator,
     *,
@@ -60,36 +89,29 @@ def policy_update(
     model: ModelKind,
     device: str = "cpu",
 ) -> float:
-    """``steps`` gradient steps of every head on its own bootstrap batch; returns the last loss."""
-    n_heads, n_actions = len(net.heads), net.n_actions
+    """``steps`` gradient steps of every head on its own bootstrap batch; returns the last loss per head."""
+    n_heads, n_actions = net.n_heads, net.n_actions
     loss_value = float("nan")
-    for _ in range(steps):
-        index = rng.integers(0, data.size, size=(n_heads, batch_size))
-        observations = as_input(data.observations[index.ravel()], device)
-        features = net.features(observations).view(n_heads, batch_size, -1)
-        observations = observations.view(n_heads, batch_size, *observations.shape[1:])
-        actions = data.actions[index]
-        losses = []
-        for k in range(n_heads):
-            outputs = net.head_output(k, features[k], observations[k])
-            if model is ModelKind.POLICY:
-                labels = torch.from_numpy(feedback_labels(actions[k], data.h[index[k]], n_actions)).to(device)
-                losses.append(categorical_cross_entropy(outputs.log_softmax(-1), labels))
-            else:
-                chosen = outputs.gather(1, torch.from_numpy(actions[k]).to(device)[:, None]).squeeze(1)
-                target = torch.from_numpy(data.h[index[k]].astype(np.float32)).to(device)
-                losses.append(torch.nn.functional.mse_loss(chosen, target))
-        loss = torch.stack(losses).sum()
-        optimizer.zero_grad(set_to_none=True)
-        loss.backward()
-        optimizer.step()
+    for n in _chunks(steps):
+        index = rng.integers(0, data.size, size=(n, n_heads, batch_size))
+        flat = index.reshape(-1)
+        inputs = as_input(data.observations[flat], device).view(n, n_heads, batch_size, -1)
+        actions = torch.from_numpy(data.actions[flat]).to(device).view(n, n_heads, batch_size)
+        if model is ModelKind.POLICY:
+            labels = feedback_labels(data.actions[flat], data.h[flat], n_actions)
+            targets = torch.from_numpy(labels).to(device).view(n, n_heads, batch_size, n_actions)
+        else:
+            targets = torch.from_numpy(data.h[flat].astype(np.float32)).to(device).view(n, n_heads, batch_size)
+        for i in range(n):
+            loss = ensemble_loss(net.ensemble_outputs(inputs[i]), actions[i], targets[i], model)
+            optimizer.step(loss)
         loss_value = float(loss.detach()) / n_heads
     return loss_value
 
 
 def mistake_update(
     net: EnsembleNetwork,
-    optimizer: torch.optim.Optimizer,
+    optimizer: StackedAdam,
     data: DatasetView,
     rng: np.random.Generator,
     *,
@@ -101,16 +123,17 @@ def mistake_update(
 ) -> float:
     """``steps`` gradient steps of A on Eq. (6) targets with the BCE of Eq. (7); returns the last loss."""
     loss_value = float("nan")
-    for _ in range(steps):
-        index = rng.integers(0, data.size, size=batch_size)
+    for n in _chunks(steps):
+        index = rng.integers(0, data.size, size=n * batch_size)
         with torch.no_grad():
-            observations = as_input(data.observations[index], device)
-            features = net.features(observations)
-            chosen = policy_actions(net.head_outputs(features, observations), weights, model).cpu().numpy()
+            inputs = as_input(data.observations[index], device)
+            features = net.features(inputs)
+            chosen = policy_actions(net.head_outputs(inputs), weights, model).cpu().numpy()
         targets = torch.from_numpy(mistake_targets(data.actions[index], data.h[index], chosen)).to(device)
-        loss = binary_cross_entropy(net.mistake_logit(features), targets)
-        optimizer.zero_grad(set_to_none=True)
-        loss.backward()
-        optimizer.step()
+        features = features.view(n, batch_size, -1)
+        targets = targets.view(n, batch_size)
+        for i in range(n):
+            loss = binary_cross_entropy(net.mistake_logit(features[i]), targets[i])
+            optimizer.step(loss)
         loss_value = float(loss.detach())
     return loss_value
