@@ -446,7 +446,7 @@ class Agent:
 
     def _update_job(self, net, policy_optimizer, mistake_optimizer, data, rng, policy_steps, mistake_steps):
         s = self.settings
-        with torch_threads(s.torch_threads), torch.enable_grad():
+        with torch_threads(s.torch_threads):
             policy_loss = policy_update(
                 net,
                 policy_optimizer,

@@ -55,6 +55,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from learner.backprop import Layer, tanh_mlp_backward, tanh_mlp_forward
 from learner.settings import Architecture
 
 
@@ -161,6 +162,7 @@ class StackedHeads(nn.Module):
                 bias[g, 0, : b.shape[0]] = b
             self.weights.append(nn.Parameter(weight))
             self.biases.append(nn.Parameter(bias))
+        self._layers = list(zip(self.weights, self.biases, strict=True))  # ParameterList iteration is slow
 
     def forward(self, features: torch.Tensor) -> torch.Tensor:
         """(G, B, in) features, row g for head g, to (G, B, C) outputs."""
@@ -171,6 +173,10 @@ class StackedHeads(nn.Module):
             if i < last:
                 h = torch.tanh(h)
         return h
+
+    def layers(self) -> list[Layer]:
+        """The stacked (W (G, in, out), b (G, 1, out)) of every layer."""
+        return self._layers
 
     def head_layers(self, g: int) -> list[tuple[torch.Tensor, torch.Tensor]]:
         """Head g's true (unpadded) layers as (W (in, out), b (out,)) pairs."""
@@ -294,6 +300,43 @@ class EnsembleNetwork(nn.Module):
             priors = inputs @ self.prior_weight.permute(1, 0, 2).reshape(self.in_features, -1)
             outputs = outputs + self.prior_scale * (priors.view_as(outputs) + self.prior_bias.view(1, self.n_heads, -1))
         return outputs
+
+    def policy_forward(self, inputs: torch.Tensor) -> tuple[torch.Tensor, tuple]:
+        """``ensemble_outputs`` without autograd, and what ``policy_backward`` needs (call under no_grad)."""
+        ordered = inputs if self._order is None else inputs[self._order]
+        n_heads, batch, n = ordered.shape
+        flat = ordered.reshape(n_heads * batch, n)
+        trunk = self.trunk[0]
+        features = torch.addmm(trunk.bias, flat, trunk.weight.t()).tanh_()
+        grouped = features.view(n_heads, batch, -1)
+        outputs, activations = [], []
+        for heads, part in zip(self.head_groups, self._slices, strict=True):
+            output, inputs_of_layers = tanh_mlp_forward(grouped[part], heads.layers())
+            outputs.append(output)
+            activations.append(inputs_of_layers)
+        outputs = torch.cat(outputs, dim=0)
+        if self._inverse is not None:
+            outputs = outputs[self._inverse]
+        if self.prior_scale:
+            outputs += self.prior_scale * self.priors(inputs)
+        return outputs, (flat, features, activations)
+
+    def policy_backward(self, cache: tuple, d_outputs: torch.Tensor) -> list[torch.Tensor]:
+        """The gradient of every ``policy_parameters`` tensor (in that order) from dL/d(outputs) (K, B, C)."""
+        flat, features, activations = cache
+        if self._order is not None:
+            d_outputs = d_outputs[self._order]
+        head_grads, d_features = [], []
+        for heads, part, inputs_of_layers in zip(self.head_groups, self._slices, activations, strict=True):
+            grads, d_in = tanh_mlp_backward(inputs_of_layers, heads.layers(), d_outputs[part], input_gradient=True)
+            head_grads += [dw for dw, _ in grads] + [db for _, db in grads]
+            d_features.append(d_in)
+        d_pre = torch.cat(d_features, dim=0).view_as(features).mul_(1.0 - features * features)
+        return [d_pre.t() @ flat, d_pre.sum(0), *head_grads]
+
+    def mistake_layers(self) -> list[Layer]:
+        """The mistake head's (W (in, out), b) layers, views of its parameters."""
+        return [(m.weight.t(), m.bias) for m in self.mistake_head if isinstance(m, nn.Linear)]
 
     def mistake_logit(self, features: torch.Tensor) -> torch.Tensor:
         """The logit of A(s), shape (B,)."""

@@ -1,7 +1,7 @@
 """Adam for the agent's few stacked tensors, with the least overhead per step.
 
 The update is torch's own fused Adam kernel, called through its functional API
-(``torch.optim.adam.adam``), on gradients from ``torch.autograd.grad``. The
+(``torch.optim.adam.adam``), on gradients computed by ``learner.backprop``. The
 generic ``torch.optim.Adam.step`` wraps that kernel in hooks, profiling records and
 state look-ups that cost more than the kernel itself for networks this small
 (measured here: about 0.4 ms a step against 0.15 ms for the kernel). The maths is
@@ -16,7 +16,7 @@ from torch.optim.adam import adam as functional_adam
 
 
 class StackedAdam:
-    """Adam over a fixed list of parameters; ``step(loss)`` computes their gradients and updates them."""
+    """Adam over a fixed list of parameters; ``step(grads)`` updates them with their gradients."""
 
     def __init__(
         self,
@@ -34,13 +34,12 @@ class StackedAdam:
         self.steps = [torch.zeros((), dtype=torch.float32, device=p.device) for p in self.params]
         self._fused = all(p.device.type in ("cpu", "cuda") for p in self.params)
 
-    def step(self, loss: torch.Tensor) -> None:
-        """One Adam step on the gradient of ``loss`` with respect to the parameters."""
-        grads = list(torch.autograd.grad(loss, self.params))
+    def step(self, grads: list[torch.Tensor]) -> None:
+        """One Adam step with ``grads``, the gradients of the parameters in their order."""
         with torch.no_grad():
             functional_adam(
                 self.params,
-                grads,
+                list(grads),
                 self.exp_avgs,
                 self.exp_avg_sqs,
                 [],

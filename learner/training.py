@@ -10,9 +10,10 @@ training A never changes pi.
 
 The work is fused: the bootstrap indices, inputs and labels of a chunk of steps
 are drawn and built at once in NumPy, all heads train in one batched computation
-(``EnsembleNetwork.ensemble_outputs``), and one fused Adam (``learner.optim``) steps a few
-stacked tensors. Since pi does not change while A trains, the Eq. (6) targets (and the
-shared features A reads) of all of A's steps come from one batched forward pass.
+(``EnsembleNetwork.policy_forward`` / ``policy_backward``, gradients by hand in
+``learner.backprop``), and one fused Adam (``learner.optim``) steps a few stacked
+tensors. Since pi does not change while A trains, the Eq. (6) targets (and the shared
+features A reads) of all of A's steps come from one batched forward pass.
 """
 
 from __future__ import annotations
@@ -22,6 +23,13 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from learner.backprop import (
+    binary_cross_entropy_gradient,
+    cross_entropy_gradient,
+    squared_error_gradient,
+    tanh_mlp_backward,
+    tanh_mlp_forward,
+)
 from learner.conditions import ModelKind
 from learner.dataset import DatasetView
 from learner.labels import binary_cross_entropy, categorical_cross_entropy, feedback_labels, mistake_targets
@@ -78,6 +86,42 @@ def ensemble_loss(outputs: torch.Tensor, actions: torch.Tensor, labels_or_h: tor
     return n_heads * torch.nn.functional.mse_loss(chosen, labels_or_h)
 
 
+def policy_step(
+    net: EnsembleNetwork,
+    optimizer: StackedAdam,
+    inputs: torch.Tensor,
+    actions: torch.Tensor,
+    targets: torch.Tensor,
+    model: ModelKind,
+) -> torch.Tensor:
+    """One gradient step of every head, head k on batch k: inputs (K, B, n); returns the outputs (K, B, C).
+
+    targets: the Eq. (1) labels (K, B, C) for the policy, or h (K, B) for Deep TAMER's H(s, a).
+    The gradient is that of ``ensemble_loss``.
+    """
+    with torch.no_grad():
+        outputs, cache = net.policy_forward(inputs)
+        if model is ModelKind.POLICY:
+            d_outputs = cross_entropy_gradient(outputs, targets)
+        else:
+            d_outputs = squared_error_gradient(outputs, actions, targets)
+        optimizer.step(net.policy_backward(cache, d_outputs))
+    return outputs
+
+
+def mistake_step(net: EnsembleNetwork, optimizer: StackedAdam, features: torch.Tensor, targets: torch.Tensor):
+    """One gradient step of A(s) on Eq. (7) for shared features (B, W) and mistake targets (B,); returns the logits."""
+    with torch.no_grad():
+        layers = net.mistake_layers()
+        logits, inputs_of_layers = tanh_mlp_forward(features, layers)
+        logits = logits.squeeze(-1)
+        grads, _ = tanh_mlp_backward(
+            inputs_of_layers, layers, binary_cross_entropy_gradient(logits, targets)[:, None], input_gradient=False
+        )
+        optimizer.step([g for dw, db in grads for g in (dw.t(), db)])
+    return logits
+
+
 def policy_update(
     net: EnsembleNetwork,
     optimizer: StackedAdam,
@@ -89,7 +133,7 @@ def policy_update(
     model: ModelKind,
     device: str = "cpu",
 ) -> float:
-    """``steps`` gradient steps of every head on its own bootstrap batch; returns the last loss per head."""
+    """``steps`` gradient steps of every head on its own bootstrap batch; returns the last step's loss per head."""
     n_heads, n_actions = net.n_heads, net.n_actions
     loss_value = float("nan")
     for n in _chunks(steps):
@@ -103,9 +147,8 @@ def policy_update(
         else:
             targets = torch.from_numpy(data.h[flat].astype(np.float32)).to(device).view(n, n_heads, batch_size)
         for i in range(n):
-            loss = ensemble_loss(net.ensemble_outputs(inputs[i]), actions[i], targets[i], model)
-            optimizer.step(loss)
-        loss_value = float(loss.detach()) / n_heads
+            outputs = policy_step(net, optimizer, inputs[i], actions[i], targets[i], model)
+        loss_value = float(ensemble_loss(outputs, actions[-1], targets[-1], model)) / n_heads
     return loss_value
 
 
@@ -121,7 +164,7 @@ def mistake_update(
     weights: torch.Tensor,
     device: str = "cpu",
 ) -> float:
-    """``steps`` gradient steps of A on Eq. (6) targets with the BCE of Eq. (7); returns the last loss."""
+    """``steps`` gradient steps of A on Eq. (6) targets with the BCE of Eq. (7); returns the last step's loss."""
     loss_value = float("nan")
     for n in _chunks(steps):
         index = rng.integers(0, data.size, size=n * batch_size)
@@ -133,7 +176,6 @@ def mistake_update(
         features = features.view(n, batch_size, -1)
         targets = targets.view(n, batch_size)
         for i in range(n):
-            loss = binary_cross_entropy(net.mistake_logit(features[i]), targets[i])
-            optimizer.step(loss)
-        loss_value = float(loss.detach())
+            logits = mistake_step(net, optimizer, features[i], targets[i])
+        loss_value = float(binary_cross_entropy(logits, targets[-1]))
     return loss_value

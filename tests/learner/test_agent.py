@@ -363,3 +363,55 @@ def test_step_reuses_the_prediction_of_the_same_state(monkeypatch):
     agent.predict(s0)
     agent.step(s1)  # another state: evaluated again
     assert len(calls) == 3
+
+
+@pytest.mark.parametrize("background", [False, True])
+def test_updates_run_on_the_agents_own_thread_count_and_restore_the_callers(monkeypatch, background):
+    import torch
+
+    import learner.agent as agent_module
+
+    seen = []
+    real_update = agent_module.policy_update
+
+    def recording_update(*args, **kwargs):
+        seen.append(torch.get_num_threads())
+        return real_update(*args, **kwargs)
+
+    monkeypatch.setattr(agent_module, "policy_update", recording_update)
+    caller_threads = torch.get_num_threads()
+    wanted = 2 if caller_threads == 1 else 1
+    try:
+        torch.set_num_threads(3)
+        agent = Agent((4,), 2, "HG-DAgger", seed=0, episode_update_steps=5, torch_threads=wanted)
+        agent.step(_states(1)[0], Correction(1))
+        agent.end_episode(background=background)
+        agent.wait()
+        assert seen == [wanted]
+        assert torch.get_num_threads() == 3  # the caller's setting, unchanged
+        agent.close()
+    finally:
+        torch.set_num_threads(caller_threads)
+
+
+def test_torch_threads_must_be_a_positive_int():
+    with pytest.raises(SettingsError, match="torch_threads must be a positive int, got 0"):
+        Agent((4,), 2, "PL", torch_threads=0)
+
+
+def test_an_agent_saved_by_the_per_head_format_gets_a_clear_error():
+    state = Agent((4,), 2, "PL").state_dict() | {"format_version": 1}
+    with pytest.raises(SettingsError, match="expected an agent state of format 2, got 1 .saved by an earlier version"):
+        Agent.from_state_dict(state)
+
+
+def test_frames_are_stored_in_d_as_their_fixed_encoding():
+    agent = Agent((4, 84, 84), 3, "HG-DAgger", seed=0, episode_update_steps=5)
+    rng = np.random.default_rng(0)
+    frames = rng.integers(0, 256, size=(3, 4, 84, 84), dtype=np.uint8)
+    for frame in frames:
+        agent.step(frame, Correction(2))
+    view = agent.dataset.view()
+    assert view.observations.shape[1:] == (256,) and view.observations.dtype == np.float32
+    agent.end_episode()
+    assert agent.predict(frames[0]).policy_action == 2

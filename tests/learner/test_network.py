@@ -10,11 +10,13 @@ import pytest
 import torch
 from torch import nn
 
+from learner.backprop import cross_entropy_gradient, squared_error_gradient
 from learner.conditions import ModelKind
-from learner.labels import categorical_cross_entropy, feedback_labels
+from learner.labels import binary_cross_entropy, categorical_cross_entropy, feedback_labels
 from learner.network import EnsembleNetwork, InferenceSnapshot, depth_groups
+from learner.optim import StackedAdam
 from learner.settings import Architecture, default_architecture
-from learner.training import as_input, ensemble_loss
+from learner.training import as_input, ensemble_loss, mistake_step, policy_step
 
 SHAPES = [(4,), (128,), (4, 84, 84)]
 
@@ -64,10 +66,12 @@ def test_the_same_batch_path_equals_the_per_head_reference():
 
 
 @pytest.mark.parametrize("model", [ModelKind.POLICY, ModelKind.HUMAN_REWARD])
-def test_fused_loss_and_gradients_equal_the_sum_of_per_head_losses(model):
-    net = _net((4,), n_actions=3)
+@pytest.mark.parametrize("shape", [(4,), (128,)])
+def test_hand_written_gradients_equal_autograd_of_the_per_head_losses(model, shape):
+    """policy_forward / policy_backward against autograd on each head computed alone (Eq. 2, or Deep TAMER's MSE)."""
+    net = _net(shape, n_actions=3)
     rng = np.random.default_rng(1)
-    inputs = torch.from_numpy(rng.normal(size=(5, 11, 4)).astype(np.float32))
+    inputs = _inputs(net, shape, 5 * 11, seed=1).view(5, 11, -1)
     actions = rng.integers(0, 3, size=(5, 11))
     h = rng.choice([-1, 1], size=(5, 11))
     if model is ModelKind.POLICY:
@@ -76,8 +80,14 @@ def test_fused_loss_and_gradients_equal_the_sum_of_per_head_losses(model):
         targets = torch.from_numpy(h.astype(np.float32))
     actions_t = torch.from_numpy(actions)
 
-    fused = ensemble_loss(net.ensemble_outputs(inputs), actions_t, targets, model)
-    fused_grads = torch.autograd.grad(fused, net.policy_parameters)
+    with torch.no_grad():
+        outputs, cache = net.policy_forward(inputs)
+        d_outputs = (
+            cross_entropy_gradient(outputs, targets)
+            if model is ModelKind.POLICY
+            else squared_error_gradient(outputs, actions_t, targets)
+        )
+        fused_grads = net.policy_backward(cache, d_outputs)
 
     reference = 0.0
     for k in range(5):
@@ -89,9 +99,27 @@ def test_fused_loss_and_gradients_equal_the_sum_of_per_head_losses(model):
             reference = reference + nn.functional.mse_loss(chosen, targets[k])
     reference_grads = torch.autograd.grad(reference, net.policy_parameters)
 
-    torch.testing.assert_close(fused, reference, rtol=1e-5, atol=1e-6)
+    torch.testing.assert_close(ensemble_loss(outputs, actions_t, targets, model), reference.detach(), rtol=1e-5, atol=1e-6)
+    assert len(fused_grads) == len(net.policy_parameters)
     for a, b in zip(fused_grads, reference_grads, strict=True):
         torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-6)
+
+
+def test_the_mistake_step_follows_the_gradient_of_eq_7():
+    net = _net((4,), n_actions=2)
+    features = torch.tanh(torch.randn(16, net.trunk[0].out_features, generator=torch.Generator().manual_seed(0)))
+    targets = torch.tensor([0.0, 1.0] * 8)
+    logits = net.mistake_logit(features)
+    expected = torch.autograd.grad(binary_cross_entropy(logits, targets), net.mistake_parameters)
+    recorded = []
+
+    class Recorder:
+        def step(self, grads):
+            recorded.extend(grads)
+
+    mistake_step(net, Recorder(), features, targets)
+    for a, b in zip(recorded, expected, strict=True):
+        torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-7)
 
 
 def _plain_heads(net):
@@ -115,10 +143,12 @@ def _plain_heads(net):
 
 
 def test_training_the_fused_ensemble_equals_training_a_plain_loop_of_heads():
-    """20 Adam steps with weight decay on the same per-head batches: the same weights, padding stays zero."""
+    """20 steps of the agent's fused training (hand-written gradients, functional fused Adam) against
+    torch.optim.Adam with autograd on a plain loop of heads, same per-head batches: the same weights,
+    and the padding stays exactly zero."""
     net = _net((4,), n_actions=2, prior_scale=0.0)
     trunk, heads = _plain_heads(net)
-    fused_opt = torch.optim.Adam(net.policy_parameters, lr=1e-2, weight_decay=1e-2, fused=True)
+    fused_opt = StackedAdam(net.policy_parameters, lr=1e-2, weight_decay=1e-2)
     plain_opt = torch.optim.Adam([*trunk.parameters(), *(p for h in heads for p in h.parameters())], lr=1e-2, weight_decay=1e-2)
     rng = np.random.default_rng(2)
     data = torch.from_numpy(rng.normal(size=(200, 4)).astype(np.float32))
@@ -126,10 +156,7 @@ def test_training_the_fused_ensemble_equals_training_a_plain_loop_of_heads():
     for _ in range(20):
         index = torch.from_numpy(rng.integers(0, 200, size=(5, 16)))
         inputs, labels = data[index], labels_all[index]
-        loss = ensemble_loss(net.ensemble_outputs(inputs), None, labels, ModelKind.POLICY)
-        fused_opt.zero_grad()
-        loss.backward()
-        fused_opt.step()
+        policy_step(net, fused_opt, inputs, None, labels, ModelKind.POLICY)
         plain = sum(
             categorical_cross_entropy(heads[k](torch.tanh(trunk(inputs[k]))).log_softmax(-1), labels[k])
             for k in range(5)
