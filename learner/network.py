@@ -134,6 +134,45 @@ class FrameEncoder(nn.Module):
         z = z - z.mean(-1, keepdim=True)
         return z / (z.std(-1, keepdim=True) + 1e-6)
 
+    def frame_weights(self) -> tuple:
+        """The encoder's weights as contiguous float32 tensors laid out for ``encode_frame`` (copies)."""
+        convs = [m for m in self.conv if isinstance(m, nn.Conv2d)]
+        return (
+            tuple(
+                (
+                    c.weight.detach().reshape(c.out_channels, -1).t().contiguous(),
+                    c.bias.detach().clone(),
+                    c.kernel_size[0],
+                    c.stride[0],
+                )
+                for c in convs
+            ),
+            self.projection.weight.detach().t().contiguous(),
+            self.projection.bias.detach().clone(),
+        )
+
+
+def encode_frame(frames: np.ndarray, weights: tuple) -> np.ndarray:
+    """``FrameEncoder`` for one frame stack (C, H, W) of bytes (about 5x faster than the conv layers at batch 1).
+
+    Each convolution is one matrix product over the image's patches (im2col), patch
+    entries ordered (channel, row, column) as in torch's (out, in, kh, kw) weights. The
+    patches are cut in NumPy; the products run in torch, which obeys ``torch_threads``
+    (NumPy's OpenBLAS takes one thread per core, and measured here a product of this size
+    took 20 ms instead of 0.4 ms while another process used a core). Call it inside
+    ``torch_threads``.
+    """
+    convs, projection, bias = weights
+    x = np.asarray(frames, dtype=np.float32) * np.float32(1.0 / 255.0)
+    for weight, conv_bias, kernel, stride in convs:
+        windows = np.lib.stride_tricks.sliding_window_view(x, (kernel, kernel), axis=(1, 2))[:, ::stride, ::stride]
+        rows, cols = windows.shape[1:3]
+        patches = torch.from_numpy(np.ascontiguousarray(windows.transpose(1, 2, 0, 3, 4)).reshape(rows * cols, -1))
+        x = torch.addmm(conv_bias, patches, weight).relu_().t().reshape(-1, rows, cols).numpy()
+    z = torch.addmm(bias, torch.from_numpy(np.ascontiguousarray(x)).reshape(1, -1), projection)[0]
+    z -= z.mean()
+    return (z / (z.std() + 1e-6)).numpy()
+
 
 class StackedHeads(nn.Module):
     """Policy heads of one depth, their layers stacked (G, in, out) and zero-padded to the widest head."""
@@ -376,45 +415,37 @@ class InferenceSnapshot:
     Deciding with NumPy instead of torch avoids torch's per-operation overhead at
     batch size 1 (about 0.3 ms for the 5 heads, against about 0.05 ms here), and a
     snapshot never changes while a background update trains the torch network, so
-    swapping in a new snapshot is atomic. Each head group is one batched product per
-    layer, as in training. Frames are encoded by the agent before (the encoder is
-    fixed, so it is shared, not copied).
+    swapping in a new snapshot is atomic. Each head runs on its own unpadded weights
+    (at batch size 1 NumPy's stacked products cost more than they save: 66 against
+    43 us for the RAM heads, measured here). Frames are encoded by the agent before.
     """
 
     def __init__(self, net: EnsembleNetwork) -> None:
         self._trunk = (_numpy(net.trunk[0].weight.T), _numpy(net.trunk[0].bias))
-        self._groups = tuple(
-            tuple((_numpy(w), _numpy(b)) for w, b in zip(heads.weights, heads.biases, strict=True))
-            for heads in net.head_groups
+        self._heads = tuple(
+            tuple((_numpy(w), _numpy(b)) for w, b in net.head_layers(k)) for k in range(net.n_heads)
         )
-        order = [k for g in net.groups for k in g]
-        self._inverse = np.argsort(order)
         self._prior_weight = _numpy(net.prior_weight.permute(1, 0, 2).reshape(net.in_features, -1))
         self._prior_bias = _numpy(net.prior_bias.reshape(-1))
         self._mistake = tuple(
             (_numpy(m.weight.T), _numpy(m.bias)) for m in net.mistake_head if isinstance(m, nn.Linear)
         )
         self.prior_scale = net.prior_scale
-        self.n_actions = net.n_actions
+
+    @staticmethod
+    def _mlp(h: np.ndarray, layers) -> np.ndarray:
+        last = len(layers) - 1
+        for i, (weight, bias) in enumerate(layers):
+            h = h @ weight + bias
+            if i < last:
+                h = np.tanh(h)
+        return h
 
     def evaluate(self, inputs: np.ndarray) -> tuple[np.ndarray, float]:
         """(head outputs (K, C), mistake logit) for one encoded input (n,)."""
         x = np.asarray(inputs, dtype=np.float64).reshape(-1)
         features = np.tanh(x @ self._trunk[0] + self._trunk[1])
-        outputs = []
-        for layers in self._groups:
-            h = features[None, None, :]
-            for i, (weight, bias) in enumerate(layers):
-                h = np.matmul(h, weight) + bias
-                if i < len(layers) - 1:
-                    h = np.tanh(h)
-            outputs.append(h[:, 0, : self.n_actions])
-        heads = np.concatenate(outputs)[self._inverse]
+        heads = np.stack([self._mlp(features, layers) for layers in self._heads])
         if self.prior_scale:
             heads += self.prior_scale * (x @ self._prior_weight + self._prior_bias).reshape(heads.shape)
-        h = features
-        for i, (weight, bias) in enumerate(self._mistake):
-            h = h @ weight + bias
-            if i < len(self._mistake) - 1:
-                h = np.tanh(h)
-        return heads, float(h[0])
+        return heads, float(self._mlp(features, self._mistake)[0])

@@ -225,3 +225,16 @@ def test_the_frame_encoder_is_fixed_and_standardised():
 def test_a_convolutional_architecture_needs_frames():
     with pytest.raises(ValueError, match=r"needs frames \(C, H, W\), got shape \(128,\)"):
         _net((128,), architecture=Architecture(8, ((4,),), (4,), convolutional=True))
+
+
+def test_the_numpy_frame_encoding_equals_the_torch_encoder():
+    from learner.network import encode_frame
+
+    net = _net((4, 84, 84))
+    frames = _observations((4, 84, 84), 3, seed=4)
+    weights = net.encoder.frame_weights()
+    expected = _inputs(net, (4, 84, 84), 3, seed=4).numpy()
+    for frame, row in zip(frames, expected, strict=True):
+        encoded = encode_frame(frame, weights)
+        assert encoded.dtype == np.float32 and encoded.shape == (256,)
+        np.testing.assert_allclose(encoded, row, rtol=1e-4, atol=1e-4)
