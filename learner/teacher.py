@@ -45,7 +45,7 @@ Where the paper is silent (our choices, all settings):
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -185,8 +185,8 @@ class SimulatedTeacher:
             give = bool(rng.random() < probability)
         result = self._one_feedback(seen) if give else None
         given = result is not None
-        self.state = replace(
-            s,
+        self.state = TeacherState(  # built directly: dataclasses.replace costs more than the rest of the step
+            episode=s.episode,
             steps=steps,
             feedback_given=s.feedback_given + given,
             unqueried_steps=s.unqueried_steps + (not seen.query),

@@ -5,16 +5,16 @@ Settings and why:
 - `ALE/Enduro-v5` with frameskip 4, the minimal action set and sticky
   actions 0.25 in simulated runs (the v5 default), none for people.
 - Learner observation (the paper: "screen images ... the last four frames"):
-  `AtariPreprocessing(frame_skip=1, noop_max=0, screen_size=84,
-  grayscale_obs=True)` on the frameskip-4 environment, then
-  `FrameStackObservation(4)`: a uint8 array of shape (4, 84, 84), oldest
-  frame first, channels first, values 0..255 (not scaled). Each frame is the
-  last emulated frame of its decision, resized with OpenCV's area
-  interpolation; there is no max-pooling over skipped frames (the native
-  frameskip is about twice as fast as skipping in Python), and no random
-  no-ops at reset (sticky actions already vary the episodes). The
-  environment is created with `obs_type="grayscale"` because the wrapper reads
-  the screen from the emulator itself.
+  `tasks.atari.StackedGreyFrames(4, 84)` on the frameskip-4 environment, the
+  observations of gymnasium's `AtariPreprocessing(frame_skip=1, noop_max=0,
+  screen_size=84, grayscale_obs=True)` then `FrameStackObservation(4)` at a
+  fraction of their cost: a uint8 array of shape (4, 84, 84), oldest frame
+  first, channels first, values 0..255 (not scaled). Each frame is the last
+  emulated frame of its decision, resized with OpenCV's area interpolation;
+  there is no max-pooling over skipped frames (the native frameskip is about
+  twice as fast as skipping in Python), and no random no-ops at reset (sticky
+  actions already vary the episodes). The environment is created with
+  `obs_type="grayscale"`: the wrapper resizes the environment's own grey screens.
 - Actions (minimal set): 0 NOOP, 1 FIRE = accelerate, 2 RIGHT, 3 LEFT,
   4 DOWN = brake, 5 DOWNRIGHT, 6 DOWNLEFT, 7 RIGHTFIRE, 8 LEFTFIRE. Keys: UP
   accelerates, DOWN brakes, LEFT/RIGHT steer; held together, UP+LEFT,
@@ -45,9 +45,8 @@ from typing import Any
 import cv2
 import gymnasium as gym
 import numpy as np
-from gymnasium.wrappers import AtariPreprocessing, FrameStackObservation
 
-from tasks.atari import ALE_FRAMESKIP, STICKY_ACTIONS, screen_rgb
+from tasks.atari import ALE_FRAMESKIP, STICKY_ACTIONS, StackedGreyFrames, screen_rgb
 from tasks.base import Task, key_combo
 
 NOOP, FIRE, RIGHT, LEFT, DOWN, DOWN_RIGHT, DOWN_LEFT, RIGHT_FIRE, LEFT_FIRE = range(9)
@@ -75,24 +74,46 @@ class RoadScene:
     def __init__(self, rgb: np.ndarray) -> None:
         if rgb.shape != (210, 160, 3):
             raise ValueError(f"expected an Atari RGB screen of shape (210, 160, 3), got {rgb.shape}")
-        area = rgb[ROAD_ROWS[0] : ROAD_ROWS[1], ROAD_COL0:].astype(np.int32)
-        packed = (area[..., 0] << 16) | (area[..., 1] << 8) | area[..., 2]
+        packed = packed_colours(rgb[ROAD_ROWS[0] : ROAD_ROWS[1], ROAD_COL0:])
         width = packed.shape[1]
         # The background covers most of every row, so the row's median colour is the background.
         background = np.partition(packed, width // 2, axis=1)[:, width // 2]
         mask = packed != background[:, None]
-        has_edges = mask.sum(axis=1) >= 2
+        has_edges = np.count_nonzero(mask, axis=1) >= 2
         first = np.argmax(mask, axis=1)
         last = width - 1 - np.argmax(mask[:, ::-1], axis=1)
-        cols = np.arange(width)[None, :]
-        edge_pixels = ((cols >= first[:, None]) & (cols < first[:, None] + 2)) | (
-            (cols <= last[:, None]) & (cols > last[:, None] - 2)
-        )
-        cars = mask & ~edge_pixels & has_edges[:, None]
-        self.left = np.where(has_edges, first, np.nan).astype(float)
-        self.right = np.where(has_edges, last, np.nan).astype(float)
-        n, _, stats, _ = cv2.connectedComponentsWithStats(cars.astype(np.uint8), connectivity=8)
-        self.blobs = [(int(s[0]), int(s[1]), int(s[2]), int(s[3])) for s in stats[1:n] if s[4] >= 2]
+        self.left = np.where(has_edges, first, np.nan)
+        self.right = np.where(has_edges, last, np.nan)
+        self.blobs = car_boxes(without_edges(mask & has_edges[:, None], first, last))
+
+
+def packed_colours(rgb: np.ndarray) -> np.ndarray:
+    """Each pixel's colour as one uint32, ordered as R << 16 | G << 8 | B (plus a constant alpha byte)."""
+    # BGRA bytes read as a little-endian uint32 are (255 << 24) | R << 16 | G << 8 | B: one fast OpenCV pass.
+    return cv2.cvtColor(rgb, cv2.COLOR_RGB2BGRA).view(np.uint32)[..., 0]
+
+
+def without_edges(mask: np.ndarray, first: np.ndarray, last: np.ndarray) -> np.ndarray:
+    """`mask` (changed in place) without the two outermost pixels at each end of every row."""
+    rows = np.arange(mask.shape[0])
+    last_col = mask.shape[1] - 1
+    for cols in (first, np.minimum(first + 1, last_col), last, np.maximum(last - 1, 0)):
+        mask[rows, cols] = False
+    return mask
+
+
+def car_boxes(cars: np.ndarray) -> list[tuple[int, int, int, int]]:
+    """(x, y, width, height) of every 8-connected blob of at least two pixels, in OpenCV's label order."""
+    occupied = np.flatnonzero(cars.any(axis=1))
+    if len(occupied) == 0:
+        return []
+    # Labelling only the rows with blobs is faster; an even first row keeps OpenCV's 2x2-block label order.
+    top = int(occupied[0]) & ~1
+    n, _, stats, _ = cv2.connectedComponentsWithStats(cars[top : occupied[-1] + 1].view(np.uint8), connectivity=8)
+    boxes = stats[1:n]
+    boxes = boxes[boxes[:, 4] >= 2, :4]
+    boxes[:, 1] += top
+    return [tuple(box) for box in boxes.tolist()]
 
 
 class EnduroOracle:
@@ -138,34 +159,42 @@ class EnduroOracle:
         right = np.interp(rows, rows[seen], scene.right[seen])
         top, bottom = PLAYER_ROWS[0] - ROAD_ROWS[0], PLAYER_ROWS[1] - ROAD_ROWS[0]
         player_row = (top + bottom) // 2
+        left, right = left.tolist(), right.tolist()  # Python floats: faster to index one by one
         player, cars = self._find_player(scene.blobs, top, bottom, left[player_row], right[player_row])
         half_width = (player[2] / 2.0 if player else 8.0) + self.margin
-        road_width = right[player_row] - left[player_row]
-        intervals = []
-        for x, y, w, h in cars + self._previous_cars:
-            row = min(y + h - 1, len(rows) - 1)
-            ahead = player_row - row
-            width_there = right[row] - left[row]
-            if not -8 <= ahead <= self.look_ahead_rows or width_there < 2:
-                continue
-            u0, u1 = (x - left[row]) / width_there, (x + w - left[row]) / width_there
-            weight = 1.0 / (1.0 + max(ahead, 0) / self.proximity_rows)
-            intervals.append((left[player_row] + u0 * road_width, left[player_row] + u1 * road_width, weight))
+        intervals = self._car_intervals(cars + self._previous_cars, left, right, player_row)
         self._previous_cars = cars
         lo, hi = left[player_row] + half_width, right[player_row] - half_width
         if hi <= lo or self._player_x is None:
             return FIRE
         centres = np.arange(lo, hi + 0.5, 1.0)
         cost = self.move_cost * np.abs(centres - self._player_x)
-        for a0, a1, weight in intervals:
-            overlap = np.minimum(centres + half_width, a1) - np.maximum(centres - half_width, a0)
-            cost += weight * np.clip(overlap, 0.0, None)
+        for overlap in weighted_overlaps(centres, half_width, intervals):  # car by car: the same rounding
+            cost += overlap
         goal = centres[int(np.argmin(cost))]
         if goal > self._player_x + self.tolerance:
             return RIGHT_FIRE
         if goal < self._player_x - self.tolerance:
             return LEFT_FIRE
         return FIRE
+
+    def _car_intervals(
+        self, cars: list[tuple[int, int, int, int]], left: list[float], right: list[float], player_row: int
+    ) -> list[tuple[float, float, float]]:
+        """Each car near enough, projected onto the player's row: (x0, x1, weight) there."""
+        road_left, road_width = left[player_row], right[player_row] - left[player_row]
+        last_row = len(left) - 1
+        intervals = []
+        for x, y, w, h in cars:
+            row = min(y + h - 1, last_row)
+            ahead = player_row - row
+            width_there = right[row] - left[row]
+            if not -8 <= ahead <= self.look_ahead_rows or width_there < 2:
+                continue
+            u0, u1 = (x - left[row]) / width_there, (x + w - left[row]) / width_there
+            weight = 1.0 / (1.0 + max(ahead, 0) / self.proximity_rows)
+            intervals.append((road_left + u0 * road_width, road_left + u1 * road_width, weight))
+        return intervals
 
     def _find_player(
         self, blobs: list[tuple[int, int, int, int]], top: int, bottom: int, left: float, right: float
@@ -182,18 +211,20 @@ class EnduroOracle:
         return player, [b for b in blobs if b is not player]
 
 
+def weighted_overlaps(
+    centres: np.ndarray, half_width: float, intervals: list[tuple[float, float, float]]
+) -> np.ndarray:
+    """Per car interval (x0, x1, weight), its weighted overlap with the player's car at each centre."""
+    if not intervals:
+        return np.empty((0, len(centres)))
+    x0, x1, weight = (np.array(column)[:, None] for column in zip(*intervals, strict=True))
+    overlap = np.minimum(centres + half_width, x1) - np.maximum(centres - half_width, x0)
+    return weight * np.clip(overlap, 0.0, None)
+
+
 def preprocess(env: gym.Env) -> gym.Env:
     """Grey 84x84 frames of the frameskip-4 environment, the last four stacked: (4, 84, 84) uint8."""
-    env = AtariPreprocessing(
-        env,
-        noop_max=0,
-        frame_skip=1,
-        screen_size=SCREEN_SIZE,
-        terminal_on_life_loss=False,
-        grayscale_obs=True,
-        scale_obs=False,
-    )
-    return FrameStackObservation(env, FRAME_STACK)
+    return StackedGreyFrames(env, FRAME_STACK, SCREEN_SIZE)
 
 
 ENDURO = Task(

@@ -160,7 +160,7 @@ class PongOracle:
     def act(self, env: gym.Env, observation: Any) -> int:
         if self._sticky is None:
             raise RuntimeError("PongOracle.act called before reset(env)")
-        r = ram(env)
+        r = ram(env).tolist()  # Python ints: cheaper to read byte by byte
         paddle = float(r[51])
         self._update_hidden(paddle)
         ball_x, ball_y = float(r[49]), float(r[54])

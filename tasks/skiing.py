@@ -105,7 +105,7 @@ class SkiingOracle:
         """Nothing to forget: the rule reads only the current RAM."""
 
     def act(self, env: gym.Env, observation: Any) -> int:
-        ram_bytes = ram(env)
+        ram_bytes = ram(env).tolist()  # Python ints: cheaper to read byte by byte
         heading, wanted = _heading(ram_bytes), desired_heading(ram_bytes)
         if heading < wanted:
             return RIGHT

@@ -1,9 +1,12 @@
 """Tests of the Enduro task: preprocessing, the screen parser and the steering expert."""
 
+import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.wrappers import AtariPreprocessing, FrameStackObservation
 
 from tasks import get_task
+from tasks.atari import StackedGreyFrames
 from tasks.enduro import FIRE, LEFT_FIRE, RIGHT_FIRE, ROAD_COL0, ROAD_ROWS, EnduroOracle, RoadScene
 
 GRASS = (0, 68, 0)
@@ -97,3 +100,26 @@ def test_expert_scores_above_300(rollout):
     # About 16 s: two full races (each ends after day 2, 6,656 decisions).
     returns = [rollout("enduro", seed=seed).episode_return for seed in range(2)]
     assert np.mean(returns) > 300, returns
+
+
+def test_stacked_grey_frames_match_gymnasiums_atari_preprocessing_and_frame_stack():
+    # A short ALE episode cap (truncation), so that episode ends and resets are compared too.
+    kwargs = dict(get_task("enduro").env_kwargs) | {"max_num_frames_per_episode": 120}
+    ours = StackedGreyFrames(gym.make("ALE/Enduro-v5", **kwargs), 4, 84)
+    theirs = FrameStackObservation(
+        AtariPreprocessing(gym.make("ALE/Enduro-v5", **kwargs), noop_max=0, frame_skip=1, screen_size=84), 4
+    )
+    assert ours.observation_space == theirs.observation_space
+    actions = np.random.default_rng(0).integers(0, 9, size=100)
+    (obs, _), (expected, _) = ours.reset(seed=3), theirs.reset(seed=3)
+    ends = 0
+    for action in actions:
+        assert np.array_equal(obs, expected)
+        obs, reward, terminated, truncated, _ = ours.step(action)
+        expected, expected_reward, *expected_end, _ = theirs.step(action)
+        assert (reward, terminated, truncated) == (expected_reward, *expected_end)
+        if terminated or truncated:
+            assert np.array_equal(obs, expected)
+            ends += 1
+            (obs, _), (expected, _) = ours.reset(), theirs.reset()
+    assert ends >= 2
