@@ -332,13 +332,26 @@ class EnsembleNetwork(nn.Module):
         return outputs
 
     def head_outputs(self, inputs: torch.Tensor) -> torch.Tensor:
-        """Every head on the same batch: inputs (B, n) to outputs (B, K, C); the shared layer runs once."""
+        """Every head on the same batch: inputs (B, n) to outputs (B, K, C); the shared layer runs once.
+
+        Each head runs on its own unpadded weights: on one large batch (A's targets) the
+        padding of a stacked group costs more than the batched product saves (measured here).
+        """
         features = self.trunk(inputs)
-        outputs = self._heads(features.unsqueeze(0).expand(self.n_heads, *features.shape)).transpose(0, 1)
+        outputs = torch.stack([self._plain_head(k, features) for k in range(self.n_heads)], dim=1)
         if self.prior_scale:
             priors = inputs @ self.prior_weight.permute(1, 0, 2).reshape(self.in_features, -1)
             outputs = outputs + self.prior_scale * (priors.view_as(outputs) + self.prior_bias.view(1, self.n_heads, -1))
         return outputs
+
+    def _plain_head(self, k: int, features: torch.Tensor) -> torch.Tensor:
+        h = features
+        layers = self.head_layers(k)
+        for i, (weight, bias) in enumerate(layers):
+            h = torch.addmm(bias, h, weight)
+            if i < len(layers) - 1:
+                h = torch.tanh(h)
+        return h
 
     def policy_forward(self, inputs: torch.Tensor) -> tuple[torch.Tensor, tuple]:
         """``ensemble_outputs`` without autograd, and what ``policy_backward`` needs (call under no_grad)."""
@@ -394,12 +407,7 @@ class EnsembleNetwork(nn.Module):
 
     def reference_head_output(self, k: int, inputs: torch.Tensor) -> torch.Tensor:
         """Head k computed the plain way, one Linear after another from its unpadded weights: (B, n) to (B, C)."""
-        h = self.trunk(inputs)
-        layers = self.head_layers(k)
-        for i, (weight, bias) in enumerate(layers):
-            h = h @ weight + bias
-            if i < len(layers) - 1:
-                h = torch.tanh(h)
+        h = self._plain_head(k, self.trunk(inputs))
         if self.prior_scale:
             h = h + self.prior_scale * (inputs @ self.prior_weight[k] + self.prior_bias[k, 0])
         return h
