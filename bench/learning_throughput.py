@@ -26,7 +26,12 @@ TASKS = ("cartpole", "skiing", "pong", "enduro", "box_pushing", "goalkeeper", "p
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--episodes", type=int, default=4, help="teaching episodes per task (default 4; the first is not timed)")
+    parser.add_argument(
+        "--episodes",
+        type=int,
+        help="teaching episodes per task (default 4, CartPole 300: its untrained episodes last about 15 steps; "
+        "the first episode is not timed)",
+    )
     parser.add_argument("--tasks", default=",".join(TASKS), help="comma-separated task names")
     args = parser.parse_args()
     torch.set_num_threads(1)
@@ -36,7 +41,7 @@ def main() -> None:
             task,
             "ICREATe",
             0,
-            task_teacher(task, feedback_episodes=args.episodes),
+            task_teacher(task, feedback_episodes=args.episodes or (300 if task == "cartpole" else 4)),
             0,
             (("episode_update_steps", 0),),
             "bench",

@@ -32,7 +32,7 @@ the widest head of the group. A padded unit has zero weights in and out, so it
 computes tanh(0) = 0, contributes nothing, and receives exactly zero gradient
 (and zero weight decay), so it stays zero through training: every head keeps its
 own width and depth, and the group's layer is one batched matrix product. Each
-head still sees its own batch: ``ensemble_outputs`` takes inputs of shape
+head still sees its own batch: ``policy_forward`` takes inputs of shape
 (K, B, n), row k for head k. ``head_layers`` returns a head's true, unpadded
 weights; ``reference_head_output`` computes a head the plain way from them (for
 the equivalence tests and the NumPy snapshot).
@@ -203,16 +203,6 @@ class StackedHeads(nn.Module):
             self.biases.append(nn.Parameter(bias))
         self._layers = list(zip(self.weights, self.biases, strict=True))  # ParameterList iteration is slow
 
-    def forward(self, features: torch.Tensor) -> torch.Tensor:
-        """(G, B, in) features, row g for head g, to (G, B, C) outputs."""
-        h = features
-        last = len(self.weights) - 1
-        for i, (weight, bias) in enumerate(zip(self.weights, self.biases, strict=True)):
-            h = torch.baddbmm(bias, h, weight)
-            if i < last:
-                h = torch.tanh(h)
-        return h
-
     def layers(self) -> list[Layer]:
         """The stacked (W (G, in, out), b (G, 1, out)) of every layer."""
         return self._layers
@@ -316,21 +306,6 @@ class EnsembleNetwork(nn.Module):
         """Every head's fixed prior on its own inputs: (K, B, n) to (K, B, C)."""
         return torch.baddbmm(self.prior_bias, inputs, self.prior_weight)
 
-    def _heads(self, features: torch.Tensor) -> torch.Tensor:
-        """The trainable part of every head: features (K, B, W) in group order to (K, B, C) in head order."""
-        outputs = torch.cat(
-            [heads(features[part]) for heads, part in zip(self.head_groups, self._slices, strict=True)], dim=0
-        )
-        return outputs if self._inverse is None else outputs[self._inverse]
-
-    def ensemble_outputs(self, inputs: torch.Tensor) -> torch.Tensor:
-        """Every head on its own batch: inputs (K, B, n), row k for head k, to outputs (K, B, C)."""
-        ordered = inputs if self._order is None else inputs[self._order]
-        outputs = self._heads(self.trunk(ordered))
-        if self.prior_scale:
-            outputs = outputs + self.prior_scale * self.priors(inputs)
-        return outputs
-
     def head_outputs(self, inputs: torch.Tensor) -> torch.Tensor:
         """Every head on the same batch: inputs (B, n) to outputs (B, K, C); the shared layer runs once.
 
@@ -354,7 +329,8 @@ class EnsembleNetwork(nn.Module):
         return h
 
     def policy_forward(self, inputs: torch.Tensor) -> tuple[torch.Tensor, tuple]:
-        """``ensemble_outputs`` without autograd, and what ``policy_backward`` needs (call under no_grad)."""
+        """Every head on its own batch, inputs (K, B, n) with row k for head k, to outputs (K, B, C),
+        and what ``policy_backward`` needs. Computed without autograd: call it under ``torch.no_grad``."""
         ordered = inputs if self._order is None else inputs[self._order]
         n_heads, batch, n = ordered.shape
         flat = ordered.reshape(n_heads * batch, n)

@@ -51,7 +51,7 @@ def test_fused_forward_equals_each_head_computed_alone_on_its_own_batch(shape):
     net = _net(shape)
     inputs = _inputs(net, shape, 5 * 7).view(5, 7, -1)  # head k gets rows 7k..7k+6
     with torch.no_grad():
-        fused = net.ensemble_outputs(inputs)
+        fused, _ = net.policy_forward(inputs)
         for k in range(5):
             torch.testing.assert_close(fused[k], net.reference_head_output(k, inputs[k]), rtol=1e-5, atol=1e-5)
 
