@@ -26,9 +26,9 @@ the heads disagree closer to the data but slows learning from noisy labels). Thi
 is our reading of the paper's "randomly initialize the weights, forcing each
 output to start in different ranges" (Sect. 3.2.1).
 
-**One fused computation for the ensemble.** Heads of equal depth form a group whose
-layers are stored stacked, one (G, in, out) weight per layer, padded with zeros to
-the widest head of the group. A padded unit has zero weights in and out, so it
+**One fused computation for the ensemble.** Consecutive heads of equal depth form a
+group (``fused_groups``) whose layers are stored stacked, one (G, in, out) weight per
+layer, padded with zeros to the widest head of the group. A padded unit has zero weights in and out, so it
 computes tanh(0) = 0, contributes nothing, and receives exactly zero gradient
 (and zero weight decay), so it stays zero through training: every head keeps its
 own width and depth, and the group's layer is one batched matrix product. Each
@@ -88,12 +88,38 @@ def _reinitialise(module: nn.Module, generator: torch.Generator) -> None:
                 layer.bias.uniform_(-bound, bound, generator=generator)
 
 
-def depth_groups(head_layers: tuple[tuple[int, ...], ...]) -> tuple[tuple[int, ...], ...]:
-    """The heads (by index) of each depth, in order of first appearance: the fused groups."""
-    groups: dict[int, list[int]] = {}
+MAX_PADDING = 2.0
+"""A group takes the next head while its padded multiply-adds stay within this factor of its heads' own."""
+
+
+def _multiply_adds(sizes: tuple[int, ...]) -> int:
+    return sum(a * b for a, b in zip(sizes, sizes[1:], strict=False))
+
+
+def fused_groups(
+    head_layers: tuple[tuple[int, ...], ...], in_features: int, n_actions: int, max_padding: float = MAX_PADDING
+) -> tuple[tuple[int, ...], ...]:
+    """Runs of consecutive heads of one depth that are stacked into one group (``StackedHeads``).
+
+    Greedy: a group takes the next head if it has the group's depth and the padded
+    group's multiply-adds stay within ``max_padding`` times those of its heads alone.
+    Stacking saves operations, padding costs arithmetic. For the default heads every
+    grouping measured here (one group per depth, one per head, this rule: CartPole's heads
+    in three groups, the RAM heads in two) gave the same update time within this machine's
+    noise (0.27 s and 0.58-0.66 s); the bound keeps one very wide head from multiplying the
+    work of the narrow heads stacked with it in a custom architecture.
+    """
+    groups: list[list[int]] = []
     for k, hidden in enumerate(head_layers):
-        groups.setdefault(len(hidden), []).append(k)
-    return tuple(tuple(heads) for heads in groups.values())
+        if groups and len(head_layers[groups[-1][0]]) == len(hidden):
+            candidate = [*groups[-1], k]
+            sizes = [(in_features, *head_layers[j], n_actions) for j in candidate]
+            padded = len(candidate) * _multiply_adds(tuple(max(column) for column in zip(*sizes, strict=True)))
+            if padded <= max_padding * sum(_multiply_adds(size) for size in sizes):
+                groups[-1] = candidate
+                continue
+        groups.append([k])
+    return tuple(tuple(group) for group in groups)
 
 
 class FrameEncoder(nn.Module):
@@ -267,19 +293,12 @@ class EnsembleNetwork(nn.Module):
         with torch.no_grad():
             self.mistake_head[-1].bias.fill_(mistake_bias)
 
-        self.groups = depth_groups(architecture.head_layers)
+        self.groups = fused_groups(architecture.head_layers, width, n_actions)
         self.head_groups = nn.ModuleList(
             StackedHeads(width, tuple(architecture.head_layers[k] for k in g), n_actions, [initial[k] for k in g])
             for g in self.groups
         )
-        order = [k for g in self.groups for k in g]
-        self._order = None if order == sorted(order) else torch.tensor(order)
-        self._inverse = None if self._order is None else torch.from_numpy(np.argsort(order))
-        self._slices = []
-        start = 0
-        for g in self.groups:
-            self._slices.append(slice(start, start + len(g)))
-            start += len(g)
+        self._slices = [slice(g[0], g[-1] + 1) for g in self.groups]
 
     @property
     def policy_parameters(self) -> list[nn.Parameter]:
@@ -331,9 +350,8 @@ class EnsembleNetwork(nn.Module):
     def policy_forward(self, inputs: torch.Tensor) -> tuple[torch.Tensor, tuple]:
         """Every head on its own batch, inputs (K, B, n) with row k for head k, to outputs (K, B, C),
         and what ``policy_backward`` needs. Computed without autograd: call it under ``torch.no_grad``."""
-        ordered = inputs if self._order is None else inputs[self._order]
-        n_heads, batch, n = ordered.shape
-        flat = ordered.reshape(n_heads * batch, n)
+        n_heads, batch, n = inputs.shape
+        flat = inputs.reshape(n_heads * batch, n)
         trunk = self.trunk[0]
         features = torch.addmm(trunk.bias, flat, trunk.weight.t()).tanh_()
         grouped = features.view(n_heads, batch, -1)
@@ -343,8 +361,6 @@ class EnsembleNetwork(nn.Module):
             outputs.append(output)
             activations.append(inputs_of_layers)
         outputs = torch.cat(outputs, dim=0)
-        if self._inverse is not None:
-            outputs = outputs[self._inverse]
         if self.prior_scale:
             outputs += self.prior_scale * self.priors(inputs)
         return outputs, (flat, features, activations)
@@ -352,8 +368,6 @@ class EnsembleNetwork(nn.Module):
     def policy_backward(self, cache: tuple, d_outputs: torch.Tensor) -> list[torch.Tensor]:
         """The gradient of every ``policy_parameters`` tensor (in that order) from dL/d(outputs) (K, B, C)."""
         flat, features, activations = cache
-        if self._order is not None:
-            d_outputs = d_outputs[self._order]
         head_grads, d_features = [], []
         for heads, part, inputs_of_layers in zip(self.head_groups, self._slices, activations, strict=True):
             grads, d_in = tanh_mlp_backward(inputs_of_layers, heads.layers(), d_outputs[part], input_gradient=True)

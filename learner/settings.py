@@ -35,8 +35,8 @@ class Architecture:
             raise SettingsError(f"architecture widths must be positive ints and at least one head, got {self}")
 
 
-# Heads of equal depth are listed together, so that each fused group (learner.network) is a contiguous
-# run of heads and training needs no reordering.
+# Heads of equal depth are listed together, narrowest first, so that heads that can share a fused group
+# (learner.network.fused_groups) stand next to each other.
 LOW_DIMENSIONAL = Architecture(32, ((16,), (64,), (32, 16), (64, 32), (128, 64)), (32,))
 """For small state vectors such as CartPole's 4 numbers."""
 RAM = Architecture(128, ((32,), (128,), (64, 32), (128, 64), (256, 64)), (64,))

@@ -13,7 +13,7 @@ from torch import nn
 from learner.backprop import cross_entropy_gradient, squared_error_gradient
 from learner.conditions import ModelKind
 from learner.labels import binary_cross_entropy, categorical_cross_entropy, feedback_labels
-from learner.network import EnsembleNetwork, InferenceSnapshot, depth_groups
+from learner.network import EnsembleNetwork, InferenceSnapshot, fused_groups
 from learner.optim import StackedAdam
 from learner.settings import Architecture, default_architecture
 from learner.training import as_input, ensemble_loss, mistake_step, policy_step
@@ -41,9 +41,12 @@ def _inputs(net, shape, n, seed=0):
     return net.encode(as_input(_observations(shape, n, seed)))
 
 
-def test_depth_groups_keep_the_heads_of_each_depth_in_order():
-    assert depth_groups(((16,), (32, 16), (64,), (64, 32), (128, 64))) == ((0, 2), (1, 3, 4))
-    assert depth_groups(((8,), (8, 8, 8), (4, 4))) == ((0,), (1,), (2,))
+def test_fused_groups_stack_consecutive_heads_of_one_depth_while_padding_stays_small():
+    # CartPole's heads: (16,)+(64,) pad to 1.6x their own work, (32,16)+(64,32) to 1.4x; adding (128,64) would be 2.05x
+    assert fused_groups(((16,), (64,), (32, 16), (64, 32), (128, 64)), 32, 2) == ((0, 1), (2, 3), (4,))
+    assert fused_groups(((32,), (128,), (64, 32), (128, 64), (256, 64)), 128, 3) == ((0, 1), (2, 3, 4))
+    assert fused_groups(((8,), (8, 8, 8), (8,)), 4, 2) == ((0,), (1,), (2,))  # depths differ: never stacked
+    assert fused_groups(((8,), (8,), (8,)), 4, 2) == ((0, 1, 2),)  # equal heads: no padding at all
 
 
 @pytest.mark.parametrize("shape", SHAPES)
