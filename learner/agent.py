@@ -51,7 +51,7 @@ from learner.training import UpdateReport, as_input, mistake_update, policy_upda
 from learner.uncertainty import ensemble_mean, epistemic_uncertainty, normalised_head_weights
 
 FORMAT_VERSION = 2
-"""2: heads stored stacked per depth group (learner.network); frames stored in D as their fixed encoding."""
+"""2: heads stored stacked per fused group (learner.network); frames stored in D as their fixed encoding."""
 
 
 @dataclass(frozen=True)
