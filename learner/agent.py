@@ -41,13 +41,13 @@ from learner.dataset import FeedbackDataset, SampleSource
 from learner.errors import FeedbackError, ObservationError, SettingsError
 from learner.feedback import Correction, Evaluation, Feedback, Hold, Unsure, as_feedback_tuple
 from learner.grace import grace_period
-from learner.network import EnsembleNetwork, InferenceSnapshot, encode_frame
+from learner.network import EnsembleNetwork, InferenceSnapshot
 from learner.optim import StackedAdam
 from learner.passive import PassiveRewardTimer, passive_reward_step
 from learner.queries import QueryDecision, QueryThresholds, decide_query, target_rate_threshold
 from learner.settings import LearnerSettings, default_architecture, make_settings
 from learner.threads import torch_threads
-from learner.training import UpdateReport, as_input, mistake_update, policy_update
+from learner.training import UpdateReport, mistake_update, policy_update
 from learner.uncertainty import ensemble_mean, epistemic_uncertainty, normalised_head_weights
 
 FORMAT_VERSION = 2
@@ -199,7 +199,6 @@ class Agent:
         ).to(s.device)
         self._policy_optimizer, self._mistake_optimizer = self._make_optimizers(self._net)
         self._snapshot = InferenceSnapshot(self._net)
-        self._encoder_weights = None if self._net.encoder is None else self._net.encoder.frame_weights()
         self._last_prediction: tuple[InferenceSnapshot, QueryThresholds, np.ndarray, Prediction, np.ndarray] | None = (
             None
         )
@@ -253,9 +252,7 @@ class Agent:
         if self._net.encoder is None:
             return obs
         with torch_threads(self.settings.torch_threads):
-            if obs.dtype == np.uint8:
-                return encode_frame(obs, self._encoder_weights)
-            return self._net.encode(as_input(obs[None]))[0].numpy()
+            return self._snapshot.stored_form(obs)
 
     def _network_input(self, stored: np.ndarray) -> np.ndarray:
         if stored.dtype == np.uint8:
@@ -591,8 +588,6 @@ class Agent:
         condition = Condition(**state["condition"])
         agent = cls(state["obs_shape"], state["n_actions"], condition, state["seed"], **_settings_kwargs(settings))
         agent._net.load_state_dict(state["network"])
-        if agent._net.encoder is not None:
-            agent._encoder_weights = agent._net.encoder.numpy_weights()  # the saved encoder, whatever the seed gives
         agent._policy_optimizer.load_state_dict(state["policy_optimizer"])
         agent._mistake_optimizer.load_state_dict(state["mistake_optimizer"])
         agent._snapshot = InferenceSnapshot(agent._net)

@@ -78,14 +78,13 @@ def _uniform_linear(out_features: int, in_features: int, generator: torch.Genera
 
 
 def _reinitialise(module: nn.Module, generator: torch.Generator) -> None:
-    """PyTorch's default uniform(-1/sqrt(fan_in), 1/sqrt(fan_in)) init, from an explicit stream."""
+    """Every Linear of ``module`` re-drawn with ``_uniform_linear`` from an explicit stream."""
     for layer in module.modules():
-        if isinstance(layer, nn.Linear | nn.Conv2d):
-            fan_in = layer.weight[0].numel()
-            bound = 1.0 / math.sqrt(fan_in)
+        if isinstance(layer, nn.Linear):
+            weight, bias = _uniform_linear(layer.out_features, layer.in_features, generator)
             with torch.no_grad():
-                layer.weight.uniform_(-bound, bound, generator=generator)
-                layer.bias.uniform_(-bound, bound, generator=generator)
+                layer.weight.copy_(weight)
+                layer.bias.copy_(bias)
 
 
 MAX_PADDING = 2.0
@@ -179,7 +178,7 @@ class FrameEncoder(nn.Module):
 
 
 def encode_frame(frames: np.ndarray, weights: tuple) -> np.ndarray:
-    """``FrameEncoder`` for one frame stack (C, H, W) of bytes (about 5x faster than the conv layers at batch 1).
+    """``FrameEncoder`` for one frame stack (C, H, W) (about 5x faster than the conv layers at batch 1).
 
     Each convolution is one matrix product over the image's patches (im2col), patch
     entries ordered (channel, row, column) as in torch's (out, in, kh, kw) weights. The
@@ -189,7 +188,9 @@ def encode_frame(frames: np.ndarray, weights: tuple) -> np.ndarray:
     ``torch_threads``.
     """
     convs, projection, bias = weights
-    x = np.asarray(frames, dtype=np.float32) * np.float32(1.0 / 255.0)
+    x = np.asarray(frames, dtype=np.float32)
+    if frames.dtype == np.uint8:
+        x *= np.float32(1.0 / 255.0)  # as ``training.as_input``
     for weight, conv_bias, kernel, stride in convs:
         windows = np.lib.stride_tricks.sliding_window_view(x, (kernel, kernel), axis=(1, 2))[:, ::stride, ::stride]
         rows, cols = windows.shape[1:3]
@@ -325,27 +326,27 @@ class EnsembleNetwork(nn.Module):
         """Every head's fixed prior on its own inputs: (K, B, n) to (K, B, C)."""
         return torch.baddbmm(self.prior_bias, inputs, self.prior_weight)
 
-    def head_outputs(self, inputs: torch.Tensor) -> torch.Tensor:
-        """Every head on the same batch: inputs (B, n) to outputs (B, K, C); the shared layer runs once.
+    def prior_matrix(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """Every head's prior as one (n, K * C) weight and (K * C,) bias, for inputs shared by all heads."""
+        return self.prior_weight.permute(1, 0, 2).reshape(self.in_features, -1), self.prior_bias.reshape(-1)
+
+    def head_outputs(self, inputs: torch.Tensor, features: torch.Tensor | None = None) -> torch.Tensor:
+        """Every head on the same batch: inputs (B, n) to outputs (B, K, C); the shared layer runs once
+        (or not at all when its ``features`` are given).
 
         Each head runs on its own unpadded weights: on one large batch (A's targets) the
         padding of a stacked group costs more than the batched product saves (measured here).
         """
-        features = self.trunk(inputs)
+        if features is None:
+            features = self.trunk(inputs)
         outputs = torch.stack([self._plain_head(k, features) for k in range(self.n_heads)], dim=1)
         if self.prior_scale:
-            priors = inputs @ self.prior_weight.permute(1, 0, 2).reshape(self.in_features, -1)
-            outputs = outputs + self.prior_scale * (priors.view_as(outputs) + self.prior_bias.view(1, self.n_heads, -1))
+            weight, bias = self.prior_matrix()
+            outputs = outputs + self.prior_scale * torch.addmm(bias, inputs, weight).view_as(outputs)
         return outputs
 
     def _plain_head(self, k: int, features: torch.Tensor) -> torch.Tensor:
-        h = features
-        layers = self.head_layers(k)
-        for i, (weight, bias) in enumerate(layers):
-            h = torch.addmm(bias, h, weight)
-            if i < len(layers) - 1:
-                h = torch.tanh(h)
-        return h
+        return tanh_mlp_forward(features, self.head_layers(k))[0]
 
     def policy_forward(self, inputs: torch.Tensor) -> tuple[torch.Tensor, tuple]:
         """Every head on its own batch, inputs (K, B, n) with row k for head k, to outputs (K, B, C),
@@ -415,7 +416,7 @@ class InferenceSnapshot:
     snapshot never changes while a background update trains the torch network, so
     swapping in a new snapshot is atomic. Each head runs on its own unpadded weights
     (at batch size 1 NumPy's stacked products cost more than they save: 66 against
-    43 us for the RAM heads, measured here). Frames are encoded by the agent before.
+    43 us for the RAM heads, measured here). Frames are encoded first (``stored_form``).
     """
 
     def __init__(self, net: EnsembleNetwork) -> None:
@@ -423,12 +424,20 @@ class InferenceSnapshot:
         self._heads = tuple(
             tuple((_numpy(w), _numpy(b)) for w, b in net.head_layers(k)) for k in range(net.n_heads)
         )
-        self._prior_weight = _numpy(net.prior_weight.permute(1, 0, 2).reshape(net.in_features, -1))
-        self._prior_bias = _numpy(net.prior_bias.reshape(-1))
+        prior_weight, prior_bias = net.prior_matrix()
+        self._prior_weight, self._prior_bias = _numpy(prior_weight), _numpy(prior_bias)
+        self._frame_weights = None if net.encoder is None else net.encoder.frame_weights()
         self._mistake = tuple(
             (_numpy(m.weight.T), _numpy(m.bias)) for m in net.mistake_head if isinstance(m, nn.Linear)
         )
         self.prior_scale = net.prior_scale
+
+    def stored_form(self, observation: np.ndarray) -> np.ndarray:
+        """What D stores of one observation: the observation itself, or for frames their fixed encoding.
+
+        Torch work: call it inside ``torch_threads``.
+        """
+        return observation if self._frame_weights is None else encode_frame(observation, self._frame_weights)
 
     @staticmethod
     def _mlp(h: np.ndarray, layers) -> np.ndarray:

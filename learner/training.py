@@ -171,7 +171,7 @@ def mistake_update(
         with torch.no_grad():
             inputs = as_input(data.observations[index], device)
             features = net.features(inputs)
-            chosen = policy_actions(net.head_outputs(inputs), weights, model).cpu().numpy()
+            chosen = policy_actions(net.head_outputs(inputs, features), weights, model).cpu().numpy()
         targets = torch.from_numpy(mistake_targets(data.actions[index], data.h[index], chosen)).to(device)
         features = features.view(n, batch_size, -1)
         targets = targets.view(n, batch_size)

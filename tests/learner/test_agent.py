@@ -415,3 +415,17 @@ def test_frames_are_stored_in_d_as_their_fixed_encoding():
     assert view.observations.shape[1:] == (256,) and view.observations.dtype == np.float32
     agent.end_episode()
     assert agent.predict(frames[0]).policy_action == 2
+
+
+def test_a_frame_agent_saved_and_loaded_decides_and_stores_as_before():
+    agent = Agent((4, 84, 84), 3, "HG-DAgger", seed=0, episode_update_steps=5)
+    frames = np.random.default_rng(1).integers(0, 256, size=(3, 4, 84, 84), dtype=np.uint8)
+    for frame in frames:
+        agent.step(frame, Correction(1))
+    agent.end_episode()
+    clone = Agent.from_bytes(agent.to_bytes())
+    for frame in frames:
+        assert np.array_equal(agent.predict(frame).head_outputs, clone.predict(frame).head_outputs)
+    agent.step(frames[0], Correction(2))
+    clone.step(frames[0], Correction(2))
+    assert np.array_equal(agent.dataset.view().observations[3], clone.dataset.view().observations[3])
