@@ -1,0 +1,6 @@
+"""The floor of the house: small shared pieces that import nothing of the project.
+
+- ``common.checks``: range checks for frozen settings (one message style everywhere).
+- ``common.vocabulary``: the enums every floor speaks (feedback kinds, session kinds, statuses,
+  query causes) and ``EpisodeCounts``, the one type of an episode's counters.
+"""
