@@ -176,8 +176,8 @@ def _run_reproduce(args: argparse.Namespace) -> int:
             rows = [int(x) for x in args.rows.split(",")]
         except ValueError:
             raise ValueError(f"--rows expects comma-separated numbers such as 1,7,15, got {args.rows!r}") from None
-    from learner import TeacherConfig
     from learner.settings import make_settings
+    from session import TeacherConfig
 
     teacher = _overrides(args.teacher, TeacherConfig, "--teacher")
     learner_settings = dict(args.learner)

@@ -15,8 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from app.clock import WallTime
-from app.live.recording import SessionRecorder
-from app.live.teaching import TeachingPlan, TeachingSession
+from app.live.teaching import LiveSession
 from app.locations import PLAY_STORE, known_names
 from app.priority import lower_background_threads
 from app.scenes.base import Scene, SceneContext
@@ -24,6 +23,7 @@ from app.scenes.pages import MessageScene
 from app.scenes.teaching import TeachingScene
 from app.settings import AppSettings
 from data import EventRecord, SessionRecord, StudyStore, UnknownRecordError
+from session import StoreRecorder, TeachingPlan
 from study_protocol import check_config, default_config
 from tasks import Task
 
@@ -68,7 +68,7 @@ class PlayFlow:
         self.wall_time = wall_time
         self.ctx = SceneContext(journal=self.log, wall_time=wall_time, **ctx_parts)
         self.session_id: int | None = None
-        self.session: TeachingSession | None = None
+        self.session: LiveSession | None = None
         """The teaching session, once started."""
         try:
             self.participant_id = store.participant(request.participant_id).participant_id
@@ -102,11 +102,11 @@ class PlayFlow:
                 settings={"mode": "play", **plan.record()},
             )
         )
-        recorder = SessionRecorder(
+        recorder = StoreRecorder(
             self.store, self.session_id, self.participant_id, self.wall_time, store_observations=live.store_observations
         )
         title = f"Free teaching: {plan.condition} on {self.task.name}"
-        self.session = TeachingSession(plan, recorder, background_started=lower_background_threads)
+        self.session = LiveSession(plan, recorder, background_started=lower_background_threads)
         return TeachingScene(
             self.ctx, self.session, title=title, free_play=True, feedback_flash_s=live.feedback_flash_s
         )

@@ -7,13 +7,12 @@ same input layer as a real keyboard and mouse.
 
 - Reaction times follow TAMER's Gamma(2, 0.28) s model plus a minimum, in app time.
 - Practice: it plays the task's oracle (the expert) by holding the oracle's key.
-- Teaching: at each look it gives feedback with some probability (higher while
-  the smiley is shown): a correction with the oracle's action, or a reward /
-  punishment of the last action by whether it matches the oracle's; with the
-  mistake rate the correction is another action or the evaluation is flipped.
-  It sometimes puts the interaction on hold for a few seconds and sometimes says
-  "I don't know". Keys are tapped (pressed and released in one frame), so each
-  press is exactly one piece of feedback; it counts what it pressed per session.
+- Teaching: at each look it asks its rules (``session.ScriptedTeacher``, the same
+  ``Teacher`` a session could use directly) what to give: a correction with the
+  oracle's action, a reward / punishment of the last action, hold, "I don't know",
+  or nothing, with mistakes at the script's rate; it taps the key of that value.
+  Keys are tapped (pressed and released in one frame), so each press is exactly
+  one piece of feedback; it counts what it pressed per session.
 - Forms: it answers every item in order, with the mouse (clicking the box or
   tick) or the keyboard (Tab to the item, digits or arrows and Enter), sometimes
   changes one answer from the review page, then submits; it keeps its answers.
@@ -43,7 +42,9 @@ from app.scenes.setup import SetupScene
 from app.scenes.summary import SummaryScene
 from app.scenes.teaching import TeachingScene
 from app.settings import KeyBindings, ScriptSettings
+from learner import Correction, Evaluation, Feedback, Hold
 from questionnaires import TickScaleResponse
+from session import ScriptedTeacher
 from tasks import Task
 
 
@@ -100,16 +101,15 @@ class ScriptedParticipant:
         self.keys = keys
         self.rng = np.random.default_rng(settings.seed)
         self.record = ScriptRecord()
-        self.oracle = task.make_oracle()
         self._action_keys = {}
         for name, action in task.key_map.items():
             if not name.startswith("[") and action not in self._action_keys:
                 self._action_keys[action] = name
+        self.teacher = ScriptedTeacher(settings, task.make_oracle(), tuple(self._action_keys), self.rng)
+        """What it gives at a look at the game (and its expert, which it also plays in practice)."""
         self._scene: Scene | None = None
         self._next_at = 0.0
         self._state: dict[str, Any] = {}
-        self._oracle_episode: tuple[int, int] | None = None
-        """(game, episode) the oracle was last reset for."""
         self._held_key: str | None = None
 
     # ------------------------------------------------------------------ timing
@@ -130,6 +130,7 @@ class ScriptedParticipant:
         if scene is not self._scene:
             self._scene = scene
             self._state = {}
+            self.teacher.begin_session()
             self._held_key = None
             self._wait(now, self.settings.reading_s)
         if overlay is not None or now < self._next_at:
@@ -167,11 +168,7 @@ class ScriptedParticipant:
 
     # ------------------------------------------------------------------ the game
     def _expert_action(self, game) -> int:
-        episode = (id(game), game.episodes)
-        if episode != self._oracle_episode:
-            self.oracle.reset(game.env)
-            self._oracle_episode = episode
-        return int(self.oracle.act(game.env, game.observation))
+        return self.teacher.expert_action(game.env, game.observation, (id(game.env), game.episodes))
 
     def _practice(self, scene: PracticeScene, now: float) -> list[pygame.event.Event]:
         if scene.view == "intro":
@@ -184,7 +181,7 @@ class ScriptedParticipant:
         if game.closed:
             return []
         expert = self._expert_action(game)
-        self.oracle.observe(scene.session.last_action)
+        self.teacher.oracle.observe(scene.session.last_action)
         wanted = None if expert == self.task.noop_action else self._action_keys.get(expert)
         events: list[pygame.event.Event] = []
         if wanted != self._held_key:
@@ -205,52 +202,32 @@ class ScriptedParticipant:
         if scene.view != "running" or not session.accepting_feedback:
             self._wait(now, 0.2)
             return []
-        s = self.settings
         counts = self.record.presses.setdefault(session.recorder.session_id, Counter())
         self._wait(now, self.reaction())
-        hold_until = self._state.get("hold_until")
-        if hold_until is not None:
-            if now < hold_until:
-                return []
-            del self._state["hold_until"]
+        given = self.teacher.feedback(session.loop.view(), now)
+        return [event for value in given for event in self._press_feedback(value, now, counts)]
+
+    def _press_feedback(self, value: Feedback, now: float, counts: Counter) -> list[pygame.event.Event]:
+        """Tap the key of one feedback value, counted and noted (nothing for an action without a key)."""
+        if isinstance(value, Hold):
             counts["hold"] += 1
-            self._note(now, "hold off")
+            self._note(now, "hold on" if value.active else "hold off")
             return tap(self.keys.hold)
-        roll = self.rng.random()
-        if roll < s.hold_probability:
-            self._state["hold_until"] = now + float(self.rng.uniform(2.0, 5.0))
-            counts["hold"] += 1
-            self._note(now, "hold on")
-            return tap(self.keys.hold)
-        if roll < s.hold_probability + s.unsure_probability:
-            counts["unsure"] += 1
-            self._note(now, "unsure")
-            return tap(self.keys.unsure)
-        chance = s.query_feedback_probability if session.query_visible else s.feedback_probability
-        if self.rng.random() >= chance:
-            return []
-        game = session.game
-        expert = self._expert_action(game)
-        if session.last_result is not None:
-            self.oracle.observe(session.last_result.action)
-        mistaken = self.rng.random() < s.mistake_rate
-        if self.rng.random() < s.correction_share or session.last_result is None:
-            action = expert
-            if mistaken:
-                others = [a for a in self._action_keys if a != expert]
-                action = int(self.rng.choice(others)) if others else expert
-            key = self._action_keys.get(action)
+        if isinstance(value, Correction):
+            key = self._action_keys.get(value.action)
             if key is None:
                 return []
             counts["correction"] += 1
-            self._note(now, f"correct {self.task.action_names[action]}")
+            self._note(now, f"correct {self.task.action_names[value.action]}")
             return tap(key)
-        good = session.last_result.action == expert
-        if mistaken:
-            good = not good
-        counts["reward" if good else "punishment"] += 1
-        self._note(now, "reward" if good else "punish")
-        return tap(self.keys.reward if good else self.keys.punish)
+        if isinstance(value, Evaluation):
+            good = value.h > 0
+            counts["reward" if good else "punishment"] += 1
+            self._note(now, "reward" if good else "punish")
+            return tap(self.keys.reward if good else self.keys.punish)
+        counts["unsure"] += 1
+        self._note(now, "unsure")
+        return tap(self.keys.unsure)
 
     # ------------------------------------------------------------------ forms
     def _plan_answer(self, scene: QuestionnaireScene, item_id: str) -> int:

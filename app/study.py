@@ -20,8 +20,7 @@ from typing import Any
 from app.clock import WallTime
 from app.errors import SetupError
 from app.live.practice import PracticePlan, PracticeSession
-from app.live.recording import SessionRecorder
-from app.live.teaching import TeachingPlan, TeachingSession
+from app.live.teaching import LiveSession
 from app.priority import lower_background_threads
 from app.scenes.base import Outcome, Scene, SceneContext
 from app.scenes.breaks import BreakScene
@@ -37,6 +36,7 @@ from app.settings import AppSettings
 from app.texts import DEFAULT_CONSENT
 from data import EventRecord, StudyStore, UnknownRecordError
 from questionnaires import builtin_instrument
+from session import StoreRecorder, TeachingPlan
 from study_protocol import (
     AllocationTable,
     Phase,
@@ -358,10 +358,10 @@ class StudyFlow:
         run = self.settings.run
         return self.settings.live.catch_up(self._decision_rate(), self.settings.display.fps, run.time_scale)
 
-    def _recorder(self, session_id: int) -> SessionRecorder:
+    def _recorder(self, session_id: int) -> StoreRecorder:
         assert self.participant_id is not None
         self.session_id = session_id
-        return SessionRecorder(
+        return StoreRecorder(
             self.store,
             session_id,
             self.participant_id,
@@ -401,7 +401,7 @@ class StudyFlow:
         session_id = self.store.start_phase_session(
             self.participant_id, phase.id, wall_time=self.wall_time(), settings=plan.record()
         )
-        session = TeachingSession(plan, self._recorder(session_id), background_started=lower_background_threads)
+        session = LiveSession(plan, self._recorder(session_id), background_started=lower_background_threads)
         title = f"Teaching session {phase.position} of {self.config.n_conditions}"
         return TeachingScene(self.ctx, session, title=title, feedback_flash_s=live.feedback_flash_s)
 

@@ -22,17 +22,28 @@ from typing import Any
 
 import numpy as np
 
+from common.vocabulary import (
+    EPISODE_COUNT_FIELDS,
+    EpisodeCounts,
+    FeedbackKind,
+    ParticipantKind,
+    ParticipantStatus,
+    PhaseStatus,
+    QueryCause,
+    SessionKind,
+    SessionStatus,
+)
 from data.errors import RecordError
 
-FEEDBACK_KINDS = ("correction", "reward", "punishment", "hold", "unsure")
+FEEDBACK_KINDS = tuple(kind.value for kind in FeedbackKind)
 """Feedback kinds of a step; the label is the corrected action, h = +1 / -1, or hold on (1) / off (0)."""
-QUERY_CAUSES = ("epistemic", "aleatoric", "both")
+QUERY_CAUSES = tuple(cause.value for cause in QueryCause)
 OBSERVATION_CODECS = ("raw", "zlib")
-SESSION_KINDS = ("practice", "teaching", "simulated")
-SESSION_STATUSES = ("running", "completed", "interrupted")
-PARTICIPANT_KINDS = ("human", "simulated")
-PARTICIPANT_STATUSES = ("active", "withdrawn", "finished")
-PHASE_STATUSES = ("started", "completed")
+SESSION_KINDS = tuple(kind.value for kind in SessionKind)
+SESSION_STATUSES = tuple(status.value for status in SessionStatus)
+PARTICIPANT_KINDS = tuple(kind.value for kind in ParticipantKind)
+PARTICIPANT_STATUSES = tuple(status.value for status in ParticipantStatus)
+PHASE_STATUSES = tuple(status.value for status in PhaseStatus)
 EVENT_KIND_PATTERN = re.compile(r"[a-z][a-z0-9_]{0,63}")
 EVENT_KINDS = (
     "consent",
@@ -252,6 +263,32 @@ class EpisodeRecord:
     wall_time: float | None = None
     """Unix time at the end of the episode."""
 
+    @classmethod
+    def from_counts(
+        cls,
+        session_id: int,
+        episode_index: int,
+        episode_return: float,
+        counts: EpisodeCounts,
+        *,
+        evaluation: bool = False,
+        wall_time: float | None = None,
+    ) -> EpisodeRecord:
+        """The record of an episode with ``counts`` (``EpisodeCounts`` carries the same names)."""
+        return cls(
+            session_id=session_id,
+            episode_index=episode_index,
+            episode_return=float(episode_return),
+            **counts.as_dict(),
+            evaluation=evaluation,
+            wall_time=wall_time,
+        )
+
+    @property
+    def counts(self) -> EpisodeCounts:
+        """The episode's counters as one ``EpisodeCounts``."""
+        return EpisodeCounts(**{name: getattr(self, name) for name in EPISODE_COUNT_FIELDS})
+
     def __post_init__(self) -> None:
         name = "EpisodeRecord"
         for key in (
@@ -313,22 +350,24 @@ def summarize_episode(
     epistemic = [above(s.epistemic_uncertainty, epistemic_threshold) for s in steps]
     aleatoric = [above(s.aleatoric_uncertainty, aleatoric_threshold) for s in steps]
     kinds = [s.feedback_kind for s in steps]
-    n = len(steps)
-    return EpisodeRecord(
-        session_id=session_id,
-        episode_index=episode_index,
-        episode_return=float(sum(s.env_reward for s in steps)),
-        length=n,
-        corrections=kinds.count("correction"),
-        rewards=kinds.count("reward"),
-        punishments=kinds.count("punishment"),
+    counts = EpisodeCounts.from_tallies(
+        len(steps),
+        corrections=kinds.count(FeedbackKind.CORRECTION),
+        rewards=kinds.count(FeedbackKind.REWARD),
+        punishments=kinds.count(FeedbackKind.PUNISHMENT),
         passive_rewards=sum(s.passive for s in steps),
-        queries_epistemic=sum(s.query_cause in ("epistemic", "both") for s in steps),
-        queries_aleatoric=sum(s.query_cause in ("aleatoric", "both") for s in steps),
+        queries_epistemic=sum(s.query_cause in (QueryCause.EPISTEMIC, QueryCause.BOTH) for s in steps),
+        queries_aleatoric=sum(s.query_cause in (QueryCause.ALEATORIC, QueryCause.BOTH) for s in steps),
         queries_total=sum(s.query for s in steps),
-        uncertain_ratio_epistemic=sum(epistemic) / n,
-        uncertain_ratio_aleatoric=sum(aleatoric) / n,
-        uncertain_ratio_any=sum(e or a for e, a in zip(epistemic, aleatoric, strict=True)) / n,
+        uncertain_epistemic=sum(epistemic),
+        uncertain_aleatoric=sum(aleatoric),
+        uncertain_any=sum(e or a for e, a in zip(epistemic, aleatoric, strict=True)),
+    )
+    return EpisodeRecord.from_counts(
+        session_id,
+        episode_index,
+        float(sum(s.env_reward for s in steps)),
+        counts,
         evaluation=evaluation,
         wall_time=wall_time,
     )

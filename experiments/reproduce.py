@@ -196,7 +196,7 @@ def reproduce_fig6(
     results = run_sweep(specs, out_dir, workers=workers, ray_address=ray_address, progress=progress)
     figure, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
     for axis, row, chunk in zip(axes, rows, (results[:seeds], results[seeds:]), strict=True):
-        for column, label in (("uncertain_epistemic_ratio", "epistemic"), ("uncertain_aleatoric_ratio", "aleatoric")):
+        for column, label in (("uncertain_ratio_epistemic", "epistemic"), ("uncertain_ratio_aleatoric", "aleatoric")):
             curves = np.array([[e[column] for e in r.episodes if e["teaching"]] for r in chunk])
             mean, std = curves.mean(0), curves.std(0)
             x = np.arange(1, len(mean) + 1)
@@ -262,7 +262,7 @@ def reproduce_fig7(
         for result in results[i * seeds : (i + 1) * seeds]:
             teaching = [e for e in result.episodes if e["teaching"]]
             values = [
-                normalised_objective(task_name, e["return"], e["steps"], task.max_episode_steps) for e in teaching
+                normalised_objective(task_name, e["return"], e["length"], task.max_episode_steps) for e in teaching
             ]
             curves.append(trailing_mean(np.asarray(values, dtype=float)))
             minutes.append(np.array([e["sim_seconds"] for e in teaching]) / 60.0)

@@ -1,19 +1,23 @@
-"""One simulated-teacher learning run: the loop of DESIGN.md with a simulated teacher and clock.
+"""One simulated-teacher learning run: ``session.TeachingSession`` with a simulated teacher and clock.
 
-Per step: the oracle's action a_h for s_t, the agent's query at s_t
-(``agent.predict``), the teacher's feedback (``learner.teacher``), one pass of
-Algorithm 3 (``agent.step``), the environment step with the executed action.
-The clock advances by the task's ``step_seconds`` per decision, so passive
-rewarding sees the same time as with a person at the task's decision rate.
-An episode cut by the task's step cap gets the ``info["truncation_penalty"]``
-that its environment reports (Skiing: 500 per unpassed gate, as the game
-charges missed gates at the finish), so a truncated run does not look better
-than a finished one.
+The run builds the task's environment, the agent and the oracle teacher
+(``session.SimulatedTeacher``: a_h for s_t, the agent's query at s_t, mistakes) from
+its seed and drives the session one episode at a time; the loop itself (feedback,
+one pass of Algorithm 3, the environment step, the record) is the session's, the
+same as a person's in the app. The clock advances by the task's ``step_seconds``
+per decision, so passive rewarding sees the same time as with a person at the
+task's decision rate. An episode cut by the task's step cap gets the
+``info["truncation_penalty"]`` that its environment reports (Skiing: 500 per
+unpassed gate, as the game charges missed gates at the finish), so a truncated run
+does not look better than a finished one.
 
 A run has ``feedback_episodes`` teaching episodes (the teacher gives feedback,
 the agent learns and updates at every episode end), then
 ``evaluation_episodes`` episodes of the greedy policy without feedback or
-learning, whose mean return is the run's final performance.
+learning (``session.evaluate_policy``), whose mean return is the run's final
+performance. By default the run keeps its episodes only (``session.EpisodeLog``);
+``recorder`` lets a run keep every step in the study store instead
+(``experiments.records.run_into_store``).
 """
 
 from __future__ import annotations
@@ -23,8 +27,18 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from learner import Agent, SimulatedTeacher, TeacherConfig, TeacherObservation, get_condition
-from tasks import get_task, unfinished_episode_penalty
+from learner import Agent, get_condition
+from session import (
+    EPISODE_LOG_COLUMNS,
+    EpisodeEnvironment,
+    EpisodeLog,
+    Recorder,
+    SimulatedClock,
+    SimulatedTeacher,
+    TeacherConfig,
+    TeachingSession,
+)
+from tasks import get_task
 
 
 @dataclass(frozen=True)
@@ -72,28 +86,17 @@ class RunSpec:
         return f"{label}-seed{self.seed}".replace(" ", "_").replace(".", "").replace("/", "_")
 
 
-EPISODE_COLUMNS = (
-    "run",
-    "task",
-    "method",
-    "seed",
-    "episode",
-    "teaching",
-    "return",
-    "steps",
-    "corrections",
-    "rewards",
-    "punishments",
-    "passive_rewards",
-    "queries",
-    "queries_epistemic",
-    "queries_aleatoric",
-    "uncertain_epistemic_ratio",
-    "uncertain_aleatoric_ratio",
-    "uncertain_ratio",
-    "dataset_size",
-    "sim_seconds",
-)
+EPISODE_COLUMNS = EPISODE_LOG_COLUMNS
+"""The columns of a run's per-episode records (``session.EpisodeLog``)."""
+
+_RENAMED_COLUMNS = {
+    "steps": "length",
+    "queries": "queries_total",
+    "uncertain_epistemic_ratio": "uncertain_ratio_epistemic",
+    "uncertain_aleatoric_ratio": "uncertain_ratio_aleatoric",
+    "uncertain_ratio": "uncertain_ratio_any",
+}
+"""Column names of results written before ``common.vocabulary.EpisodeCounts`` (read back renamed)."""
 
 
 @dataclass(frozen=True)
@@ -121,7 +124,8 @@ class RunResult:
         spec = dict(data["spec"])
         spec["teacher"] = TeacherConfig(**spec["teacher"])
         spec["learner_settings"] = tuple(tuple(p) for p in spec["learner_settings"])
-        return cls(RunSpec(**spec), tuple(data["episodes"]))
+        episodes = tuple({_RENAMED_COLUMNS.get(k, k): v for k, v in e.items()} for e in data["episodes"])
+        return cls(RunSpec(**spec), episodes)
 
 
 def task_teacher(task_name: str, **overrides) -> TeacherConfig:
@@ -137,83 +141,35 @@ def derived_seeds(seed: int) -> tuple[int, int, int]:
     return int(env_seed), int(agent_seed), int(teacher_seed)
 
 
-def run_learning(spec: RunSpec, on_episode: Callable[[dict], None] | None = None) -> RunResult:
-    """Run ``spec`` to the end; ``on_episode`` is called with each episode's record as it ends."""
+def run_learning(
+    spec: RunSpec,
+    on_episode: Callable[[dict], None] | None = None,
+    *,
+    recorder: Callable[[Agent], Recorder] | None = None,
+) -> RunResult:
+    """Run ``spec`` to the end; ``on_episode`` is called with each episode's record as it ends.
+
+    ``recorder`` (given the agent) replaces the episode log, e.g. by a ``session.StoreRecorder``
+    that keeps every step; the result then holds no episode rows.
+    """
     task = get_task(spec.task)
     teacher_config = spec.teacher
     env_seed, agent_seed, teacher_seed = derived_seeds(spec.seed)
-    env = task.make_env(seed=env_seed)
-    oracle = task.make_oracle()
+    environment = EpisodeEnvironment(task.make_env(seed=env_seed))
     agent = Agent(task.observation_shape, task.n_actions, spec.method, seed=agent_seed, **dict(spec.learner_settings))
-    teacher = SimulatedTeacher(teacher_config, task.n_actions, np.random.default_rng(teacher_seed))
-    now = 0.0
-    records = []
-    total = teacher_config.feedback_episodes + spec.evaluation_episodes
+    teacher = SimulatedTeacher(
+        teacher_config, task.n_actions, np.random.default_rng(teacher_seed), oracle=task.make_oracle()
+    )
+    identity = {"run": spec.key, "task": spec.task, "method": spec.method, "seed": spec.seed}
+    log = EpisodeLog(identity, dataset_size=lambda: agent.dataset_size, on_episode=on_episode)
+    session = TeachingSession(agent, teacher, log if recorder is None else recorder(agent), environment)
+    clock = SimulatedClock(task.step_seconds)
     try:
-        for episode in range(total):
-            teaching = episode < teacher_config.feedback_episodes
-            obs, _ = env.reset()
-            oracle.reset(env)
-            previous_oracle = previous_action = None
-            episode_return, steps, done = 0.0, 0, False
-            while not done:
-                oracle_action = oracle.act(env, obs)
-                if teaching:
-                    prediction = agent.predict(obs)
-                    feedback = teacher.feedback(
-                        TeacherObservation(
-                            oracle_action,
-                            prediction.query.query,
-                            prediction.query.aleatoric,
-                            previous_oracle,
-                            previous_action,
-                        )
-                    )
-                    action = agent.step(obs, feedback, now).action
-                else:
-                    action = agent.predict(obs).policy_action
-                obs, reward, terminated, truncated, info = env.step(action)
-                oracle.observe(action)
-                previous_oracle, previous_action = oracle_action, action
-                episode_return += float(reward)
-                steps += 1
-                now += task.step_seconds
-                done = terminated or truncated
-            episode_return += unfinished_episode_penalty(terminated, info)  # e.g. Skiing's unpassed gates
-            record = {
-                "run": spec.key,
-                "task": spec.task,
-                "method": spec.method,
-                "seed": spec.seed,
-                "episode": episode,
-                "teaching": teaching,
-                "return": episode_return,
-                "steps": steps,
-                "sim_seconds": now,
-            }
-            if teaching:
-                summary = agent.end_episode()
-                teacher.end_episode()
-                record |= {
-                    "corrections": summary.corrections,
-                    "rewards": summary.rewards,
-                    "punishments": summary.punishments,
-                    "passive_rewards": summary.passive_rewards,
-                    "queries": summary.queries,
-                    "queries_epistemic": summary.queries_epistemic,
-                    "queries_aleatoric": summary.queries_aleatoric,
-                    "uncertain_epistemic_ratio": summary.uncertain_epistemic_ratio,
-                    "uncertain_aleatoric_ratio": summary.uncertain_aleatoric_ratio,
-                    "uncertain_ratio": summary.uncertain_ratio,
-                    "dataset_size": summary.dataset_size,
-                }
-            else:
-                record |= {c: 0 for c in EPISODE_COLUMNS if c not in record}
-                record["dataset_size"] = agent.dataset_size
-            records.append(record)
-            if on_episode is not None:
-                on_episode(record)
+        for _ in range(teacher_config.feedback_episodes):
+            session.run_episode(clock)
+        session.evaluate(spec.evaluation_episodes, task.max_episode_steps, tick=clock.tick, now=lambda: clock.time)
+        session.recorder.finish()
     finally:
-        env.close()
+        environment.close()
         agent.close()
-    return RunResult(spec, tuple(records))
+    return RunResult(spec, tuple(log.rows))

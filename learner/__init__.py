@@ -28,7 +28,6 @@ from learner.feedback import (
 from learner.grace import ResponseTimeModel, grace_period
 from learner.queries import QueryThresholds
 from learner.settings import Architecture, LearnerSettings
-from learner.teacher import SimulatedTeacher, TeacherConfig, TeacherObservation
 from learner.training import UpdateReport
 
 __all__ = [
@@ -55,10 +54,7 @@ __all__ = [
     "REWARD",
     "ResponseTimeModel",
     "SettingsError",
-    "SimulatedTeacher",
     "StepResult",
-    "TeacherConfig",
-    "TeacherObservation",
     "UNSURE",
     "Unsure",
     "UpdateReport",

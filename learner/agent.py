@@ -36,6 +36,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 import torch
 
+from common.vocabulary import EpisodeCounts, QueryCause
 from learner.conditions import Condition, ModelKind, get_condition
 from learner.dataset import FeedbackDataset, SampleSource
 from learner.errors import FeedbackError, ObservationError, SettingsError
@@ -110,31 +111,18 @@ class StepResult:
         return self.query_epistemic or self.query_aleatoric
 
     @property
-    def query_cause(self) -> str | None:
-        """'epistemic', 'aleatoric', 'both' or None."""
+    def query_cause(self) -> QueryCause | None:
+        """Epistemic, aleatoric, both or None."""
         return QueryDecision(self.query_epistemic, self.query_aleatoric).cause
 
 
 @dataclass(frozen=True)
 class EpisodeSummary:
-    """Counts of one episode, returned by ``end_episode``."""
+    """One episode as the agent saw it, returned by ``end_episode``."""
 
     episode: int
-    steps: int
-    corrections: int
-    rewards: int
-    punishments: int
-    passive_rewards: int
-    queries: int
-    """Steps with any query."""
-    queries_epistemic: int
-    queries_aleatoric: int
-    uncertain_epistemic_ratio: float
-    """Share of steps with u_e > th_e (whether or not EQ is on): Fig. 6."""
-    uncertain_aleatoric_ratio: float
-    """Share of steps with u_a > th_a (whether or not AQ is on): Fig. 6."""
-    uncertain_ratio: float
-    """Share of steps with u_e > th_e or u_a > th_a."""
+    counts: EpisodeCounts
+    """Its feedback counts, queries and uncertain ratios (u > th, whether or not the condition queries): Fig. 6."""
     dataset_size: int
     update_started: bool
     """An end-of-episode update ran (or, in the background, started)."""
@@ -143,7 +131,9 @@ class EpisodeSummary:
 
 
 @dataclass
-class _EpisodeCounts:
+class _EpisodeTallies:
+    """The running counts of the episode under way (numbers of steps; ``EpisodeCounts`` at its end)."""
+
     steps: int = 0
     corrections: int = 0
     rewards: int = 0
@@ -155,6 +145,21 @@ class _EpisodeCounts:
     uncertain_epistemic: int = 0
     uncertain_aleatoric: int = 0
     uncertain: int = 0
+
+    def counts(self) -> EpisodeCounts:
+        return EpisodeCounts.from_tallies(
+            self.steps,
+            corrections=self.corrections,
+            rewards=self.rewards,
+            punishments=self.punishments,
+            passive_rewards=self.passive_rewards,
+            queries_epistemic=self.queries_epistemic,
+            queries_aleatoric=self.queries_aleatoric,
+            queries_total=self.queries,
+            uncertain_epistemic=self.uncertain_epistemic,
+            uncertain_aleatoric=self.uncertain_aleatoric,
+            uncertain_any=self.uncertain,
+        )
 
 
 class Agent:
@@ -222,7 +227,7 @@ class Agent:
         self._on_hold = False
         self._timer = PassiveRewardTimer(self.grace_period)
         self._last_now: float | None = None
-        self._counts = _EpisodeCounts()
+        self._counts = _EpisodeTallies()
         self._recent_epistemic: deque[float] = deque(maxlen=s.query_rate_window)
         self._recent_aleatoric: deque[float] = deque(maxlen=s.query_rate_window)
         self._executor: ThreadPoolExecutor | None = None
@@ -505,23 +510,11 @@ class Agent:
         A previous background update is waited for first, so updates never overlap.
         """
         self.wait()
-        c = self._counts
-        steps = max(c.steps, 1)
         s = self.settings
         start = self.dataset_size > 0 and s.episode_update_steps > 0
         summary = EpisodeSummary(
             episode=self.episode,
-            steps=c.steps,
-            corrections=c.corrections,
-            rewards=c.rewards,
-            punishments=c.punishments,
-            passive_rewards=c.passive_rewards,
-            queries=c.queries,
-            queries_epistemic=c.queries_epistemic,
-            queries_aleatoric=c.queries_aleatoric,
-            uncertain_epistemic_ratio=c.uncertain_epistemic / steps,
-            uncertain_aleatoric_ratio=c.uncertain_aleatoric / steps,
-            uncertain_ratio=c.uncertain / steps,
+            counts=self._counts.counts(),
             dataset_size=self.dataset_size,
             update_started=start,
             thresholds=self.thresholds,
@@ -538,7 +531,7 @@ class Agent:
         self.t = 0
         self._previous = None
         self._timer = PassiveRewardTimer(self.grace_period)
-        self._counts = _EpisodeCounts()
+        self._counts = _EpisodeTallies()
         return summary
 
     # ------------------------------------------------------------ persistence
@@ -601,7 +594,7 @@ class Agent:
         agent._on_hold = state["on_hold"]
         agent._timer = replace(agent._timer, silent_since=state["timer"])
         agent._last_now = state["last_now"]
-        agent._counts = _EpisodeCounts(**state["counts"])
+        agent._counts = _EpisodeTallies(**state["counts"])
         agent._recent_epistemic.extend(state["recent_epistemic"])
         agent._recent_aleatoric.extend(state["recent_aleatoric"])
         return agent

@@ -69,7 +69,9 @@ def _mlp(in_features: int, hidden: tuple[int, ...], out_features: int) -> nn.Seq
     return nn.Sequential(*layers)
 
 
-def _uniform_linear(out_features: int, in_features: int, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+def _uniform_linear(
+    out_features: int, in_features: int, generator: torch.Generator
+) -> tuple[torch.Tensor, torch.Tensor]:
     """PyTorch's default Linear init, uniform(+-1/sqrt(fan_in)), weight (out, in) then bias, from ``generator``."""
     bound = 1.0 / math.sqrt(in_features)
     weight = torch.empty(out_features, in_features).uniform_(-bound, bound, generator=generator)
@@ -421,9 +423,7 @@ class InferenceSnapshot:
 
     def __init__(self, net: EnsembleNetwork) -> None:
         self._trunk = (_numpy(net.trunk[0].weight.T), _numpy(net.trunk[0].bias))
-        self._heads = tuple(
-            tuple((_numpy(w), _numpy(b)) for w, b in net.head_layers(k)) for k in range(net.n_heads)
-        )
+        self._heads = tuple(tuple((_numpy(w), _numpy(b)) for w, b in net.head_layers(k)) for k in range(net.n_heads))
         prior_weight, prior_bias = net.prior_matrix()
         self._prior_weight, self._prior_bias = _numpy(prior_weight), _numpy(prior_bias)
         self._frame_weights = None if net.encoder is None else net.encoder.frame_weights()

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from common.vocabulary import QueryCause
 from learner.errors import SettingsError
 
 
@@ -37,13 +38,13 @@ class QueryDecision:
         return self.epistemic or self.aleatoric
 
     @property
-    def cause(self) -> str | None:
-        """'epistemic', 'aleatoric', 'both', or None."""
+    def cause(self) -> QueryCause | None:
+        """Epistemic, aleatoric, both, or None."""
         if self.epistemic and self.aleatoric:
-            return "both"
+            return QueryCause.BOTH
         if self.epistemic:
-            return "epistemic"
-        return "aleatoric" if self.aleatoric else None
+            return QueryCause.EPISTEMIC
+        return QueryCause.ALEATORIC if self.aleatoric else None
 
 
 def decide_query(

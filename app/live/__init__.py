@@ -1,9 +1,10 @@
-"""The live loops behind the game screens, without pygame: decisions, feedback, recording, evaluation.
+"""The live sessions behind the game screens, without pygame: the teaching loop paced, practice, the game.
 
-- ``app.live.ticks``: app time -> decision ticks at the decision rate.
-- ``app.live.feedback``: the teacher's intents -> at most one feedback value per decision.
-- ``app.live.recording``: step, episode and event records into the study store.
-- ``app.live.teaching``: one teaching session (agent, environment, episodes, the final evaluation).
+- ``app.live.teaching``: ``LiveSession``, the one teaching loop (``session.TeachingSession``)
+  paced by the frame loop: decision ticks, pauses between episodes, background updates,
+  the final evaluation off screen.
 - ``app.live.practice``: the participant plays the game themselves.
-- ``app.live.evaluation``: the final policy's greedy episodes, off screen, in a worker thread.
+- ``app.live.game``: the environment a person sees, rendered for the screen.
+
+The loop, the teachers, the recorders and the evaluation live in ``session``.
 """

@@ -16,8 +16,7 @@ from typing import Any
 import numpy as np
 
 from app.live.game import GameEnvironment
-from app.live.recording import SessionRecorder
-from app.live.ticks import DecisionTicker
+from session import DecisionTicker, SessionLength, StoreRecorder
 from tasks import Task
 
 
@@ -61,11 +60,12 @@ class PracticePlan:
 class PracticeSession:
     """The participant's own play, driven by ``advance(dt)``."""
 
-    def __init__(self, plan: PracticePlan, recorder: SessionRecorder) -> None:
+    def __init__(self, plan: PracticePlan, recorder: StoreRecorder) -> None:
         self.plan = plan
         self.recorder = recorder
         self.game = GameEnvironment(plan.task, plan.env_seed)
         self.ticker = DecisionTicker(plan.decision_rate_hz, plan.max_catch_up)
+        self.length = SessionLength(60.0 * plan.minutes)
         self.state = PracticeState.RUNNING
         self._held: list[int] = []
         self._pressed: list[int] = []
@@ -88,7 +88,7 @@ class PracticeSession:
     @property
     def remaining_s(self) -> float:
         """Seconds left."""
-        return max(0.0, 60.0 * self.plan.minutes - self.time)
+        return self.length.remaining_s(self.time)
 
     @property
     def over(self) -> bool:
@@ -138,7 +138,7 @@ class PracticeSession:
                 self.state = PracticeState.RUNNING
         else:
             self.ticker.idle(dt)
-        if not self.over and self.time >= 60.0 * self.plan.minutes - 1e-9:
+        if not self.over and self.length.is_up(self.time):
             if self.state is PracticeState.RUNNING and self.recorder.episode_steps:
                 self.returns.append(self.game.episode_return)
             self.recorder.end_episode(None)

@@ -1,12 +1,13 @@
-"""One teaching session: the agent plays and learns continuously across episodes (Algorithm 3, live).
+"""A teaching session in the window: ``session.TeachingSession`` paced by the frame loop (Algorithm 3, live).
 
-At each decision tick (``DecisionTicker``) the session takes at most one piece
-of feedback from the ``FeedbackGate``, runs ``agent.step(obs, feedback, now)``
-with the session time, executes ``result.action`` and stores the step. At an
-episode's end it stores the episode, pauses briefly, waits (without blocking the
-frame loop) until the previous background update has finished, calls
-``agent.end_episode(background=True)`` and starts the next episode, so training
-never runs in the frame loop.
+At each decision tick (``DecisionTicker``) the live session lets the one loop
+(``session.TeachingSession.decide``) take at most one piece of feedback from the
+person's ``FeedbackGate``, run ``agent.step`` with the session time, execute the
+action and store the step. At an episode's end the loop stores the episode; the
+live session pauses briefly, waits (without blocking the frame loop) until the
+previous background update has finished, starts the next update in the
+background (``update(background=True)``) and the next episode, so training never
+runs in the frame loop.
 
 When the session time is up (``TeachingPlan.minutes``) the last presses are
 taken by one more decision, the unfinished episode is stored, the last update is
@@ -22,20 +23,26 @@ States: running -> between_episodes -> running ... -> finishing -> evaluating ->
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Callable
 from enum import StrEnum
 from typing import Any
 
 import numpy as np
 
-from app.live.evaluation import PolicyEvaluator
-from app.live.feedback import FeedbackGate, Given, feedback_kind
 from app.live.game import GameEnvironment
-from app.live.recording import EvaluationEpisode, SessionRecorder
-from app.live.ticks import DecisionTicker
-from learner import Agent, EpisodeSummary, StepResult, get_condition
-from tasks import Task
+from learner import Agent, EpisodeSummary, StepResult
+from session import (
+    DecisionTicker,
+    EvaluationEpisode,
+    FeedbackGate,
+    Given,
+    PolicyEvaluator,
+    SessionCounts,
+    SessionLength,
+    StoreRecorder,
+    TeachingPlan,
+    TeachingSession,
+)
 
 
 class SessionState(StrEnum):
@@ -49,117 +56,13 @@ class SessionState(StrEnum):
     INTERRUPTED = "interrupted"
 
 
-@dataclass(frozen=True)
-class TeachingPlan:
-    """What a teaching session is: task, condition, seed, rates and lengths."""
-
-    task: Task
-    condition: str
-    """A learner condition preset (PL, EQ, AQ, EAQ, EAQPR, or any of ``learner.CONDITIONS``)."""
-    seed: int
-    """The session seed (from the protocol); the agent is seeded with it, the environments with children of it."""
-    decision_rate_hz: float
-    minutes: float | None
-    """Length of the session; None runs until ``stop``."""
-    evaluation_episodes: int = 3
-    evaluation_max_steps: int | None = None
-    """None: the task's episode cap."""
-    episode_pause_s: float = 0.6
-    max_catch_up: int = 3
-    learner_settings: Mapping[str, Any] = field(default_factory=dict)
-    blocking_waits: bool = False
-    """Wait for background training and the evaluation in place instead of letting session time pass.
-
-    For stepped-clock runs (no person watching): there a frame's app time has no relation
-    to real time, so a wait of one real second would otherwise eat a minute of session time.
-    """
-
-    def __post_init__(self) -> None:
-        get_condition(self.condition)  # a clear error for an unknown condition, before anything starts
-        object.__setattr__(self, "learner_settings", dict(self.learner_settings))
-
-    @property
-    def env_seed(self) -> int:
-        """Seed of the environment the participant sees."""
-        return int(np.random.SeedSequence(self.seed).generate_state(2)[0])
-
-    @property
-    def evaluation_seed(self) -> int:
-        """Seed of the off-screen environment of the final evaluation."""
-        return int(np.random.SeedSequence(self.seed).generate_state(2)[1])
-
-    @property
-    def duration_s(self) -> float | None:
-        """Length in seconds, or None."""
-        return None if self.minutes is None else 60.0 * self.minutes
-
-    def record(self) -> dict[str, Any]:
-        """The settings stored with the session, enough to rerun it."""
-        return {
-            "condition": self.condition,
-            "agent_seed": self.seed,
-            "env_seed": self.env_seed,
-            "evaluation_seed": self.evaluation_seed,
-            "decision_rate_hz": self.decision_rate_hz,
-            "minutes": self.minutes,
-            "evaluation_episodes": self.evaluation_episodes,
-            "evaluation_max_steps": self.evaluation_max_steps or self.task.max_episode_steps,
-            "episode_pause_s": self.episode_pause_s,
-            "learner_settings": dict(self.learner_settings),
-            "env_id": self.task.env_id,
-            "people_env_kwargs": dict(self.task.people_env_kwargs),
-            "blocking_waits": self.blocking_waits,
-        }
-
-
-@dataclass
-class SessionCounts:
-    """Feedback and queries of a session, by the store's kinds (Table 5's counts)."""
-
-    decisions: int = 0
-    corrections: int = 0
-    rewards: int = 0
-    punishments: int = 0
-    holds: int = 0
-    unsure: int = 0
-    repeats: int = 0
-    """Feedback sent because a key was held down (included in the kinds above)."""
-    passive_rewards: int = 0
-    queries: int = 0
-    queries_epistemic: int = 0
-    queries_aleatoric: int = 0
-    discarded: int = 0
-    """Presses at moments without a decision (between episodes, after the end)."""
-    query_frames: int = 0
-    """Display frames with the smiley shown (counted by the scene)."""
-
-    def count(self, given: Given | None, result: StepResult) -> None:
-        """Add one decision."""
-        self.decisions += 1
-        if given is not None:
-            kind, _ = feedback_kind(given.feedback)
-            attribute = {
-                "correction": "corrections",
-                "reward": "rewards",
-                "punishment": "punishments",
-                "hold": "holds",
-                "unsure": "unsure",
-            }[kind]
-            setattr(self, attribute, getattr(self, attribute) + 1)
-            self.repeats += given.repeat
-        self.passive_rewards += result.passive_reward
-        self.queries += result.query
-        self.queries_epistemic += result.query_epistemic
-        self.queries_aleatoric += result.query_aleatoric
-
-
-class TeachingSession:
-    """An agent, its environment and a session's records; driven by ``advance(dt)`` from the frame loop."""
+class LiveSession:
+    """A ``TeachingSession`` with a person's gate, driven by ``advance(dt)`` from the frame loop."""
 
     def __init__(
         self,
         plan: TeachingPlan,
-        recorder: SessionRecorder,
+        recorder: StoreRecorder,
         *,
         perf_counter: Callable[[], float] = time.perf_counter,
         background_started: Callable[[], object] | None = None,
@@ -173,16 +76,13 @@ class TeachingSession:
         )
         self.game = GameEnvironment(task, plan.env_seed)
         self.gate = FeedbackGate()
+        self.loop = TeachingSession(self.agent, self.gate, recorder, self.game)
+        """The one teaching loop; this class only paces it."""
         self.ticker = DecisionTicker(plan.decision_rate_hz, plan.max_catch_up)
-        self.counts = SessionCounts()
+        self.length = SessionLength(plan.duration_s)
         self.state = SessionState.RUNNING
-        self.last_result: StepResult | None = None
         self.last_given: tuple[float, Given] | None = None
         """Session time and value of the latest feedback a decision took (for the confirmation)."""
-        self.returns: list[float] = []
-        """Returns of the finished teaching episodes."""
-        self.summaries: list[EpisodeSummary] = []
-        """The agent's own summaries of the episodes (cross-checked with the stored episodes in tests)."""
         self.evaluation: tuple[EvaluationEpisode, ...] = ()
         self.feedback_delays: list[float] = []
         """Seconds from a press to the decision that took it."""
@@ -190,14 +90,33 @@ class TeachingSession:
         """Compute time of each decision (agent step, environment step, store append)."""
         self._perf = perf_counter
         self._between_since = 0.0
-        self._agent_episode_open = False
         self._evaluator: PolicyEvaluator | None = None
         self.started = False
 
     # ------------------------------------------------------------------ life cycle
+    @property
+    def counts(self) -> SessionCounts:
+        """The session's feedback and query counts."""
+        return self.loop.counts
+
+    @property
+    def last_result(self) -> StepResult | None:
+        """The latest decision's result in this episode."""
+        return self.loop.last_result
+
+    @property
+    def returns(self) -> list[float]:
+        """Returns of the finished teaching episodes."""
+        return self.loop.returns
+
+    @property
+    def summaries(self) -> list[EpisodeSummary]:
+        """The agent's own summaries of the episodes (cross-checked with the stored episodes in tests)."""
+        return self.loop.summaries
+
     def start(self) -> None:
         """Reset the environment for the first episode."""
-        self.game.reset()
+        self.loop.begin_episode()
         self.started = True
         self.recorder.event("session_start", self.plan.record(), now=0.0)
 
@@ -209,8 +128,7 @@ class TeachingSession:
     @property
     def remaining_s(self) -> float | None:
         """Seconds left, or None for an open-ended session."""
-        duration = self.plan.duration_s
-        return None if duration is None else max(0.0, duration - self.time)
+        return self.length.remaining_s(self.time)
 
     @property
     def accepting_feedback(self) -> bool:
@@ -284,7 +202,7 @@ class TeachingSession:
             return
         self._discard_pending("interrupted")
         if self.state in (SessionState.RUNNING, SessionState.FINISHING):
-            self.recorder.end_episode(self.agent.thresholds)
+            self.loop.close_episode(keep_return=False)
         self.recorder.event(
             "session_interrupted", {"reason": reason, "state": str(self.state), **self.summary()}, now=self.time
         )
@@ -324,34 +242,20 @@ class TeachingSession:
 
     # ------------------------------------------------------------------ the loop
     def _is_time_up(self) -> bool:
-        duration = self.plan.duration_s
-        return duration is not None and self.time >= duration - 1e-9
+        return self.length.is_up(self.time)
 
     def _decide(self, now: float) -> None:
         start = self._perf()
-        given = self.gate.next_feedback(now)
-        observation = self.game.observation
-        result = self.agent.step(observation, None if given is None else [given.feedback], now)
-        self._agent_episode_open = True
-        _, reward, done = self.game.step(result.action)
-        self.recorder.step(
-            now=now,
-            observation=observation,
-            executed_action=result.action,
-            env_reward=reward,
-            feedback=None if given is None else given.feedback,
-            result=result,
-        )
-        self.counts.count(given, result)
+        done = self.loop.decide(now)
+        given = self.gate.last_given
         if given is not None:
+            self.counts.repeats += given.repeat
             self.last_given = (now, given)
             if not given.repeat:
                 self.feedback_delays.append(now - given.pressed_at)
-        self.last_result = result
         self.decision_seconds.append(self._perf() - start)
         if done:
-            self.returns.append(self.game.episode_return)
-            self.recorder.end_episode(self.agent.thresholds)
+            self.loop.close_episode()
             self.state = SessionState.BETWEEN_EPISODES
             self._between_since = self.time
 
@@ -366,29 +270,23 @@ class TeachingSession:
             self._background_started()
 
     def _next_episode(self) -> None:
-        self.summaries.append(self.agent.end_episode(background=True))
+        self.loop.update(background=True)
         self._started_background()
-        self._agent_episode_open = False
         self._discard_pending("between episodes")
-        self.game.reset()
-        self.last_result = None
+        self.loop.begin_episode()
         self.ticker.restart()
         self.state = SessionState.RUNNING
 
     def _time_up(self) -> None:
         self._discard_pending("session over")
         if self.state is SessionState.RUNNING:
-            if self.recorder.episode_steps:
-                self.returns.append(self.game.episode_return)
-            self.recorder.end_episode(self.agent.thresholds)
+            self.loop.close_episode()
         self.state = SessionState.FINISHING
 
     def _start_evaluation(self) -> None:
         self._discard_pending("session over")
-        if self._agent_episode_open:
-            self.summaries.append(self.agent.end_episode(background=True))
+        if self.loop.update(background=True) is not None:
             self._started_background()
-            self._agent_episode_open = False
         max_steps = self.plan.evaluation_max_steps or self.plan.task.max_episode_steps
         self._evaluator = PolicyEvaluator(
             self.agent, self.plan.task, self.plan.evaluation_seed, self.plan.evaluation_episodes, max_steps
@@ -422,7 +320,7 @@ class TeachingSession:
         """The session's counts, returns and timing, as stored with its end event."""
         delays = np.asarray(self.feedback_delays) if self.feedback_delays else None
         return {
-            **{name: getattr(self.counts, name) for name in self.counts.__dataclass_fields__},
+            **self.counts.as_dict(),
             "session_seconds": round(self.time, 3),
             "teaching_returns": [round(r, 3) for r in self.returns],
             "evaluation_returns": [round(e.episode_return, 3) for e in self.evaluation],

@@ -3,7 +3,7 @@
 The game is on the left, the dark query window on the right shows a smiley
 whenever the condition's queries fire (PL never), with a discreet confirmation
 of each feedback under it and the key legend below. The session
-(``app.live.teaching.TeachingSession``) starts when the participant presses
+(``app.live.teaching.LiveSession``) starts when the participant presses
 Start and runs for the planned minutes; then the final policy is evaluated off
 screen while the screen says the session is complete, and Continue leads on.
 
@@ -27,8 +27,7 @@ from app.intents import (
     UnsurePressed,
     UnsureReleased,
 )
-from app.live.feedback import Given, feedback_kind
-from app.live.teaching import SessionState, TeachingSession
+from app.live.teaching import LiveSession, SessionState
 from app.scenes.base import Outcome, SceneContext
 from app.scenes.breaks import clock_text
 from app.scenes.game_layout import draw_banner, draw_card, draw_game, draw_header
@@ -37,6 +36,7 @@ from app.widgets.button import Button
 from app.widgets.keycaps import action_rows, draw_legend, feedback_rows, key_label
 from app.widgets.smiley import draw_smiley
 from app.widgets.text import draw_line
+from session import Given, feedback_kind
 
 _FEEDBACK_INTENTS = (ActionPressed, RewardPressed, PunishPressed, HoldToggled, UnsurePressed)
 
@@ -50,14 +50,14 @@ class TeachingScene(GameScene):
     def __init__(
         self,
         ctx: SceneContext,
-        session: TeachingSession,
+        session: LiveSession,
         *,
         title: str,
         free_play: bool = False,
         feedback_flash_s: float = 0.7,
     ) -> None:
         super().__init__(ctx, session)
-        self.session: TeachingSession = session
+        self.session: LiveSession = session
         # self.view: 'intro', 'running', 'confirm_stop' or 'complete'
         self.title = title
         self.free_play = free_play

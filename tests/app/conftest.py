@@ -180,9 +180,9 @@ def line_store(tmp_path):
 @pytest.fixture
 def make_session(line_store, wall_clock, fast_learner):
     """Build a teaching session on the line task, recorded in ``line_store``."""
-    from app.live.recording import SessionRecorder
-    from app.live.teaching import TeachingPlan, TeachingSession
+    from app.live.teaching import LiveSession
     from data import SessionRecord
+    from session import StoreRecorder, TeachingPlan
 
     line_store.add_participant("T1")
 
@@ -205,8 +205,8 @@ def make_session(line_store, wall_clock, fast_learner):
         session_id = line_store.start_session(
             SessionRecord("T1", "teaching", "line", wall_clock(), condition=condition, seed=3)
         )
-        recorder = SessionRecorder(line_store, session_id, "T1", wall_clock)
-        session = TeachingSession(teaching, recorder)
+        recorder = StoreRecorder(line_store, session_id, "T1", wall_clock)
+        session = LiveSession(teaching, recorder)
         session.start()
         return session
 

@@ -4,9 +4,8 @@ import pytest
 
 from app.clock import RealTimeClock, SteppedClock
 from app.errors import AppError
-from app.live.feedback import FeedbackGate, feedback_kind
-from app.live.ticks import DecisionTicker
 from learner import HOLD_OFF, HOLD_ON, PUNISHMENT, REWARD, UNSURE, Correction
+from session import DecisionTicker, FeedbackGate, feedback_kind
 
 
 def kinds(gate, decisions, start=0.0):

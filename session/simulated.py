@@ -1,9 +1,10 @@
 """The simulated teacher of Sect. 4.1.1: feedback from an oracle expert, with mistakes.
 
 The teacher produces the same feedback values as a person in the app; the loop
-never knows which one it has. Per step it is told the oracle's action for the
-current state, whether the agent queries (and why), and, for evaluations, the
-previous step's oracle and executed actions.
+never knows which one it has (``session.teacher.Teacher``). At each decision it
+asks its oracle for a_h in s_t, looks at the agent's query at s_t (and its cause)
+and, for evaluations, at the previous step's oracle and executed actions
+(``TeacherObservation``); ``respond`` is that rule on its own.
 
 What the paper fixes:
 
@@ -49,8 +50,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from learner.errors import SettingsError
-from learner.feedback import Correction, Evaluation, Feedback
+from common.checks import require_fractions, require_int, require_optional_int, require_positive
+from learner import Correction, Evaluation, Feedback, SettingsError
+from session.teacher import TeachingView
+from tasks import Oracle
 
 
 @dataclass(frozen=True)
@@ -77,27 +80,11 @@ class TeacherConfig:
     """If set, redraw the engagement decision after this many queried steps of one stretch (None: once per stretch)."""
 
     def __post_init__(self) -> None:
-        for name in (
-            "feedback_rate",
-            "correction_share",
-            "mistake_rate",
-            "query_response_probability",
-            "query_feedback_rate",
-        ):
-            value = getattr(self, name)
-            if not 0.0 <= value <= 1.0:
-                raise SettingsError(f"teacher {name} must lie in [0, 1], got {value!r}")
-        if not self.rate_multiplier > 0:
-            raise SettingsError(f"teacher rate_multiplier must be > 0, got {self.rate_multiplier!r}")
-        if (
-            isinstance(self.feedback_episodes, bool)
-            or not isinstance(self.feedback_episodes, int)
-            or self.feedback_episodes < 0
-        ):
-            raise SettingsError(f"teacher feedback_episodes must be an int >= 0, got {self.feedback_episodes!r}")
-        span = self.attention_span_steps
-        if span is not None and (isinstance(span, bool) or not isinstance(span, int) or span < 1):
-            raise SettingsError(f"teacher attention_span_steps must be None or an int >= 1, got {span!r}")
+        fractions = ("feedback_rate", "correction_share", "mistake_rate", "query_response_probability")
+        require_fractions(self, (*fractions, "query_feedback_rate"), prefix="teacher ", error=SettingsError)
+        require_positive(self.rate_multiplier, "teacher rate_multiplier", error=SettingsError)
+        require_int(self.feedback_episodes, "teacher feedback_episodes", error=SettingsError)
+        require_optional_int(self.attention_span_steps, "teacher attention_span_steps", minimum=1, error=SettingsError)
 
     @property
     def effective_rate(self) -> float:
@@ -148,15 +135,25 @@ def wrong_correction(oracle_action: int, n_actions: int, rng: np.random.Generato
 
 
 class SimulatedTeacher:
-    """A seeded simulated teacher; ``feedback`` is called once per step, ``end_episode`` after each."""
+    """A seeded simulated teacher (a ``Teacher``); ``respond`` is its rule for one ``TeacherObservation``.
 
-    def __init__(self, config: TeacherConfig, n_actions: int, rng: np.random.Generator | int) -> None:
+    With an ``oracle``, ``feedback(view, now)`` runs the oracle's protocol itself:
+    ``reset(env)`` at each episode's first decision, ``observe(a_{t-1})`` and
+    ``act(env, s_t)`` at every decision, and the agent's query at s_t from
+    ``view.prediction``.
+    """
+
+    def __init__(
+        self, config: TeacherConfig, n_actions: int, rng: np.random.Generator | int, oracle: Oracle | None = None
+    ) -> None:
         if n_actions < 2:
             raise SettingsError(f"a teacher needs at least 2 actions, got {n_actions}")
         self.config = config
         self.n_actions = n_actions
         self.rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+        self.oracle = oracle
         self.state = TeacherState()
+        self._previous_oracle_action: int | None = None
 
     @property
     def active(self) -> bool:
@@ -167,7 +164,25 @@ class SimulatedTeacher:
         """Start the next episode's counters."""
         self.state = TeacherState(episode=self.state.episode + 1)
 
-    def feedback(self, seen: TeacherObservation) -> tuple[Feedback, ...]:
+    def feedback(self, view: TeachingView, now: float) -> tuple[Feedback, ...]:
+        """The feedback for the decision at ``view`` (the ``Teacher`` call; needs an oracle)."""
+        oracle = self.oracle
+        if oracle is None:
+            raise SettingsError("SimulatedTeacher.feedback needs an oracle; give one, or call respond()")
+        if view.episode_step == 0:
+            oracle.reset(view.env)
+            self._previous_oracle_action = None
+        else:
+            oracle.observe(view.previous_action)
+        oracle_action = oracle.act(view.env, view.observation)
+        query = view.prediction.query
+        seen = TeacherObservation(
+            oracle_action, query.query, query.aleatoric, self._previous_oracle_action, view.previous_action
+        )
+        self._previous_oracle_action = oracle_action
+        return self.respond(seen)
+
+    def respond(self, seen: TeacherObservation) -> tuple[Feedback, ...]:
         """The feedback for this step (empty when silent)."""
         c, s, rng = self.config, self.state, self.rng
         steps = s.steps + 1

@@ -1,4 +1,9 @@
-"""The feedback gate: a teacher's key presses become at most one feedback value per decision.
+"""The feedback gate: a person's key presses become at most one feedback value per decision.
+
+The gate is the person's ``Teacher`` (``session.teacher``): the app calls its press
+methods as keys go down and up, and each decision takes what is pending
+(``feedback(view, now)``; ``last_given`` keeps the press time and whether it was a
+repeat, for the session's counts and reaction delays).
 
 Every press is kept in order until a decision takes it (``next_feedback``), so
 a quick tap between two decisions still counts once. A correction key held down
@@ -17,7 +22,9 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 
+from common.vocabulary import FeedbackKind
 from learner import HOLD_OFF, HOLD_ON, PUNISHMENT, REWARD, UNSURE, Correction, Evaluation, Feedback, Hold, Unsure
+from session.teacher import TeachingView
 
 
 @dataclass(frozen=True, slots=True)
@@ -36,16 +43,16 @@ class Given:
     """Sent because a key is held down, not because of a new press."""
 
 
-def feedback_kind(feedback: Feedback) -> tuple[str, int | None]:
+def feedback_kind(feedback: Feedback) -> tuple[FeedbackKind, int | None]:
     """The store's (feedback kind, label) of a feedback value."""
     if isinstance(feedback, Correction):
-        return "correction", feedback.action
+        return FeedbackKind.CORRECTION, feedback.action
     if isinstance(feedback, Evaluation):
-        return ("reward", 1) if feedback.h > 0 else ("punishment", -1)
+        return (FeedbackKind.REWARD, 1) if feedback.h > 0 else (FeedbackKind.PUNISHMENT, -1)
     if isinstance(feedback, Hold):
-        return "hold", int(feedback.active)
+        return FeedbackKind.HOLD, int(feedback.active)
     if isinstance(feedback, Unsure):
-        return "unsure", None
+        return FeedbackKind.UNSURE, None
     raise TypeError(f"expected a learner feedback value, got {feedback!r}")
 
 
@@ -58,6 +65,8 @@ class FeedbackGate:
         self._unsure_held = False
         self.on_hold = False
         """Whether the last hold value handed out put the interaction on hold."""
+        self.last_given: Given | None = None
+        """What the latest decision took (None: nothing)."""
 
     # ------------------------------------------------------------------ presses
     def press_action(self, action: int, now: float) -> None:
@@ -99,6 +108,14 @@ class FeedbackGate:
         self._unsure_held = False
 
     # ------------------------------------------------------------------ decisions
+    def feedback(self, view: TeachingView, now: float) -> tuple[Feedback, ...]:
+        """The ``Teacher`` call: the feedback of the decision at ``now`` (``last_given`` says where it came from)."""
+        self.last_given = given = self.next_feedback(now)
+        return () if given is None else (given.feedback,)
+
+    def end_episode(self) -> None:
+        """Nothing per episode: presses between episodes are discarded by the session (``discard_pending``)."""
+
     @property
     def pending(self) -> int:
         """Presses waiting for a decision."""
@@ -125,6 +142,8 @@ class FeedbackGate:
 
     def discard_pending(self) -> tuple[str, ...]:
         """Drop the presses no decision will take; their kinds (hold toggles as 'hold')."""
-        kinds = tuple("hold" if isinstance(item, _ToggleHold) else feedback_kind(item)[0] for item, _ in self._pending)
+        kinds = tuple(
+            FeedbackKind.HOLD if isinstance(item, _ToggleHold) else feedback_kind(item)[0] for item, _ in self._pending
+        )
         self._pending.clear()
         return kinds

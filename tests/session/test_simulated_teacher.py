@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from learner import Correction, Evaluation, SettingsError
-from learner.teacher import (
+from session.simulated import (
     SimulatedTeacher,
     TeacherConfig,
     TeacherObservation,
@@ -32,7 +32,7 @@ def _run(config, steps, query_pattern, seed=0, n_actions=3, oracle=1, executed=1
     for t in range(steps):
         query = query_pattern(t)
         seen = TeacherObservation(oracle, query, query, None if t == 0 else oracle, None if t == 0 else executed)
-        out.append((query, teacher.feedback(seen)))
+        out.append((query, teacher.respond(seen)))
     return out
 
 
@@ -84,7 +84,7 @@ def test_silent_after_the_feedback_episodes():
     teacher = SimulatedTeacher(TeacherConfig(feedback_rate=1.0, feedback_episodes=2), 2, 0)
     given = []
     for _ in range(3):
-        given.append(sum(bool(teacher.feedback(TeacherObservation(0, False, False, 0, 0))) for _ in range(50)))
+        given.append(sum(bool(teacher.respond(TeacherObservation(0, False, False, 0, 0))) for _ in range(50)))
         teacher.end_episode()
     assert given[0] > 40 and given[1] > 40 and given[2] == 0
 

@@ -1,0 +1,51 @@
+"""The one teaching loop, for people and simulated teachers alike (no pygame, no wall clock of its own).
+
+- ``session.teacher``: the ``Teacher`` protocol and the ``TeachingView`` a teacher decides on.
+- ``session.gate``: a person's key presses as a ``Teacher`` (``FeedbackGate``).
+- ``session.simulated``: the oracle teacher with mistakes of Sect. 4.1.1 (``SimulatedTeacher``).
+- ``session.scripted``: the scripted participant's rules of headless study runs (``ScriptedTeacher``).
+- ``session.loop``: ``TeachingSession``, decide -> feedback -> step -> record -> episode end -> update.
+- ``session.evaluation``: the one greedy evaluation of a final policy.
+- ``session.recorders``: every step to the study store, or episodes only for sweeps.
+- ``session.plan``: a teaching session's plan; ``session.clock``: simulated time and decision ticks.
+"""
+
+from session.clock import DecisionTicker, SessionLength, SimulatedClock
+from session.environment import EpisodeEnvironment
+from session.errors import SessionError
+from session.evaluation import EvaluationEpisode, PolicyEvaluator, evaluate_policy
+from session.gate import FeedbackGate, Given, feedback_kind
+from session.loop import SessionCounts, TeachingSession
+from session.plan import TeachingPlan
+from session.recorders import EPISODE_LOG_COLUMNS, EpisodeLog, Recorder, StoreRecorder, WallTime
+from session.scripted import ScriptedTeacher
+from session.simulated import SimulatedTeacher, TeacherConfig, TeacherObservation
+from session.teacher import Teacher, TeachingView
+
+__all__ = [
+    "EPISODE_LOG_COLUMNS",
+    "DecisionTicker",
+    "EpisodeEnvironment",
+    "EpisodeLog",
+    "EvaluationEpisode",
+    "FeedbackGate",
+    "Given",
+    "PolicyEvaluator",
+    "Recorder",
+    "ScriptedTeacher",
+    "SessionCounts",
+    "SessionError",
+    "SessionLength",
+    "SimulatedClock",
+    "SimulatedTeacher",
+    "StoreRecorder",
+    "TeacherConfig",
+    "TeacherObservation",
+    "Teacher",
+    "TeachingPlan",
+    "TeachingSession",
+    "TeachingView",
+    "WallTime",
+    "evaluate_policy",
+    "feedback_kind",
+]

@@ -1,0 +1,134 @@
+"""The final policy's performance: greedy episodes without feedback or learning (Sect. 4.1.2).
+
+``evaluate_policy`` is the one evaluation routine: it plays ``episodes`` episodes
+with the policy's own action at every decision (``agent.predict``: no learning, no
+feedback) on the environment it is given, adding the truncation penalty of an
+episode cut by the task's step cap (e.g. Skiing's unpassed gates). It counts the
+decisions at which the condition would have asked, and the uncertain ones (u above
+th, whatever the condition), as ``EpisodeCounts``.
+
+Simulated runs evaluate on their own environment, after the teaching episodes;
+the app evaluates on a separate environment in a worker thread
+(``PolicyEvaluator``) so the frame loop keeps drawing meanwhile.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass
+
+import gymnasium as gym
+
+from common.vocabulary import EpisodeCounts
+from learner import Agent
+from tasks import Task, unfinished_episode_penalty
+
+
+@dataclass(frozen=True)
+class EvaluationEpisode:
+    """One greedy episode of the final policy, without feedback."""
+
+    episode_return: float
+    counts: EpisodeCounts
+    """Its length, the queries the condition would have made, and the uncertain ratios; no feedback."""
+
+    @property
+    def length(self) -> int:
+        """Number of decisions."""
+        return self.counts.length
+
+
+def evaluate_policy(
+    agent: Agent,
+    env: gym.Env,
+    episodes: int,
+    max_steps: int,
+    *,
+    tick: Callable[[], None] | None = None,
+    on_episode: Callable[[EvaluationEpisode], None] | None = None,
+) -> tuple[EvaluationEpisode, ...]:
+    """Play ``episodes`` greedy episodes of ``agent`` on ``env``; ``tick`` is called after every decision."""
+    agent.wait()
+    results = []
+    for _ in range(episodes):
+        observation, _ = env.reset()
+        total, length, terminated, info = 0.0, 0, False, {}
+        tallies = dict.fromkeys(("qe", "qa", "q", "ue", "ua", "u"), 0)
+        while length < max_steps:
+            prediction = agent.predict(observation)
+            ue = prediction.epistemic_uncertainty > agent.thresholds.epistemic
+            ua = prediction.aleatoric_uncertainty > agent.thresholds.aleatoric
+            tallies["qe"] += prediction.query.epistemic
+            tallies["qa"] += prediction.query.aleatoric
+            tallies["q"] += prediction.query.query
+            tallies["ue"] += ue
+            tallies["ua"] += ua
+            tallies["u"] += ue or ua
+            observation, reward, terminated, truncated, info = env.step(prediction.policy_action)
+            total += float(reward)
+            length += 1
+            if tick is not None:
+                tick()
+            if terminated or truncated:
+                break
+        total += unfinished_episode_penalty(terminated, info)  # e.g. Skiing's unpassed gates
+        counts = EpisodeCounts.from_tallies(
+            length,
+            queries_epistemic=tallies["qe"],
+            queries_aleatoric=tallies["qa"],
+            queries_total=tallies["q"],
+            uncertain_epistemic=tallies["ue"],
+            uncertain_aleatoric=tallies["ua"],
+            uncertain_any=tallies["u"],
+        )
+        episode = EvaluationEpisode(total, counts)
+        results.append(episode)
+        if on_episode is not None:
+            on_episode(episode)
+    return tuple(results)
+
+
+def _evaluate_on_new_environment(
+    agent: Agent, task: Task, seed: int, episodes: int, max_steps: int
+) -> tuple[EvaluationEpisode, ...]:
+    env = task.make_env(seed=seed, render_mode=None, for_people=True)
+    try:
+        return evaluate_policy(agent, env, episodes, max_steps)
+    finally:
+        env.close()
+        agent.close()
+
+
+class PolicyEvaluator:
+    """``evaluate_policy`` on a new environment of ``task`` (seeded ``seed``) in a worker thread.
+
+    The evaluator owns the agent from ``start`` on and closes it at the end; the
+    frame loop polls ``done`` and keeps drawing meanwhile.
+    """
+
+    def __init__(self, agent: Agent, task: Task, seed: int, episodes: int, max_steps: int) -> None:
+        self._args = (agent, task, seed, episodes, max_steps)
+        self._executor: ThreadPoolExecutor | None = None
+        self._future: Future | None = None
+
+    def start(self) -> None:
+        """Begin in the background."""
+        self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="icreate-evaluation")
+        self._future = self._executor.submit(_evaluate_on_new_environment, *self._args)
+
+    @property
+    def done(self) -> bool:
+        """The episodes are played (or the evaluation failed; ``result`` raises then)."""
+        return self._future is not None and self._future.done()
+
+    def result(self) -> tuple[EvaluationEpisode, ...]:
+        """The episodes, waiting for them if needed; re-raises an error of the worker."""
+        if self._future is None:
+            raise RuntimeError("the evaluation was not started")
+        try:
+            return self._future.result()
+        finally:
+            if self._executor is not None:
+                self._executor.shutdown(wait=True)
+                self._executor = None

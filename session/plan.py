@@ -1,0 +1,82 @@
+"""What a teaching session is: task, condition, seed, rates and lengths (``TeachingPlan``).
+
+The plan is the same for a person in the app and for a scripted or simulated
+participant run through the app's loop; ``record()`` is what is stored with the
+session, enough to rerun it. The environment seeds are children of the session
+seed (``SeedSequence``), so the agent, the game and the final evaluation are
+reproducible from the one recorded seed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from learner import get_condition
+from tasks import Task
+
+
+@dataclass(frozen=True)
+class TeachingPlan:
+    """What a teaching session is: task, condition, seed, rates and lengths."""
+
+    task: Task
+    condition: str
+    """A learner condition preset (PL, EQ, AQ, EAQ, EAQPR, or any of ``learner.CONDITIONS``)."""
+    seed: int
+    """The session seed (from the protocol); the agent is seeded with it, the environments with children of it."""
+    decision_rate_hz: float
+    minutes: float | None
+    """Length of the session; None runs until ``stop``."""
+    evaluation_episodes: int = 3
+    evaluation_max_steps: int | None = None
+    """None: the task's episode cap."""
+    episode_pause_s: float = 0.6
+    max_catch_up: int = 3
+    learner_settings: Mapping[str, Any] = field(default_factory=dict)
+    blocking_waits: bool = False
+    """Wait for background training and the evaluation in place instead of letting session time pass.
+
+    For stepped-clock runs (no person watching): there a frame's app time has no relation
+    to real time, so a wait of one real second would otherwise eat a minute of session time.
+    """
+
+    def __post_init__(self) -> None:
+        get_condition(self.condition)  # a clear error for an unknown condition, before anything starts
+        object.__setattr__(self, "learner_settings", dict(self.learner_settings))
+
+    @property
+    def env_seed(self) -> int:
+        """Seed of the environment the participant sees."""
+        return int(np.random.SeedSequence(self.seed).generate_state(2)[0])
+
+    @property
+    def evaluation_seed(self) -> int:
+        """Seed of the off-screen environment of the final evaluation."""
+        return int(np.random.SeedSequence(self.seed).generate_state(2)[1])
+
+    @property
+    def duration_s(self) -> float | None:
+        """Length in seconds, or None."""
+        return None if self.minutes is None else 60.0 * self.minutes
+
+    def record(self) -> dict[str, Any]:
+        """The settings stored with the session, enough to rerun it."""
+        return {
+            "condition": self.condition,
+            "agent_seed": self.seed,
+            "env_seed": self.env_seed,
+            "evaluation_seed": self.evaluation_seed,
+            "decision_rate_hz": self.decision_rate_hz,
+            "minutes": self.minutes,
+            "evaluation_episodes": self.evaluation_episodes,
+            "evaluation_max_steps": self.evaluation_max_steps or self.task.max_episode_steps,
+            "episode_pause_s": self.episode_pause_s,
+            "learner_settings": dict(self.learner_settings),
+            "env_id": self.task.env_id,
+            "people_env_kwargs": dict(self.task.people_env_kwargs),
+            "blocking_waits": self.blocking_waits,
+        }

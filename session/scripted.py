@@ -1,0 +1,103 @@
+"""The scripted participant's teaching rules: what a simulated person gives at one look at the game.
+
+The headless study runs (``icreate study --script``) are driven by a scripted
+participant that presses keys through the app's real input layer
+(``app.scripted``). What it decides to press at a look is this ``Teacher``; the
+app turns each value into the key a person would tap. At each look:
+
+- on hold, it waits until its hold time is over, then presses hold again;
+- with ``hold_probability`` it puts the interaction on hold for 2-5 s, with
+  ``unsure_probability`` it says "I don't know";
+- otherwise it gives feedback with ``feedback_probability`` (``query_feedback_probability``
+  while the smiley is shown): with ``correction_share`` (always at an episode's
+  first step) a correction with its oracle's action, else a reward or punishment of
+  the last action by whether it matches the oracle's; with ``mistake_rate`` the
+  correction is another action that has a key, or the evaluation is flipped.
+
+Unlike ``session.simulated.SimulatedTeacher`` it sees only what a person sees: the
+game and the smiley of the previous decision, never the agent's assessment of s_t.
+All draws come from the one generator it is given (the script's), in a fixed order.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Sequence
+from typing import Any, Protocol
+
+import numpy as np
+
+from learner import HOLD_OFF, HOLD_ON, PUNISHMENT, REWARD, UNSURE, Correction, Feedback
+from session.teacher import TeachingView
+from tasks import Oracle
+
+
+class ScriptedTeachingSettings(Protocol):
+    """The chances the rules use (``app.settings.ScriptSettings`` has them)."""
+
+    mistake_rate: float
+    feedback_probability: float
+    query_feedback_probability: float
+    correction_share: float
+    hold_probability: float
+    unsure_probability: float
+
+
+class ScriptedTeacher:
+    """The scripted participant's feedback at one look (a ``Teacher``); its oracle is reset once per episode."""
+
+    def __init__(
+        self, settings: ScriptedTeachingSettings, oracle: Oracle, actions: Sequence[int], rng: np.random.Generator
+    ) -> None:
+        self.settings = settings
+        self.oracle = oracle
+        self.actions = tuple(actions)
+        """The actions it can press a key for, in the key map's order (wrong corrections are drawn from them)."""
+        self.rng = rng
+        self._hold_until: float | None = None
+        self._oracle_episode: Hashable | None = None
+
+    def expert_action(self, env: Any, observation: Any, episode: Hashable) -> int:
+        """The oracle's action now; ``episode`` names the episode, so the oracle is reset when it changes."""
+        if episode != self._oracle_episode:
+            self.oracle.reset(env)
+            self._oracle_episode = episode
+        return int(self.oracle.act(env, observation))
+
+    def begin_session(self) -> None:
+        """A new teaching screen: no hold carries over."""
+        self._hold_until = None
+
+    def end_episode(self) -> None:
+        """Nothing per episode: the oracle is reset at the first look of the next one."""
+
+    def feedback(self, view: TeachingView, now: float) -> tuple[Feedback, ...]:
+        """What it presses at this look (empty: nothing)."""
+        s, rng = self.settings, self.rng
+        if self._hold_until is not None:
+            if now < self._hold_until:
+                return ()
+            self._hold_until = None
+            return (HOLD_OFF,)
+        roll = rng.random()
+        if roll < s.hold_probability:
+            self._hold_until = now + float(rng.uniform(2.0, 5.0))
+            return (HOLD_ON,)
+        if roll < s.hold_probability + s.unsure_probability:
+            return (UNSURE,)
+        chance = s.query_feedback_probability if view.query_shown else s.feedback_probability
+        if rng.random() >= chance:
+            return ()
+        expert = self.expert_action(view.env, view.observation, (id(view.env), view.episode))
+        if view.previous_action is not None:
+            self.oracle.observe(view.previous_action)
+        mistaken = rng.random() < s.mistake_rate
+        if rng.random() < s.correction_share or view.previous_action is None:
+            action = expert
+            if mistaken:
+                others = [a for a in self.actions if a != expert]
+                action = int(rng.choice(others)) if others else expert
+            return (Correction(action),)
+        good = view.previous_action == expert
+        if mistaken:
+            good = not good
+        return (REWARD if good else PUNISHMENT,)
