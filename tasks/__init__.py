@@ -4,14 +4,29 @@ Public API: `Task` (one environment with its controls and expert), `Oracle`
 (the expert protocol), `TASKS` (read-only name -> Task), `get_task(name)` and
 `register_task(task)`; `key_combo(*controls)` names held key combinations in key maps.
 
-The built-in tasks are cartpole, skiing, pong and enduro, and the MuJoCo robot tasks of
-`tasks.robot` (registered on import). `unfinished_episode_penalty` is what an episode that
-ended without terminating is charged (Skiing's unpassed gates).
+The catalogue is built here, once, by explicit calls: the classic and Atari tasks
+(cartpole, skiing, pong, enduro) and then the MuJoCo robot tasks of `tasks.robot`
+(box_pushing, goalkeeper, pendulum_1d, pendulum_2d). `tasks.registry` itself knows no
+task, so no module registers anything as a side effect of being imported.
+`unfinished_episode_penalty` is what an episode that ended without terminating is
+charged (Skiing's unpassed gates).
 """
 
+from tasks import cartpole, enduro, pong, skiing
 from tasks.base import Oracle, Task, key_combo, unfinished_episode_penalty
 from tasks.errors import DuplicateTaskError, TaskDefinitionError, TaskError, UnknownTaskError
 from tasks.registry import TASKS, get_task, register_task
+from tasks.robot.catalog import register_robot_tasks
+
+
+def _build_catalogue() -> None:
+    """Register the built-in tasks in the order the paper introduces them, the robot tasks last."""
+    for task in (cartpole.CARTPOLE, skiing.SKIING, pong.PONG, enduro.ENDURO):
+        register_task(task)
+    register_robot_tasks()
+
+
+_build_catalogue()
 
 __all__ = [
     "TASKS",

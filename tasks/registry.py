@@ -1,8 +1,9 @@
-"""The task registry: built-in tasks by name, plus `register_task` for packages that add more.
+"""The task registry: tasks by name, `register_task` to add one and `get_task` to look one up.
 
-`TASKS` is a read-only view that also shows tasks registered later (for
-example by `tasks.robot`). The built-in tasks are cartpole, skiing, pong and
-enduro (see their modules for settings and the reasons behind them).
+A leaf of the package: it knows the `Task` type and the errors, no task. The
+catalogue (cartpole, skiing, pong, enduro and the robot tasks) is registered
+by `tasks/__init__.py`; `TASKS` is a read-only view that also shows tasks
+registered later.
 """
 
 from __future__ import annotations
@@ -37,18 +38,3 @@ def get_task(name: str) -> Task:
         return _TASKS[name]
     except (KeyError, TypeError):
         raise UnknownTaskError(f"expected one of the task names {', '.join(sorted(_TASKS))}; got {name!r}") from None
-
-
-def _register_builtin_tasks() -> None:
-    from tasks.cartpole import CARTPOLE
-    from tasks.enduro import ENDURO
-    from tasks.pong import PONG
-    from tasks.skiing import SKIING
-
-    for task in (CARTPOLE, SKIING, PONG, ENDURO):
-        register_task(task)
-
-
-_register_builtin_tasks()
-
-import tasks.robot  # noqa: E402, F401  (registers box_pushing, goalkeeper, pendulum_1d, pendulum_2d)

@@ -14,9 +14,10 @@ slide joints (`tasks.robot.end_effector`), moved by discrete position changes
 (`tasks.robot.moves`). Views are drawn with numpy (`tasks.robot.canvas`), so
 ``render_mode="rgb_array"`` works headless without OpenGL.
 
-Importing this package registers the four tasks in `tasks.TASKS` and their
-gymnasium ids (`tasks.robot.catalog`). It does not import MuJoCo: the
-environment and oracle classes below are loaded on first use.
+The four tasks and their gymnasium ids are registered by `tasks/__init__.py`,
+which calls `register_robot_tasks` (`tasks.robot.catalog`). This package does
+not import MuJoCo: the environment and oracle classes below are loaded on
+first use.
 """
 
 from __future__ import annotations
@@ -86,5 +87,3 @@ __all__ = [
     "RobotTaskConfig",
     "register_robot_tasks",
 ]
-
-register_robot_tasks()

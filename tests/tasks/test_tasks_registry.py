@@ -1,6 +1,8 @@
 """Tests of `tasks.registry` and the built-in tasks' settings: names, shapes, maps, sticky actions."""
 
+import ast
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -36,6 +38,18 @@ def test_unknown_name_lists_the_valid_names():
     for name in BUILT_IN:
         assert name in message
     assert isinstance(caught.value, ValueError)
+
+
+def test_registry_is_a_leaf_and_the_catalogue_keeps_its_order():
+    """`tasks.registry` imports no task module (none can import it back); `tasks` registers them in order."""
+    import tasks.registry
+
+    tree = ast.parse(Path(tasks.registry.__file__).read_text())
+    imported = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
+    imported |= {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
+    assert {name for name in imported if name.startswith("tasks")} == {"tasks.base", "tasks.errors"}
+    robot = ("box_pushing", "goalkeeper", "pendulum_1d", "pendulum_2d")
+    assert tuple(TASKS) == BUILT_IN + robot
 
 
 def test_registry_view_is_read_only():

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import tasks.robot  # noqa: F401  (registers the robot tasks)
 from tasks import Oracle, get_task
 
 
