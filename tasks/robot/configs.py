@@ -1,8 +1,11 @@
 """Frozen settings of the MuJoCo robot tasks (no MuJoCo import: cheap to load for the task registry).
 
 `RobotTaskConfig` holds what every task shares (decision rate, physics step,
-move size, episode length, the end-effector servo); each task adds its
-geometry, randomisation and success thresholds. Derived values (frame skip,
+move size, episode length, the end-effector servo), `TableTopConfig` adds the
+table of the tasks seen from above; each task adds its geometry,
+randomisation and success thresholds. Single fields are checked with the
+project's shared range checks (`common.checks`); tuples, (low, high) ranges
+and relations between fields with the local helpers below. Derived values (frame skip,
 episode steps, servo gains, target pose...) are properties. Environments take
 a config object and/or its fields as keyword arguments (`build_config`);
 sequences given for tuple fields (e.g. lists from a JSON file) are stored as
@@ -16,6 +19,8 @@ import math
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
+from common.checks import require_in, require_positive
+
 GRAVITY = 9.81
 """m/s^2, the models' gravity."""
 
@@ -23,19 +28,29 @@ SERVO_NATURAL_FREQUENCY = 40.0
 """rad/s of the critically damped end-effector servo (kp = m w^2, kv = 2 m w)."""
 
 
+def _field(config: object, name: str) -> str:
+    """How messages name field `name` of `config` ("GoalkeeperConfig.line_y")."""
+    return f"{type(config).__name__}.{name}"
+
+
 def _number(config: object, name: str) -> float:
+    """Field `name` as a float, for checks that relate several fields; refuses non-numbers and infinities."""
     value = getattr(config, name)
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise ValueError(f"{type(config).__name__}.{name}: expected a finite number, got {value!r}")
+        raise ValueError(f"{_field(config, name)}: expected a finite number, got {value!r}")
     return float(value)
 
 
 def _require_positive(config: object, *names: str) -> None:
+    """Every field in `names` is a finite number > 0 (the project's shared check)."""
     for name in names:
-        if _number(config, name) <= 0:
-            raise ValueError(
-                f"{type(config).__name__}.{name}: expected a positive number, got {getattr(config, name)!r}"
-            )
+        require_positive(getattr(config, name), _field(config, name))
+
+
+def _require_non_negative(config: object, *names: str) -> None:
+    """Every field in `names` is a finite number >= 0 (the project's shared check)."""
+    for name in names:
+        require_in(getattr(config, name), _field(config, name), 0.0, math.inf, open_high=True)
 
 
 def _require_vector(config: object, name: str, length: int, *, positive: bool = False) -> None:
@@ -47,7 +62,7 @@ def _require_vector(config: object, name: str, length: int, *, positive: bool = 
         items = ()
     if len(items) != length or not all(math.isfinite(v) and (v > 0 or not positive) for v in items):
         kind = "positive " if positive else ""
-        raise ValueError(f"{type(config).__name__}.{name}: expected {length} finite {kind}numbers, got {value!r}")
+        raise ValueError(f"{_field(config, name)}: expected {length} finite {kind}numbers, got {value!r}")
     object.__setattr__(config, name, items)
 
 
@@ -57,7 +72,7 @@ def _require_range(config: object, name: str, lowest: float = -math.inf, highest
     low, high = getattr(config, name)
     if not lowest <= low <= high <= highest:
         raise ValueError(
-            f"{type(config).__name__}.{name}: expected (low, high) with "
+            f"{_field(config, name)}: expected (low, high) with "
             f"{lowest:g} <= low <= high <= {highest:g}, got {(low, high)!r}"
         )
 
@@ -156,18 +171,9 @@ class PendulumConfig(RobotTaskConfig):
     def __post_init__(self) -> None:
         super().__post_init__()
         _require_positive(
-            self,
-            "rope_length",
-            "ball_radius",
-            "ball_mass",
-            "stop_speed",
-            "height",
-            "workspace_half_width",
+            self, "rope_length", "ball_radius", "ball_mass", "stop_speed", "height", "workspace_half_width"
         )
-        if _number(self, "pivot_damping") < 0:
-            raise ValueError(
-                f"{type(self).__name__}.pivot_damping: expected a non-negative number, got {self.pivot_damping!r}"
-            )
+        _require_non_negative(self, "pivot_damping")
         if self.ball_radius >= self.rope_length:
             raise ValueError(
                 f"{type(self).__name__}: expected ball_radius < rope_length, "
@@ -218,13 +224,25 @@ class Pendulum2DConfig(PendulumConfig):
 
 
 @dataclass(frozen=True)
-class GoalkeeperConfig(RobotTaskConfig):
+class TableTopConfig(RobotTaskConfig):
+    """Settings of a task on a table top seen from above (goalkeeper, box pushing)."""
+
+    table_half_size: tuple[float, float] = (0.6, 0.4)
+    """m, half extents of the table top along x and y (centred at the origin, top at z = 0)."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _require_vector(self, "table_half_size", 2, positive=True)
+
+
+@dataclass(frozen=True)
+class GoalkeeperConfig(TableTopConfig):
     """Geometry and randomisation of the goalkeeper task (see `tasks.robot.goalkeeper`)."""
 
     episode_seconds: float = 6.0
     """Simulated seconds before truncation; the slowest puck reaches the line in under 3 s."""
     table_half_size: tuple[float, float] = (0.6, 0.55)
-    """m, half extents of the table top along x and y (centred at the origin)."""
+    """m, half extents of the table top along x and y (centred at the origin, top at z = 0)."""
     line_y: float = 0.45
     """m, the y of the end effector's line (the goal line)."""
     workspace_half_width: float = 0.55
@@ -249,16 +267,12 @@ class GoalkeeperConfig(RobotTaskConfig):
     def __post_init__(self) -> None:
         super().__post_init__()
         _require_positive(self, "workspace_half_width", "object_radius", "object_mass")
-        _require_vector(self, "table_half_size", 2, positive=True)
         _require_vector(self, "paddle_half_size", 2, positive=True)
         half_x, half_y = self.table_half_size
         _require_range(self, "start_x_range", -half_x, half_x)
         _require_range(self, "aim_x_range", -half_x, half_x)
         _require_range(self, "speed_range", 1e-6)
-        if _number(self, "object_damping") < 0:
-            raise ValueError(
-                f"GoalkeeperConfig.object_damping: expected a non-negative number, got {self.object_damping!r}"
-            )
+        _require_non_negative(self, "object_damping")
         if not -half_y < _number(self, "start_y") < _number(self, "line_y") < half_y:
             raise ValueError(
                 "GoalkeeperConfig: expected -table_half_size[1] < start_y < line_y < table_half_size[1], "
@@ -277,7 +291,7 @@ def wrap_half_turn(angle: float) -> float:
 
 
 @dataclass(frozen=True)
-class BoxPushingConfig(RobotTaskConfig):
+class BoxPushingConfig(TableTopConfig):
     """Geometry, randomisation and success tolerances of box pushing (see `tasks.robot.box_pushing`)."""
 
     step_size: float = 0.02
@@ -314,9 +328,7 @@ class BoxPushingConfig(RobotTaskConfig):
     def __post_init__(self) -> None:
         super().__post_init__()
         _require_positive(self, "box_mass", "friction", "pusher_radius", "position_tolerance", "yaw_tolerance")
-        if _number(self, "target_gap") < 0:
-            raise ValueError(f"BoxPushingConfig.target_gap: expected a non-negative number, got {self.target_gap!r}")
-        _require_vector(self, "table_half_size", 2, positive=True)
+        _require_non_negative(self, "target_gap")
         _require_vector(self, "box_half_size", 3, positive=True)
         _require_vector(self, "reference_position", 2)
         _require_vector(self, "end_effector_start", 2)

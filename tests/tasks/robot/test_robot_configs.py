@@ -43,8 +43,9 @@ def test_configs_are_frozen_and_hashable() -> None:
     ("config_type", "fields", "message"),
     [
         (RobotTaskConfig, {"timestep": 0.003}, "integer"),
-        (RobotTaskConfig, {"step_size": -0.01}, "positive"),
-        (RobotTaskConfig, {"decision_rate_hz": True}, "finite number"),
+        (RobotTaskConfig, {"step_size": -0.01}, r"RobotTaskConfig\.step_size must be > 0, got -0\.01"),
+        (RobotTaskConfig, {"decision_rate_hz": True}, "decision_rate_hz must be > 0, got True"),
+        (Pendulum1DConfig, {"pivot_damping": float("inf")}, r"pivot_damping must lie in \[0, inf\), got inf"),
         (Pendulum1DConfig, {"release_angle_range": (2.0, 1.0)}, "low <= high"),
         (Pendulum1DConfig, {"ball_radius": 0.6}, "ball_radius < rope_length"),
         (Pendulum2DConfig, {"cone_angle_range": (0.2, 2.0)}, "cone_angle_range"),
@@ -52,6 +53,7 @@ def test_configs_are_frozen_and_hashable() -> None:
         (GoalkeeperConfig, {"speed_range": (0.0, 0.5)}, "speed_range"),
         (BoxPushingConfig, {"box_half_size": (0.1, 0.1)}, "3 finite positive"),
         (BoxPushingConfig, {"reference_position": (2.0, 0.0)}, "on the table"),
+        (BoxPushingConfig, {"table_half_size": (0.7, -0.4)}, "table_half_size: expected 2 finite positive"),
     ],
 )
 def test_invalid_settings_say_what_was_expected(config_type, fields, message) -> None:
