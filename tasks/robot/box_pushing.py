@@ -37,16 +37,15 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-import gymnasium as gym
 import numpy as np
 
 from tasks.robot.canvas import Canvas, rectangle_corners
-from tasks.robot.configs import BoxPushingConfig, build_config, wrap_half_turn
-from tasks.robot.end_effector import EndEffectorEnv, servo_actuators_xml
+from tasks.robot.configs import BoxPushingConfig, wrap_half_turn
+from tasks.robot.end_effector import slide_joints_xml
 from tasks.robot.moves import PLANE_MOVES, Moves
+from tasks.robot.oracle import RobotOracle
+from tasks.robot.table_top import TableTopEnv
 
-BACKGROUND = (90, 90, 90)
-TABLE = (205, 185, 150)
 REFERENCE_BOX = (130, 130, 140)
 TARGET = (60, 160, 80)
 BOX = (220, 140, 50)
@@ -63,9 +62,11 @@ class BoxPose:
     yaw: float
 
 
-class BoxPushingEnv(EndEffectorEnv):
+class BoxPushingEnv(TableTopEnv):
     """Box pushing: push the box to the target pose beside the reference box within 2 minutes."""
 
+    config_type: ClassVar[type[BoxPushingConfig]] = BoxPushingConfig
+    model_name: ClassVar[str | None] = "box_pushing"
     moves: ClassVar[Moves] = PLANE_MOVES
     axes: ClassVar[tuple[str, ...]] = ("x", "y")
     observation_names: ClassVar[tuple[str, ...]] = (
@@ -82,34 +83,31 @@ class BoxPushingEnv(EndEffectorEnv):
         "box_yaw_rate",
     )
     observation_units: ClassVar[tuple[str, ...]] = ("m",) * 4 + ("unit",) * 2 + ("m/s",) * 4 + ("rad/s",)
+    site_sensors: ClassVar[tuple[tuple[str, str], ...]] = (
+        ("box", "position"),
+        ("box", "orientation"),
+        ("box", "velocity"),
+        ("box", "angular_velocity"),
+    )
     config: BoxPushingConfig
 
-    def __init__(
-        self,
-        render_mode: str | None = None,
-        render_size: tuple[int, int] = (400, 400),
-        config: BoxPushingConfig | None = None,
-        **config_fields: Any,
-    ) -> None:
-        c = build_config(BoxPushingConfig, config, config_fields)
-        half = np.array(c.workspace_half_size)
-        super().__init__(c, -half, half, render_mode=render_mode, render_size=render_size)
-        joint = self.model.joint("box").id
-        self._box_qpos = int(self.model.jnt_qposadr[joint])
+    def _workspace_half_size(self) -> np.ndarray:
+        return np.array(self.config.workspace_half_size)
 
-    def _build_xml(self) -> str:
+    def _bind_model(self) -> None:
+        self._box_qpos = self._joint_address("box")[0]
+
+    def _default_geom_attributes(self) -> str:
+        return f'friction="{self.config.friction} 0.005 0.0001" condim="3"'
+
+    def _bodies_xml(self) -> str:
         c = self.config
-        half_x, half_y = c.table_half_size
         bx, by, bz = c.box_half_size
         rx, ry = c.reference_position
         # Collision groups: table (bit 0) meets boxes; finger (bit 1) meets boxes, not the table.
         return f"""
-<mujoco model="box_pushing">
-  <option timestep="{c.timestep}" integrator="implicitfast" gravity="0 0 -9.81"/>
-  <default><geom friction="{c.friction} 0.005 0.0001" condim="3"/></default>
-  <worldbody>
     <geom name="floor" type="plane" pos="0 0 -0.75" size="3 3 0.1" contype="1" conaffinity="1"/>
-    <geom name="table" type="box" pos="0 0 -0.02" size="{half_x} {half_y} 0.02" contype="1" conaffinity="1"/>
+    {self._table_xml(1)}
     <geom name="reference_box" type="box" pos="{rx} {ry} {bz}" size="{bx} {by} {bz}" contype="3" conaffinity="3"/>
     <body name="box" pos="0 0 {bz}">
       <freejoint name="box"/>
@@ -117,22 +115,10 @@ class BoxPushingEnv(EndEffectorEnv):
       <site name="box"/>
     </body>
     <body name="end_effector" pos="0 0 {bz + 0.005}">
-      <joint name="ee_x" type="slide" axis="1 0 0"/>
-      <joint name="ee_y" type="slide" axis="0 1 0"/>
+      {slide_joints_xml(self.axes)}
       <geom name="pusher" type="capsule" size="{c.pusher_radius} {bz - c.pusher_radius}"
             mass="{c.end_effector_mass}" contype="2" conaffinity="2"/>
-    </body>
-  </worldbody>
-  <actuator>
-    {servo_actuators_xml(self.axes, self.workspace_low, self.workspace_high, c)}
-  </actuator>
-  <sensor>
-    <framepos name="box_position" objtype="site" objname="box"/>
-    <framequat name="box_orientation" objtype="site" objname="box"/>
-    <framelinvel name="box_velocity" objtype="site" objname="box"/>
-    <frameangvel name="box_angular_velocity" objtype="site" objname="box"/>
-  </sensor>
-</mujoco>"""
+    </body>"""
 
     # --- measures ------------------------------------------------------------------------
 
@@ -204,19 +190,9 @@ class BoxPushingEnv(EndEffectorEnv):
         distance, yaw_error = self.pose_errors()
         return {"time": self.time, "position_error": distance, "yaw_error": yaw_error}
 
-    def _new_canvas(self) -> Canvas:
-        half_x, half_y = self.config.table_half_size
-        return Canvas(
-            *self.render_size,
-            x_range=(-half_x - 0.03, half_x + 0.03),
-            y_range=(-half_y - 0.03, half_y + 0.03),
-            background=BACKGROUND,
-        )
-
-    def _draw(self, canvas: Canvas) -> None:
+    def _draw_on_table(self, canvas: Canvas) -> None:
         c = self.config
         half = c.box_half_size[:2]
-        canvas.rectangle((0.0, 0.0), c.table_half_size, TABLE)
         canvas.rectangle(c.reference_position, half, REFERENCE_BOX)
         canvas.outline(rectangle_corners(c.target_position, half, c.target_yaw), 0.006, TARGET)
         pose = self.box_pose
@@ -347,12 +323,15 @@ def shortest_path_waypoint(
     return goal
 
 
-class BoxPushingOracle:
+class BoxPushingOracle(RobotOracle[BoxPushingEnv]):
     """Rule-based expert for box pushing (see the module docstring).
 
-    State kept between decisions: the face being pushed and whether the
-    finger has reached it (approach or push phase); `reset` clears both.
+    State kept between decisions: the face being pushed, whether the finger
+    has reached it (approach or push phase) and the corner it is walking to;
+    `reset` clears them.
     """
+
+    env_type: ClassVar[type[BoxPushingEnv]] = BoxPushingEnv
 
     approach_distance: float = 0.02
     """m of free space between the finger and the face at the pre-push point."""
@@ -369,32 +348,12 @@ class BoxPushingOracle:
     offset_fraction: float = 0.75
     """Largest contact offset as a fraction of the face's half length."""
 
-    def __init__(self) -> None:
-        self._env: BoxPushingEnv | None = None
+    def _forget(self) -> None:
         self._face: tuple[int, int] | None = None
         self._pushing = False
         self._waypoint: np.ndarray | None = None
 
-    def reset(self, env: gym.Env) -> None:
-        unwrapped = env.unwrapped
-        if not isinstance(unwrapped, BoxPushingEnv):
-            raise TypeError(f"expected a BoxPushingEnv, got {type(unwrapped).__name__}")
-        self._env = unwrapped
-        self._face = None
-        self._pushing = False
-        self._waypoint = None
-
-    def observe(self, executed_action: int) -> None:
-        """Nothing to remember: the plan is re-derived from the state at every decision."""
-
-    def act(self, env: gym.Env, observation: Any) -> int:
-        if self._env is None or env.unwrapped is not self._env:
-            self.reset(env)
-        task = self._env
-        assert task is not None
-        obs = np.asarray(observation, dtype=np.float64)
-        if obs.shape != (11,):
-            raise ValueError(f"expected a box pushing observation of shape (11,), got shape {obs.shape}")
+    def _decide(self, task: BoxPushingEnv, obs: np.ndarray) -> int:
         c = task.config
         half = np.array(c.box_half_size[:2])
         box = Rectangle(obs[2:4].copy(), half, math.atan2(obs[4], obs[5]))

@@ -21,8 +21,10 @@ ramped linearly over the decision interval (constant commanded velocity
 step_size / decision interval) and clipped to the workspace. One-axis tasks
 have 3 actions (stay, left, right); planar tasks have the 9 combinations.
 
-Subclasses provide the MJCF model, the random initial state, the observation,
-the outcome of a step (reward, termination, info) and the 2D drawing.
+Subclasses provide their config type, the workspace, the bodies of the MJCF
+model (the options, servo actuators and site sensors around them are built
+here), the random initial state, the observation, the outcome of a step
+(reward, termination, info) and the 2D drawing.
 """
 
 from __future__ import annotations
@@ -35,8 +37,16 @@ import mujoco
 import numpy as np
 
 from tasks.robot.canvas import Canvas
-from tasks.robot.configs import RobotTaskConfig
+from tasks.robot.configs import GRAVITY, RobotTaskConfig, build_config
 from tasks.robot.moves import Moves
+
+SITE_SENSORS = {
+    "position": "framepos",
+    "orientation": "framequat",
+    "velocity": "framelinvel",
+    "angular_velocity": "frameangvel",
+}
+"""MuJoCo sensor type of each world-frame measure of a site (sensor `<site>_<measure>`)."""
 
 OBSERVATION_BOUNDS = {"m": 3.0, "m/s": 10.0, "unit": 1.0, "rad/s": 50.0}
 """Bound of an observation entry by its unit: generous physical limits no episode reaches."""
@@ -49,6 +59,20 @@ def observation_space(units: tuple[str, ...]) -> gym.spaces.Box:
         raise ValueError(f"expected observation units among {sorted(OBSERVATION_BOUNDS)}, got {unknown}")
     high = np.array([OBSERVATION_BOUNDS[u] for u in units], dtype=np.float32)
     return gym.spaces.Box(-high, high, dtype=np.float32)
+
+
+def slide_joints_xml(axes: tuple[str, ...]) -> str:
+    """MJCF slide joints ee_<axis> of the end-effector body along world x and y."""
+    directions = {"x": "1 0 0", "y": "0 1 0"}
+    return "\n      ".join(f'<joint name="ee_{axis}" type="slide" axis="{directions[axis]}"/>' for axis in axes)
+
+
+def site_sensors_xml(site_sensors: tuple[tuple[str, str], ...]) -> str:
+    """MJCF <sensor> children for (site, measure) pairs, each named <site>_<measure> (see SITE_SENSORS)."""
+    return "\n    ".join(
+        f'<{SITE_SENSORS[measure]} name="{site}_{measure}" objtype="site" objname="{site}"/>'
+        for site, measure in site_sensors
+    )
 
 
 def servo_actuators_xml(axes: tuple[str, ...], low: np.ndarray, high: np.ndarray, config: RobotTaskConfig) -> str:
@@ -66,13 +90,17 @@ def servo_actuators_xml(axes: tuple[str, ...], low: np.ndarray, high: np.ndarray
 class EndEffectorEnv(gym.Env, ABC):
     """A MuJoCo task driven by discrete end-effector moves (see the module docstring).
 
-    Subclasses set `moves`, `axes`, the observation names and units and the
-    workspace, and implement the hooks
-    `_build_xml`, `_reset_state`, `_observation`, `_outcome` and `_draw`.
+    Subclasses set `config_type`, `moves`, `axes`, the observation names and
+    units and the sensed sites, and implement the hooks `_workspace_half_size`,
+    `_bodies_xml`, `_reset_state`, `_observation`, `_outcome`, `_new_canvas`
+    and `_draw` (and `_bind_model`, `_default_geom_attributes` where needed).
+    Constructed as ``Env(render_mode, render_size, config=None, **config_fields)``.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
 
+    config_type: ClassVar[type[RobotTaskConfig]]
+    """The task's frozen settings class (defaults and validation)."""
     moves: ClassVar[Moves]
     axes: ClassVar[tuple[str, ...]]
     observation_names: ClassVar[tuple[str, ...]]
@@ -81,14 +109,17 @@ class EndEffectorEnv(gym.Env, ABC):
     """The unit of each observation entry: "m", "m/s", "unit" (sin/cos) or "rad/s"."""
     watch_substeps: ClassVar[bool] = False
     """Call `_after_substep` after every physics step (for events shorter than a decision)."""
+    model_name: ClassVar[str | None] = None
+    """The MJCF model's name (None: the class name)."""
+    site_sensors: ClassVar[tuple[tuple[str, str], ...]] = ()
+    """(site, measure) pairs read through `sensor("<site>_<measure>")` (measures of SITE_SENSORS)."""
 
     def __init__(
         self,
-        config: RobotTaskConfig,
-        workspace_low: np.ndarray,
-        workspace_high: np.ndarray,
         render_mode: str | None = None,
         render_size: tuple[int, int] = (400, 400),
+        config: RobotTaskConfig | None = None,
+        **config_fields: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
@@ -97,12 +128,12 @@ class EndEffectorEnv(gym.Env, ABC):
         width, height = render_size
         if width <= 0 or height <= 0:
             raise ValueError(f"expected a positive render_size (width, height), got {render_size!r}")
-        self.config = config
+        self.config = config = build_config(self.config_type, config, config_fields)
         self.render_mode = render_mode
         self.render_size = (int(width), int(height))
         self.metadata = {**self.metadata, "render_fps": config.decision_rate_hz}
-        self.workspace_low = np.asarray(workspace_low, dtype=np.float64)
-        self.workspace_high = np.asarray(workspace_high, dtype=np.float64)
+        half = np.asarray(self._workspace_half_size(), dtype=np.float64)
+        self.workspace_low, self.workspace_high = -half, half
         if self.workspace_low.shape != (len(self.axes),) or np.any(self.workspace_low >= self.workspace_high):
             raise ValueError(
                 f"expected workspace bounds low < high of shape ({len(self.axes)},), "
@@ -131,12 +162,42 @@ class EndEffectorEnv(gym.Env, ABC):
         self.observation_space = observation_space(self.observation_units)
         self.elapsed_steps = 0
         self._needs_reset = True
+        self._bind_model()
 
     # --- model lookups -------------------------------------------------------------------
 
-    @abstractmethod
     def _build_xml(self) -> str:
-        """The task's MJCF model as a string (joints ee_<axis>, actuators from servo_actuators_xml)."""
+        """The task's MJCF model: its bodies, with the options, the servo actuators and the site sensors."""
+        c = self.config
+        defaults = self._default_geom_attributes()
+        sensors = site_sensors_xml(self.site_sensors)
+        return f"""
+<mujoco model="{self.model_name or type(self).__name__}">
+  <option timestep="{c.timestep}" integrator="implicitfast" gravity="0 0 {-GRAVITY}"/>
+  {f"<default><geom {defaults}/></default>" if defaults else ""}
+  <worldbody>
+    {self._bodies_xml()}
+  </worldbody>
+  <actuator>
+    {servo_actuators_xml(self.axes, self.workspace_low, self.workspace_high, c)}
+  </actuator>
+  {f"<sensor>{sensors}</sensor>" if sensors else ""}
+</mujoco>"""
+
+    @abstractmethod
+    def _bodies_xml(self) -> str:
+        """The MJCF <worldbody> children: the end effector (joints from slide_joints_xml) and the task's objects."""
+
+    def _default_geom_attributes(self) -> str:
+        """Attributes of the model's default <geom> (none: MuJoCo's defaults)."""
+        return ""
+
+    @abstractmethod
+    def _workspace_half_size(self) -> np.ndarray:
+        """m, the setpoint stays within +- these along each axis (from `self.config`)."""
+
+    def _bind_model(self) -> None:
+        """Look up what the task reads in the built model and set its state before the first reset."""
 
     def _joint_address(self, name: str) -> tuple[int, int]:
         joint = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, name)

@@ -29,16 +29,15 @@ from __future__ import annotations
 import math
 from typing import Any, ClassVar
 
-import gymnasium as gym
 import numpy as np
 
 from tasks.robot.canvas import Canvas
-from tasks.robot.configs import GoalkeeperConfig, build_config
-from tasks.robot.end_effector import EndEffectorEnv, servo_actuators_xml
+from tasks.robot.configs import GoalkeeperConfig
+from tasks.robot.end_effector import slide_joints_xml
 from tasks.robot.moves import LINE_MOVES, Moves
+from tasks.robot.oracle import RobotOracle
+from tasks.robot.table_top import TableTopEnv
 
-TABLE = (205, 185, 150)
-BACKGROUND = (90, 90, 90)
 GOAL_AREA = (235, 210, 200)
 LINE = (200, 60, 50)
 PADDLE = (60, 90, 160)
@@ -46,9 +45,11 @@ PUCK = (40, 140, 70)
 HEADING = (20, 60, 30)
 
 
-class GoalkeeperEnv(EndEffectorEnv):
+class GoalkeeperEnv(TableTopEnv):
     """Goalkeeper: intercept a sliding puck with a paddle moving along the goal line."""
 
+    config_type: ClassVar[type[GoalkeeperConfig]] = GoalkeeperConfig
+    model_name: ClassVar[str | None] = "goalkeeper"
     moves: ClassVar[Moves] = LINE_MOVES
     axes: ClassVar[tuple[str, ...]] = ("x",)
     watch_substeps: ClassVar[bool] = True
@@ -63,21 +64,10 @@ class GoalkeeperEnv(EndEffectorEnv):
     observation_units: ClassVar[tuple[str, ...]] = ("m",) * 3 + ("m/s",) * 3
     config: GoalkeeperConfig
 
-    def __init__(
-        self,
-        render_mode: str | None = None,
-        render_size: tuple[int, int] = (400, 400),
-        config: GoalkeeperConfig | None = None,
-        **config_fields: Any,
-    ) -> None:
-        c = build_config(GoalkeeperConfig, config, config_fields)
-        super().__init__(
-            c,
-            workspace_low=np.array([-c.workspace_half_width]),
-            workspace_high=np.array([c.workspace_half_width]),
-            render_mode=render_mode,
-            render_size=render_size,
-        )
+    def _workspace_half_size(self) -> np.ndarray:
+        return np.array([self.config.workspace_half_width])
+
+    def _bind_model(self) -> None:
         self._object_x = self._joint_address("object_x")
         self._object_y = self._joint_address("object_y")
         self._paddle_geom = self.model.geom("paddle").id
@@ -86,30 +76,21 @@ class GoalkeeperEnv(EndEffectorEnv):
         self.intercepted = False
         self.goal = False
 
-    def _build_xml(self) -> str:
+    def _bodies_xml(self) -> str:
         c = self.config
         height = 0.03
-        half_x, half_y = c.table_half_size
         paddle_x, paddle_y = c.paddle_half_size
         return f"""
-<mujoco model="goalkeeper">
-  <option timestep="{c.timestep}" integrator="implicitfast" gravity="0 0 -9.81"/>
-  <worldbody>
-    <geom name="table" type="box" pos="0 0 -0.02" size="{half_x} {half_y} 0.02" contype="0" conaffinity="0"/>
+    {self._table_xml(0)}
     <body name="end_effector" pos="0 {c.line_y} {height}">
-      <joint name="ee_x" type="slide" axis="1 0 0"/>
+      {slide_joints_xml(self.axes)}
       <geom name="paddle" type="box" size="{paddle_x} {paddle_y} 0.03" mass="{c.end_effector_mass}"/>
     </body>
     <body name="object" pos="0 0 {height}">
       <joint name="object_x" type="slide" axis="1 0 0" damping="{c.object_damping}"/>
       <joint name="object_y" type="slide" axis="0 1 0" damping="{c.object_damping}"/>
       <geom name="object" type="cylinder" size="{c.object_radius} 0.02" mass="{c.object_mass}"/>
-    </body>
-  </worldbody>
-  <actuator>
-    {servo_actuators_xml(self.axes, self.workspace_low, self.workspace_high, c)}
-  </actuator>
-</mujoco>"""
+    </body>"""
 
     @property
     def object_position(self) -> np.ndarray:
@@ -160,19 +141,9 @@ class GoalkeeperEnv(EndEffectorEnv):
     def _info(self) -> dict[str, Any]:
         return {"time": self.time, "intercepted": self.intercepted, "goal": self.goal}
 
-    def _new_canvas(self) -> Canvas:
-        half_x, half_y = self.config.table_half_size
-        return Canvas(
-            *self.render_size,
-            x_range=(-half_x - 0.03, half_x + 0.03),
-            y_range=(-half_y - 0.03, half_y + 0.03),
-            background=BACKGROUND,
-        )
-
-    def _draw(self, canvas: Canvas) -> None:
+    def _draw_on_table(self, canvas: Canvas) -> None:
         c = self.config
         half_x, half_y = c.table_half_size
-        canvas.rectangle((0.0, 0.0), (half_x, half_y), TABLE)
         goal_depth = (half_y - c.line_y) / 2
         canvas.rectangle((0.0, c.line_y + goal_depth), (half_x, goal_depth), GOAL_AREA)
         canvas.line((-half_x, c.line_y), (half_x, c.line_y), 0.006, LINE)
@@ -185,32 +156,18 @@ class GoalkeeperEnv(EndEffectorEnv):
         canvas.rectangle((self.end_effector_position[0], c.line_y), c.paddle_half_size, PADDLE)
 
 
-class GoalkeeperOracle:
+class GoalkeeperOracle(RobotOracle[GoalkeeperEnv]):
     """Rule-based expert: move towards where the puck will meet the paddle's face.
 
     The meeting point is the straight-line extrapolation of the puck's motion
     to y = line_y - paddle half depth - puck radius. The setpoint moves when it
     is more than half a step from that point; a puck moving away (after a hit)
-    or already past the face means stay.
+    or already past the face means stay. Stateless.
     """
 
-    def __init__(self) -> None:
-        self._env: GoalkeeperEnv | None = None
+    env_type: ClassVar[type[GoalkeeperEnv]] = GoalkeeperEnv
 
-    def reset(self, env: gym.Env) -> None:
-        unwrapped = env.unwrapped
-        if not isinstance(unwrapped, GoalkeeperEnv):
-            raise TypeError(f"expected a GoalkeeperEnv, got {type(unwrapped).__name__}")
-        self._env = unwrapped
-
-    def act(self, env: gym.Env, observation: Any) -> int:
-        if self._env is None or env.unwrapped is not self._env:
-            self.reset(env)
-        task = self._env
-        assert task is not None
-        obs = np.asarray(observation, dtype=np.float64)
-        if obs.shape != (6,):
-            raise ValueError(f"expected a goalkeeper observation of shape (6,), got shape {obs.shape}")
+    def _decide(self, task: GoalkeeperEnv, obs: np.ndarray) -> int:
         _, object_x, object_y, _, object_vx, object_vy = obs
         c = task.config
         face_y = c.line_y - c.paddle_half_size[1] - c.object_radius
@@ -222,6 +179,3 @@ class GoalkeeperOracle:
         if abs(error) <= c.step_size / 2:
             return task.moves.stay
         return task.moves.index((1,) if error > 0 else (-1,))
-
-    def observe(self, executed_action: int) -> None:
-        """Nothing to remember: the rule reads only the current state."""

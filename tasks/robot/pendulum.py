@@ -45,19 +45,13 @@ from __future__ import annotations
 import math
 from typing import Any, ClassVar
 
-import gymnasium as gym
 import numpy as np
 
 from tasks.robot.canvas import Canvas
-from tasks.robot.configs import (
-    GRAVITY,
-    Pendulum1DConfig,
-    Pendulum2DConfig,
-    PendulumConfig,
-    build_config,
-)
-from tasks.robot.end_effector import EndEffectorEnv, servo_actuators_xml
+from tasks.robot.configs import GRAVITY, Pendulum1DConfig, Pendulum2DConfig, PendulumConfig
+from tasks.robot.end_effector import EndEffectorEnv, slide_joints_xml
 from tasks.robot.moves import LINE_MOVES, PLANE_MOVES, Moves
+from tasks.robot.oracle import RobotOracle
 
 BACKGROUND = (245, 245, 240)
 RAIL = (170, 170, 170)
@@ -85,36 +79,28 @@ class PendulumStoppingEnv(EndEffectorEnv):
 
     config: PendulumConfig
     joint_xml: ClassVar[str]
+    """The MJCF swing joint (hinge or ball) named "swing", without its damping and closing."""
+    site_sensors: ClassVar[tuple[tuple[str, str], ...]] = (
+        ("pivot", "position"),
+        ("pivot", "velocity"),
+        ("ball", "position"),
+        ("ball", "velocity"),
+    )
 
-    def __init__(
-        self,
-        config: PendulumConfig,
-        render_mode: str | None = None,
-        render_size: tuple[int, int] = (400, 400),
-    ) -> None:
-        half = config.workspace_half_width
-        n_axes = len(self.axes)
-        super().__init__(
-            config,
-            workspace_low=np.full(n_axes, -half),
-            workspace_high=np.full(n_axes, half),
-            render_mode=render_mode,
-            render_size=render_size,
-        )
+    def _workspace_half_size(self) -> np.ndarray:
+        return np.full(len(self.axes), self.config.workspace_half_width)
 
-    def _build_xml(self) -> str:
+    def _bind_model(self) -> None:
+        self._swing_qpos, self._swing_dof = self._joint_address("swing")
+
+    def _default_geom_attributes(self) -> str:
+        return 'contype="0" conaffinity="0"'
+
+    def _bodies_xml(self) -> str:
         c = self.config
-        slides = "\n        ".join(
-            f'<joint name="ee_{a}" type="slide" axis="{"1 0 0" if a == "x" else "0 1 0"}"/>' for a in self.axes
-        )
-        low = np.full(len(self.axes), -c.workspace_half_width)
         return f"""
-<mujoco model="{type(self).__name__}">
-  <option timestep="{c.timestep}" integrator="implicitfast" gravity="0 0 {-GRAVITY}"/>
-  <default><geom contype="0" conaffinity="0"/></default>
-  <worldbody>
     <body name="end_effector" pos="0 0 {c.height}">
-        {slides}
+        {slide_joints_xml(self.axes)}
         <geom name="end_effector" type="box" size="0.04 0.04 0.02" mass="{c.end_effector_mass}"/>
         <site name="pivot"/>
         <body name="ball" pos="0 0 0">
@@ -123,18 +109,7 @@ class PendulumStoppingEnv(EndEffectorEnv):
           <geom name="ball" type="sphere" pos="0 0 {-c.rope_length}" size="{c.ball_radius}" mass="{c.ball_mass}"/>
           <site name="ball" pos="0 0 {-c.rope_length}"/>
         </body>
-    </body>
-  </worldbody>
-  <actuator>
-    {servo_actuators_xml(self.axes, low, -low, c)}
-  </actuator>
-  <sensor>
-    <framepos name="pivot_position" objtype="site" objname="pivot"/>
-    <framelinvel name="pivot_velocity" objtype="site" objname="pivot"/>
-    <framepos name="ball_position" objtype="site" objname="ball"/>
-    <framelinvel name="ball_velocity" objtype="site" objname="ball"/>
-  </sensor>
-</mujoco>"""
+    </body>"""
 
     # --- measures ------------------------------------------------------------------------
 
@@ -200,17 +175,8 @@ class PendulumStopping1DEnv(PendulumStoppingEnv):
         "ball_vz",
     )
     observation_units: ClassVar[tuple[str, ...]] = ("m",) * 3 + ("m/s",) * 3
+    config_type: ClassVar[type[Pendulum1DConfig]] = Pendulum1DConfig
     config: Pendulum1DConfig
-
-    def __init__(
-        self,
-        render_mode: str | None = None,
-        render_size: tuple[int, int] = (400, 400),
-        config: Pendulum1DConfig | None = None,
-        **config_fields: Any,
-    ) -> None:
-        super().__init__(build_config(Pendulum1DConfig, config, config_fields), render_mode, render_size)
-        self._swing_qpos = int(self.model.jnt_qposadr[self.model.joint("swing").id])
 
     def _reset_state(self, rng: np.random.Generator) -> None:
         low, high = self.config.release_angle_range
@@ -264,19 +230,8 @@ class PendulumStopping2DEnv(PendulumStoppingEnv):
         "ball_vz",
     )
     observation_units: ClassVar[tuple[str, ...]] = ("m",) * 5 + ("m/s",) * 5
+    config_type: ClassVar[type[Pendulum2DConfig]] = Pendulum2DConfig
     config: Pendulum2DConfig
-
-    def __init__(
-        self,
-        render_mode: str | None = None,
-        render_size: tuple[int, int] = (400, 400),
-        config: Pendulum2DConfig | None = None,
-        **config_fields: Any,
-    ) -> None:
-        super().__init__(build_config(Pendulum2DConfig, config, config_fields), render_mode, render_size)
-        joint = self.model.joint("swing").id
-        self._swing_qpos = int(self.model.jnt_qposadr[joint])
-        self._swing_dof = int(self.model.jnt_dofadr[joint])
 
     def _reset_state(self, rng: np.random.Generator) -> None:
         c = self.config
@@ -337,7 +292,7 @@ def _quaternion_matrix(quaternion: np.ndarray) -> np.ndarray:
     )
 
 
-class PendulumOracle:
+class PendulumOracle(RobotOracle[PendulumStoppingEnv]):
     """Rule-based expert for both pendulum tasks (see the module docstring).
 
     Per end-effector axis it predicts, with the small-swing equation
@@ -350,30 +305,12 @@ class PendulumOracle:
     Stateless apart from the task geometry it reads at `reset`.
     """
 
+    env_type: ClassVar[type[PendulumStoppingEnv]] = PendulumStoppingEnv
     tie_tolerance: float = 1e-4
     """m^2/s^2 of predicted energy within which moving is not worth it."""
 
-    def __init__(self) -> None:
-        self._env: PendulumStoppingEnv | None = None
-
-    def reset(self, env: gym.Env) -> None:
-        unwrapped = env.unwrapped
-        if not isinstance(unwrapped, PendulumStoppingEnv):
-            raise TypeError(f"expected a pendulum stopping environment, got {type(unwrapped).__name__}")
-        self._env = unwrapped
-
-    def act(self, env: gym.Env, observation: Any) -> int:
-        if self._env is None or env.unwrapped is not self._env:
-            self.reset(env)
-        task = self._env
-        assert task is not None
+    def _decide(self, task: PendulumStoppingEnv, obs: np.ndarray) -> int:
         n_axes = len(task.axes)
-        obs = np.asarray(observation, dtype=np.float64)
-        if obs.shape != (len(task.observation_names),):
-            raise ValueError(
-                f"expected a {type(task).__name__} observation of shape "
-                f"({len(task.observation_names)},), got shape {obs.shape}"
-            )
         ee, _, ball, ball_v = _split_pendulum_observation(obs, n_axes)
         c = task.config
         omega = c.angular_frequency
@@ -399,9 +336,6 @@ class PendulumOracle:
                 best = 0
             direction.append(int(steps[best]))
         return task.moves.index(tuple(direction))
-
-    def observe(self, executed_action: int) -> None:
-        """Nothing to remember: the rule reads only the current state."""
 
 
 def _split_pendulum_observation(obs: np.ndarray, n_axes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
