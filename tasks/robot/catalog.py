@@ -31,7 +31,7 @@ pygame's sign) and "button_x" for stay.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import gymnasium as gym
 
@@ -42,6 +42,7 @@ from tasks.robot.configs import (
     GoalkeeperConfig,
     Pendulum1DConfig,
     Pendulum2DConfig,
+    RobotTaskConfig,
 )
 from tasks.robot.moves import LINE_MOVES, PLANE_MOVES, Moves
 
@@ -75,93 +76,122 @@ def make_pendulum_oracle() -> Oracle:
     return PendulumOracle()
 
 
-def _line_key_map(moves: Moves) -> dict[str, int]:
-    left, right, stay = moves.index((-1,)), moves.index((1,)), moves.stay
-    return {
-        "left": left,
-        "right": right,
-        "down": stay,
-        "space": stay,
-        "[4]": left,
-        "[6]": right,
-        "[5]": stay,
-    }
+Direction = tuple[int, ...]
+
+_LINE_KEYS: Mapping[str, Direction] = {
+    "left": (-1,),
+    "right": (1,),
+    "down": (0,),
+    "space": (0,),
+    "[4]": (-1,),
+    "[6]": (1,),
+    "[5]": (0,),
+}
+"""Key -> move direction on the one-axis tasks (goalkeeper, pendulum 1D)."""
+
+_LINE_GAMEPAD: Mapping[str, Direction] = {
+    "dpad_left": (-1,),
+    "dpad_right": (1,),
+    "dpad_down": (0,),
+    "axis0-": (-1,),
+    "axis0+": (1,),
+    "button_x": (0,),
+}
+"""Gamepad control -> move direction on the one-axis tasks."""
+
+_PLANE_KEYS: Mapping[str, Direction] = {
+    "left": (-1, 0),
+    "right": (1, 0),
+    "up": (0, 1),
+    "down": (0, -1),
+    "space": (0, 0),
+    "q": (-1, 1),
+    "e": (1, 1),
+    "z": (-1, -1),
+    "c": (1, -1),
+    "[1]": (-1, -1),
+    "[2]": (0, -1),
+    "[3]": (1, -1),
+    "[4]": (-1, 0),
+    "[5]": (0, 0),
+    "[6]": (1, 0),
+    "[7]": (-1, 1),
+    "[8]": (0, 1),
+    "[9]": (1, 1),
+}
+"""Key -> move direction on the planar tasks (box pushing, pendulum 2D): named keys, then the keypad."""
+
+_PLANE_GAMEPAD: Mapping[str, Direction] = {
+    "dpad_left": (-1, 0),
+    "dpad_right": (1, 0),
+    "dpad_up": (0, 1),
+    "dpad_down": (0, -1),
+    "dpad_up_left": (-1, 1),
+    "dpad_up_right": (1, 1),
+    "dpad_down_left": (-1, -1),
+    "dpad_down_right": (1, -1),
+    "axis0-": (-1, 0),
+    "axis0+": (1, 0),
+    "axis1-": (0, 1),
+    "axis1+": (0, -1),
+    "button_x": (0, 0),
+}
+"""Gamepad control -> move direction on the planar tasks (pygame's stick sign: axis1- is up)."""
+
+_CONTROLS_BY_AXES: Mapping[int, tuple[Mapping[str, Direction], Mapping[str, Direction]]] = {
+    1: (_LINE_KEYS, _LINE_GAMEPAD),
+    2: (_PLANE_KEYS, _PLANE_GAMEPAD),
+}
+"""Number of end-effector axes -> (keys, gamepad controls) of the tasks that move along them."""
 
 
-def _line_gamepad_map(moves: Moves) -> dict[str, int]:
-    left, right, stay = moves.index((-1,)), moves.index((1,)), moves.stay
-    return {
-        "dpad_left": left,
-        "dpad_right": right,
-        "dpad_down": stay,
-        "axis0-": left,
-        "axis0+": right,
-        "button_x": stay,
-    }
-
-
-def _plane_key_map(moves: Moves) -> dict[str, int]:
-    keypad = {
-        "[1]": (-1, -1),
-        "[2]": (0, -1),
-        "[3]": (1, -1),
-        "[4]": (-1, 0),
-        "[5]": (0, 0),
-        "[6]": (1, 0),
-        "[7]": (-1, 1),
-        "[8]": (0, 1),
-        "[9]": (1, 1),
-    }
-    named = {
-        "left": (-1, 0),
-        "right": (1, 0),
-        "up": (0, 1),
-        "down": (0, -1),
-        "space": (0, 0),
-        "q": (-1, 1),
-        "e": (1, 1),
-        "z": (-1, -1),
-        "c": (1, -1),
-    }
-    return {key: moves.index(direction) for key, direction in {**named, **keypad}.items()}
-
-
-def _plane_gamepad_map(moves: Moves) -> dict[str, int]:
-    controls = {
-        "dpad_left": (-1, 0),
-        "dpad_right": (1, 0),
-        "dpad_up": (0, 1),
-        "dpad_down": (0, -1),
-        "dpad_up_left": (-1, 1),
-        "dpad_up_right": (1, 1),
-        "dpad_down_left": (-1, -1),
-        "dpad_down_right": (1, -1),
-        "axis0-": (-1, 0),
-        "axis0+": (1, 0),
-        "axis1-": (0, 1),
-        "axis1+": (0, -1),
-        "button_x": (0, 0),
-    }
+def control_map(moves: Moves, controls: Mapping[str, Direction]) -> dict[str, int]:
+    """Control name -> the index of the move in `moves` that the control's direction names."""
     return {control: moves.index(direction) for control, direction in controls.items()}
 
 
-_BOX = BoxPushingConfig()
-_GOALKEEPER = GoalkeeperConfig()
+def _robot_task(
+    name: str,
+    env_id: str,
+    moves: Moves,
+    config: RobotTaskConfig,
+    oracle_factory: Callable[[], Oracle],
+    feedback_episodes: int,
+    description: str,
+    instructions: str,
+) -> Task:
+    """A robot task acting by `moves`: its controls follow from the moves' axes, its rate and cap from `config`.
+
+    Every robot task observes the state, has "stay" as its no-key action and gives feedback on 30% of the steps.
+    """
+    keys, gamepad = _CONTROLS_BY_AXES[moves.n_axes]
+    return Task(
+        name=name,
+        env_id=env_id,
+        observation_kind="state",
+        action_names=moves.names,
+        key_map=control_map(moves, keys),
+        gamepad_map=control_map(moves, gamepad),
+        noop_action=moves.stay,
+        decision_rate_hz=config.decision_rate_hz,
+        max_episode_steps=config.max_episode_steps,
+        oracle_factory=oracle_factory,
+        feedback_rate=0.3,
+        feedback_episodes=feedback_episodes,
+        description=description,
+        instructions=instructions,
+    )
+
+
 _PENDULUM_1D = Pendulum1DConfig()
 _PENDULUM_2D = Pendulum2DConfig()
 
-BOX_PUSHING = Task(
-    name="box_pushing",
-    env_id="icreate/BoxPushing-v0",
-    observation_kind="state",
-    action_names=PLANE_MOVES.names,
-    key_map=_plane_key_map(PLANE_MOVES),
-    gamepad_map=_plane_gamepad_map(PLANE_MOVES),
-    noop_action=PLANE_MOVES.stay,
-    decision_rate_hz=_BOX.decision_rate_hz,
-    max_episode_steps=_BOX.max_episode_steps,
-    oracle_factory=make_box_pushing_oracle,
-    feedback_rate=0.3,
+BOX_PUSHING = _robot_task(
+    "box_pushing",
+    "icreate/BoxPushing-v0",
+    PLANE_MOVES,
+    BoxPushingConfig(),
+    make_box_pushing_oracle,
     feedback_episodes=30,
     description=(
         "Push the orange box next to the grey box so that it sits in the green outline, "
@@ -174,38 +204,26 @@ BOX_PUSHING = Task(
     ),
 )
 
-GOALKEEPER = Task(
-    name="goalkeeper",
-    env_id="icreate/Goalkeeper-v0",
-    observation_kind="state",
-    action_names=LINE_MOVES.names,
-    key_map=_line_key_map(LINE_MOVES),
-    gamepad_map=_line_gamepad_map(LINE_MOVES),
-    noop_action=LINE_MOVES.stay,
-    decision_rate_hz=_GOALKEEPER.decision_rate_hz,
-    max_episode_steps=_GOALKEEPER.max_episode_steps,
-    oracle_factory=make_goalkeeper_oracle,
-    feedback_rate=0.3,
+GOALKEEPER = _robot_task(
+    "goalkeeper",
+    "icreate/Goalkeeper-v0",
+    LINE_MOVES,
+    GoalkeeperConfig(),
+    make_goalkeeper_oracle,
     feedback_episodes=40,
-    description=("Stop the green puck with the blue paddle before it crosses the red goal line."),
+    description="Stop the green puck with the blue paddle before it crosses the red goal line.",
     instructions=(
         "LEFT and RIGHT move the paddle along the line; space or DOWN keeps it still. "
         "Reward (R) good moves, punish (F) bad ones."
     ),
 )
 
-PENDULUM_1D = Task(
-    name="pendulum_1d",
-    env_id="icreate/PendulumStopping1D-v0",
-    observation_kind="state",
-    action_names=LINE_MOVES.names,
-    key_map=_line_key_map(LINE_MOVES),
-    gamepad_map=_line_gamepad_map(LINE_MOVES),
-    noop_action=LINE_MOVES.stay,
-    decision_rate_hz=_PENDULUM_1D.decision_rate_hz,
-    max_episode_steps=_PENDULUM_1D.max_episode_steps,
-    oracle_factory=make_pendulum_oracle,
-    feedback_rate=0.3,
+PENDULUM_1D = _robot_task(
+    "pendulum_1d",
+    "icreate/PendulumStopping1D-v0",
+    LINE_MOVES,
+    _PENDULUM_1D,
+    make_pendulum_oracle,
     feedback_episodes=30,
     description=(
         "Stop the ball swinging on its rope as fast as you can by moving the hand it hangs from "
@@ -218,18 +236,12 @@ PENDULUM_1D = Task(
     ),
 )
 
-PENDULUM_2D = Task(
-    name="pendulum_2d",
-    env_id="icreate/PendulumStopping2D-v0",
-    observation_kind="state",
-    action_names=PLANE_MOVES.names,
-    key_map=_plane_key_map(PLANE_MOVES),
-    gamepad_map=_plane_gamepad_map(PLANE_MOVES),
-    noop_action=PLANE_MOVES.stay,
-    decision_rate_hz=_PENDULUM_2D.decision_rate_hz,
-    max_episode_steps=_PENDULUM_2D.max_episode_steps,
-    oracle_factory=make_pendulum_oracle,
-    feedback_rate=0.3,
+PENDULUM_2D = _robot_task(
+    "pendulum_2d",
+    "icreate/PendulumStopping2D-v0",
+    PLANE_MOVES,
+    _PENDULUM_2D,
+    make_pendulum_oracle,
     feedback_episodes=40,
     description=(
         "Seen from above, the ball circles under the hand it hangs from: stop it as fast as you can "
