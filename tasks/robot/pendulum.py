@@ -65,6 +65,23 @@ BAR_BAD = (220, 150, 60)
 MARK = (40, 40, 40)
 
 
+def pendulum_observation_names(axes: tuple[str, ...]) -> tuple[str, ...]:
+    """The pendulum observation: end-effector and ball positions, then their velocities.
+
+    The end effector along its moved `axes`, the ball along those and z (world frame):
+    ("x",) gives ee_x, ball_x, ball_z, ee_vx, ball_vx, ball_vz.
+    """
+    ball_axes = (*axes, "z")
+    positions = (*(f"ee_{a}" for a in axes), *(f"ball_{a}" for a in ball_axes))
+    velocities = (*(f"ee_v{a}" for a in axes), *(f"ball_v{a}" for a in ball_axes))
+    return positions + velocities
+
+
+def pendulum_observation_units(axes: tuple[str, ...]) -> tuple[str, ...]:
+    """The units of `pendulum_observation_names(axes)`: metres, then metres per second."""
+    return ("m",) * (2 * len(axes) + 1) + ("m/s",) * (2 * len(axes) + 1)
+
+
 def swing_speed(relative_position: np.ndarray, relative_velocity: np.ndarray, rope_length: float) -> float:
     """The ball's speed relative to the pivot at the bottom of its swing, from energy (m/s).
 
@@ -145,6 +162,12 @@ class PendulumStoppingEnv(EndEffectorEnv):
     def _info(self) -> dict[str, Any]:
         return {"time": self.time, "swing_speed": self.swing_speed()}
 
+    def _observation(self) -> np.ndarray:
+        ball_axes = [*range(len(self.axes)), 2]  # the moved axes and z
+        ball, ball_v = self.ball_position[ball_axes], self.ball_velocity[ball_axes]
+        ee, ee_v = self.end_effector_position, self.end_effector_velocity
+        return np.array([*ee, *ball, *ee_v, *ball_v], dtype=np.float32)
+
     def _draw_speed_bar(self, canvas: Canvas, left: float, bottom: float, width: float) -> None:
         """A bar showing the swing speed, with a mark at the stopping threshold (full: 4 x threshold)."""
         threshold = self.config.stop_speed
@@ -166,15 +189,8 @@ class PendulumStopping1DEnv(PendulumStoppingEnv):
     moves: ClassVar[Moves] = LINE_MOVES
     axes: ClassVar[tuple[str, ...]] = ("x",)
     joint_xml: ClassVar[str] = '<joint name="swing" type="hinge" axis="0 1 0"'
-    observation_names: ClassVar[tuple[str, ...]] = (
-        "ee_x",
-        "ball_x",
-        "ball_z",
-        "ee_vx",
-        "ball_vx",
-        "ball_vz",
-    )
-    observation_units: ClassVar[tuple[str, ...]] = ("m",) * 3 + ("m/s",) * 3
+    observation_names: ClassVar[tuple[str, ...]] = pendulum_observation_names(axes)
+    observation_units: ClassVar[tuple[str, ...]] = pendulum_observation_units(axes)
     config_type: ClassVar[type[Pendulum1DConfig]] = Pendulum1DConfig
     config: Pendulum1DConfig
 
@@ -183,11 +199,6 @@ class PendulumStopping1DEnv(PendulumStoppingEnv):
         angle = float(rng.uniform(low, high)) * float(rng.choice([-1.0, 1.0]))
         self.place_end_effector(np.zeros(1))
         self.data.qpos[self._swing_qpos] = angle
-
-    def _observation(self) -> np.ndarray:
-        ball, ball_v = self.ball_position, self.ball_velocity
-        ee, ee_v = self.end_effector_position, self.end_effector_velocity
-        return np.array([ee[0], ball[0], ball[2], ee_v[0], ball_v[0], ball_v[2]], dtype=np.float32)
 
     def _new_canvas(self) -> Canvas:
         c = self.config
@@ -217,19 +228,8 @@ class PendulumStopping2DEnv(PendulumStoppingEnv):
     moves: ClassVar[Moves] = PLANE_MOVES
     axes: ClassVar[tuple[str, ...]] = ("x", "y")
     joint_xml: ClassVar[str] = '<joint name="swing" type="ball"'
-    observation_names: ClassVar[tuple[str, ...]] = (
-        "ee_x",
-        "ee_y",
-        "ball_x",
-        "ball_y",
-        "ball_z",
-        "ee_vx",
-        "ee_vy",
-        "ball_vx",
-        "ball_vy",
-        "ball_vz",
-    )
-    observation_units: ClassVar[tuple[str, ...]] = ("m",) * 5 + ("m/s",) * 5
+    observation_names: ClassVar[tuple[str, ...]] = pendulum_observation_names(axes)
+    observation_units: ClassVar[tuple[str, ...]] = pendulum_observation_units(axes)
     config_type: ClassVar[type[Pendulum2DConfig]] = Pendulum2DConfig
     config: Pendulum2DConfig
 
@@ -257,11 +257,6 @@ class PendulumStopping2DEnv(PendulumStoppingEnv):
         rotation = _quaternion_matrix(quaternion)
         self.data.qpos[self._swing_qpos : self._swing_qpos + 4] = quaternion
         self.data.qvel[self._swing_dof : self._swing_dof + 3] = rotation.T @ world_omega  # local frame
-
-    def _observation(self) -> np.ndarray:
-        ball, ball_v = self.ball_position, self.ball_velocity
-        ee, ee_v = self.end_effector_position, self.end_effector_velocity
-        return np.array([*ee, *ball, *ee_v, *ball_v], dtype=np.float32)
 
     def _new_canvas(self) -> Canvas:
         span = self.config.workspace_half_width + 0.5 * self.config.rope_length
@@ -339,7 +334,10 @@ class PendulumOracle(RobotOracle[PendulumStoppingEnv]):
 
 
 def _split_pendulum_observation(obs: np.ndarray, n_axes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(ee position, ee velocity, ball position, ball velocity) along the moved axes."""
-    if n_axes == 1:
-        return obs[[0]], obs[[3]], obs[[1]], obs[[4]]
-    return obs[0:2], obs[5:7], obs[2:4], obs[7:9]
+    """(ee position, ee velocity, ball position, ball velocity) along the moved axes.
+
+    The layout of `pendulum_observation_names`: n ee positions, n + 1 ball positions (the last is z),
+    then the same velocities.
+    """
+    velocities = obs[2 * n_axes + 1 :]
+    return obs[:n_axes], velocities[:n_axes], obs[n_axes : 2 * n_axes], velocities[n_axes : 2 * n_axes]
