@@ -1,4 +1,4 @@
-"""Fixtures of the tasks tests: rolling out a task's oracle (optionally after random actions)."""
+"""Fixtures of the tasks tests: rolling out a task's oracle (optionally after random actions), a fake ALE env."""
 
 from dataclasses import dataclass
 
@@ -48,3 +48,24 @@ def roll_out(name, seed=0, max_steps=None, random_steps=0, random_seed=0, for_pe
 def rollout():
     """The `roll_out` helper (the suite imports test modules with importlib, so it is a fixture)."""
     return roll_out
+
+
+class FakeAtari:
+    """A stand-in for an ALE environment whose emulator shows a fixed RAM or screen (for the experts' rules)."""
+
+    def __init__(self, ram=None, screen=None):
+        self.unwrapped = self
+        self.ale = self
+        self._ram, self._screen = ram, screen
+
+    def getRAM(self):
+        return self._ram
+
+    def getScreenRGB(self):
+        return self._screen
+
+
+@pytest.fixture
+def fake_atari():
+    """The `FakeAtari` class: `fake_atari(ram=...)` or `fake_atari(screen=...)`."""
+    return FakeAtari

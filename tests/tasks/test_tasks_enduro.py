@@ -37,44 +37,30 @@ def test_road_scene_refuses_other_arrays():
         RoadScene(np.zeros((84, 84), np.uint8))
 
 
-class FakeAle:
-    def __init__(self, screen):
-        self.screen = screen
-
-    def getScreenRGB(self):
-        return self.screen
-
-
-class FakeEnv:
-    def __init__(self, screen):
-        self.unwrapped = self
-        self.ale = FakeAle(screen)
-
-
-def test_expert_steers_away_from_a_car_ahead_and_keeps_accelerating():
+def test_expert_steers_away_from_a_car_ahead_and_keeps_accelerating(fake_atari):
     oracle = EnduroOracle()
     oracle.reset(None)
-    assert oracle.act(FakeEnv(synthetic_screen()), None) == FIRE  # free road: straight on
+    assert oracle.act(fake_atari(screen=synthetic_screen()), None) == FIRE  # free road: straight on
     oracle.reset(None)
     car_ahead_left = synthetic_screen(cars=[(70, 125, 12, 8)])
-    assert oracle.act(FakeEnv(car_ahead_left), None) == RIGHT_FIRE
+    assert oracle.act(fake_atari(screen=car_ahead_left), None) == RIGHT_FIRE
     oracle.reset(None)
     car_ahead_right = synthetic_screen(cars=[(78, 125, 12, 8)])
-    assert oracle.act(FakeEnv(car_ahead_right), None) == LEFT_FIRE
+    assert oracle.act(fake_atari(screen=car_ahead_right), None) == LEFT_FIRE
 
 
-def test_expert_remembers_cars_of_the_previous_frame_until_reset():
+def test_expert_remembers_cars_of_the_previous_frame_until_reset(fake_atari):
     oracle = EnduroOracle()
     oracle.reset(None)
-    oracle.act(FakeEnv(synthetic_screen(cars=[(70, 125, 12, 8)])), None)
-    assert oracle.act(FakeEnv(synthetic_screen()), None) == RIGHT_FIRE  # the car flickered off
+    oracle.act(fake_atari(screen=synthetic_screen(cars=[(70, 125, 12, 8)])), None)
+    assert oracle.act(fake_atari(screen=synthetic_screen()), None) == RIGHT_FIRE  # the car flickered off
     oracle.reset(None)
-    assert oracle.act(FakeEnv(synthetic_screen()), None) == FIRE
+    assert oracle.act(fake_atari(screen=synthetic_screen()), None) == FIRE
 
 
-def test_oracle_must_be_reset_and_told_valid_actions():
+def test_oracle_must_be_reset_and_told_valid_actions(fake_atari):
     with pytest.raises(RuntimeError, match="before reset"):
-        EnduroOracle().act(FakeEnv(synthetic_screen()), None)
+        EnduroOracle().act(fake_atari(screen=synthetic_screen()), None)
     with pytest.raises(ValueError, match="expected an Enduro action in 0..8, got 9"):
         EnduroOracle().observe(9)
 

@@ -39,25 +39,11 @@ def test_desired_heading_known_answers():
     assert desired_heading(ram_with(heading=3)) == 7  # no gate ahead: straight
 
 
-class FakeAle:
-    def __init__(self, ram):
-        self.ram = ram
-
-    def getRAM(self):
-        return self.ram
-
-
-class FakeEnv:
-    def __init__(self, ram):
-        self.unwrapped = self
-        self.ale = FakeAle(ram)
-
-
-def test_oracle_turns_one_step_towards_the_desired_heading():
+def test_oracle_turns_one_step_towards_the_desired_heading(fake_atari):
     oracle = SkiingOracle()
-    assert oracle.act(FakeEnv(ram_with(heading=8, gates=[(120, 81)])), None) == RIGHT
-    assert oracle.act(FakeEnv(ram_with(heading=12, gates=[(120, 81)])), None) == LEFT
-    assert oracle.act(FakeEnv(ram_with(heading=9, gates=[(120, 81)])), None) == NOOP
+    assert oracle.act(fake_atari(ram=ram_with(heading=8, gates=[(120, 81)])), None) == RIGHT
+    assert oracle.act(fake_atari(ram=ram_with(heading=12, gates=[(120, 81)])), None) == LEFT
+    assert oracle.act(fake_atari(ram=ram_with(heading=9, gates=[(120, 81)])), None) == NOOP
 
 
 def test_expert_passes_all_gates_better_than_minus_4500(rollout):

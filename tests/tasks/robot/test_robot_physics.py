@@ -125,19 +125,19 @@ def test_end_effector_tracks_its_setpoint_and_stays_in_the_workspace() -> None:
     assert env.end_effector_velocity[0] == pytest.approx(0.0, abs=1e-3)
 
 
-def test_goalkeeper_puck_aimed_at_the_paddle_is_intercepted_and_beside_it_scores() -> None:
-    env = GoalkeeperEnv(start_x_range=(0.0, 0.0), aim_x_range=(0.0, 0.0))
+def _puck_from(x: float) -> tuple[float, dict]:
+    """The last reward and info of a goalkeeper episode whose puck runs straight up at `x`, the paddle still."""
+    env = GoalkeeperEnv(start_x_range=(x, x), aim_x_range=(x, x))
     env.reset(seed=0)
     for _ in range(env.config.max_episode_steps):
         _, reward, terminated, _, info = env.step(env.moves.stay)
         if terminated:
             break
-    assert info["is_success"] and info["intercepted"] and reward == 1.0
+    return reward, info
 
-    env = GoalkeeperEnv(start_x_range=(0.3, 0.3), aim_x_range=(0.3, 0.3))
-    env.reset(seed=0)
-    for _ in range(env.config.max_episode_steps):
-        _, reward, terminated, _, info = env.step(env.moves.stay)
-        if terminated:
-            break
+
+def test_goalkeeper_puck_aimed_at_the_paddle_is_intercepted_and_beside_it_scores() -> None:
+    reward, info = _puck_from(0.0)
+    assert info["is_success"] and info["intercepted"] and reward == 1.0
+    reward, info = _puck_from(0.3)
     assert info["goal"] and not info["is_success"] and reward == 0.0
