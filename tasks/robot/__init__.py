@@ -11,7 +11,9 @@ Four gymnasium environments with rule-based experts, key and gamepad maps:
 
 The robot arm is not modelled: the end effector is a servo-driven body on
 slide joints (`tasks.robot.end_effector`), moved by discrete position changes
-(`tasks.robot.moves`). Views are drawn with numpy (`tasks.robot.canvas`), so
+(`tasks.robot.moves`); goalkeeper and box pushing share the table and top view
+of `tasks.robot.table_top`, and the experts share `tasks.robot.oracle`'s
+`RobotOracle`. Views are drawn with numpy (`tasks.robot.canvas`), so
 ``render_mode="rgb_array"`` works headless without OpenGL.
 
 The four tasks and their gymnasium ids are registered by `tasks/__init__.py`,
@@ -52,6 +54,8 @@ _LAZY_MODULES = {
     "PendulumStopping2DEnv": "tasks.robot.pendulum",
     "PendulumOracle": "tasks.robot.pendulum",
     "EndEffectorEnv": "tasks.robot.end_effector",
+    "TableTopEnv": "tasks.robot.table_top",
+    "RobotOracle": "tasks.robot.oracle",
 }
 
 
@@ -84,6 +88,8 @@ __all__ = [
     "PendulumOracle",
     "PendulumStopping1DEnv",
     "PendulumStopping2DEnv",
+    "RobotOracle",
     "RobotTaskConfig",
+    "TableTopEnv",
     "register_robot_tasks",
 ]

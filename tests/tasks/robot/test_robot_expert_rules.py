@@ -1,4 +1,4 @@
-"""Known answers of the experts' building blocks: path planning round the boxes, the pendulum rule."""
+"""Known answers of the experts' building blocks: path planning round the boxes, the pendulum rule, binding."""
 
 from __future__ import annotations
 
@@ -8,8 +8,16 @@ import mujoco
 import numpy as np
 import pytest
 
-from tasks.robot import PendulumOracle, PendulumStopping1DEnv
+from tasks.robot import (
+    BoxPushingOracle,
+    GoalkeeperEnv,
+    GoalkeeperOracle,
+    PendulumOracle,
+    PendulumStopping1DEnv,
+    PendulumStopping2DEnv,
+)
 from tasks.robot.box_pushing import Rectangle, shortest_path_waypoint
+from tasks.robot.pendulum import pendulum_observation_names, pendulum_observation_units
 
 SQUARE = Rectangle(np.zeros(2), np.array([1.0, 1.0]), 0.0)
 
@@ -55,3 +63,30 @@ def test_pendulum_rule_moves_towards_the_ball_and_rests_when_it_hangs_still() ->
     assert _oracle_action_for(0.5, 0.0) == "left"
     assert _oracle_action_for(-0.5, 0.0) == "right"
     assert _oracle_action_for(0.0, 0.0) == "stay"
+
+
+@pytest.mark.parametrize(
+    ("oracle_type", "expected"),
+    [(BoxPushingOracle, "BoxPushingEnv"), (GoalkeeperOracle, "GoalkeeperEnv")],
+)
+def test_an_expert_refuses_another_tasks_environment(oracle_type, expected: str) -> None:
+    env = PendulumStopping1DEnv()
+    with pytest.raises(TypeError, match=f"expected a {expected}, got PendulumStopping1DEnv"):
+        oracle_type().reset(env)
+    with pytest.raises(TypeError, match="expected a PendulumStoppingEnv, got GoalkeeperEnv"):
+        PendulumOracle().reset(GoalkeeperEnv())
+
+
+def test_an_expert_checks_the_observation_shape_of_its_task() -> None:
+    env = GoalkeeperEnv()
+    observation, _ = env.reset(seed=0)
+    oracle = GoalkeeperOracle()
+    assert 0 <= oracle.act(env, observation) < 3  # binds to the new environment on first use
+    with pytest.raises(ValueError, match=r"expected a GoalkeeperEnv observation of shape \(6,\), got shape \(5,\)"):
+        oracle.act(env, observation[:5])
+
+
+def test_pendulum_observation_layout_follows_the_moved_axes() -> None:
+    assert pendulum_observation_names(("x",)) == ("ee_x", "ball_x", "ball_z", "ee_vx", "ball_vx", "ball_vz")
+    assert PendulumStopping2DEnv.observation_names[:5] == ("ee_x", "ee_y", "ball_x", "ball_y", "ball_z")
+    assert pendulum_observation_units(("x", "y")) == ("m",) * 5 + ("m/s",) * 5
