@@ -3,13 +3,16 @@
 `RobotTaskConfig` holds what every task shares (decision rate, physics step,
 move size, episode length, the end-effector servo), `TableTopConfig` adds the
 table of the tasks seen from above; each task adds its geometry,
-randomisation and success thresholds. Single fields are checked with the
-project's shared range checks (`common.checks`); tuples, (low, high) ranges
-and relations between fields with the local helpers below. Derived values (frame skip,
-episode steps, servo gains, target pose...) are properties. Environments take
-a config object and/or its fields as keyword arguments (`build_config`);
+randomisation and success thresholds. Derived values (frame skip, episode
+steps, servo gains, target pose...) are properties. Environments take a
+config object and/or its fields as keyword arguments (`build_config`);
 sequences given for tuple fields (e.g. lists from a JSON file) are stored as
 tuples of floats, so configs stay hashable.
+
+Single numbers are checked with the project's shared range checks
+(`common.checks`: "X.field must be > 0, got ..."); tuples, (low, high) ranges
+and relations between fields, which those do not cover, with the local
+helpers below.
 """
 
 from __future__ import annotations
