@@ -65,6 +65,34 @@ def _add_simulate(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--store", type=Path, help="study store to add the runs to (default: OUT/runs.sqlite)")
     parser.add_argument("--workers", type=_positive_int, help="local worker processes (default: all cores)")
     parser.add_argument("--ray-address", help="run on a Ray cluster at this address ('local' starts one)")
+    parser.add_argument(
+        "--store-steps",
+        action="store_true",
+        help="keep every step in the study store, as a person's session (one process; no episodes.csv)",
+    )
+
+
+def _store_steps(path: Path, specs) -> int:
+    import time
+
+    from experiments.records import open_or_create_store, run_into_store
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open_or_create_store(path) as store:
+        for spec in specs:
+            session_id = run_into_store(store, spec, wall_time=time.time)
+            if session_id is None:
+                print(f"seed {spec.seed}: already in the store")
+                continue
+            episodes = store.episodes(session_id)
+            teaching = [round(e.episode_return, 1) for e in episodes if not e.evaluation]
+            evaluation = [round(e.episode_return, 1) for e in episodes if e.evaluation]
+            steps = len(store.steps(session_id))
+            print(
+                f"seed {spec.seed}: session {session_id}, {steps} steps, teaching returns {teaching}, evaluation {evaluation}"
+            )
+    print(f"study store: {path}")
+    return 0
 
 
 def _store_results(path: Path, results) -> None:
@@ -104,6 +132,8 @@ def _run_simulate(args: argparse.Namespace) -> int:
         )
         for seed in range(args.seeds)
     ]
+    if args.store_steps:
+        return _store_steps(args.store or args.out / "runs.sqlite", specs)
     results = run_sweep(specs, args.out, workers=args.workers, ray_address=args.ray_address)
     frame = pd.DataFrame([e for r in results for e in r.episodes], columns=list(EPISODE_COLUMNS))
     args.out.mkdir(parents=True, exist_ok=True)

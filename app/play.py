@@ -15,15 +15,14 @@ from pathlib import Path
 from typing import Any
 
 from app.clock import WallTime
+from app.flow import SessionFlow
 from app.live.teaching import LiveSession
 from app.locations import PLAY_STORE, known_names
-from app.priority import lower_background_threads
-from app.scenes.base import Scene, SceneContext
+from app.scenes.base import Scene
 from app.scenes.pages import MessageScene
 from app.scenes.teaching import TeachingScene
 from app.settings import AppSettings
-from data import EventRecord, SessionRecord, StudyStore, UnknownRecordError
-from session import StoreRecorder, TeachingPlan
+from data import SessionRecord, StudyStore, UnknownRecordError
 from study_protocol import check_config, default_config
 from tasks import Task
 
@@ -48,7 +47,7 @@ def open_play_store(path: Path, task: Task, *, app_metadata: dict[str, str]) -> 
     return StudyStore.create(path, config, metadata=app_metadata)
 
 
-class PlayFlow:
+class PlayFlow(SessionFlow):
     """A single free teaching session, then its summary."""
 
     def __init__(
@@ -61,13 +60,8 @@ class PlayFlow:
         *,
         wall_time: WallTime,
     ) -> None:
-        self.store = store
-        self.task = task
-        self.settings = settings
+        super().__init__(store, task, settings, ctx_parts, wall_time=wall_time)
         self.request = request
-        self.wall_time = wall_time
-        self.ctx = SceneContext(journal=self.log, wall_time=wall_time, **ctx_parts)
-        self.session_id: int | None = None
         self.session: LiveSession | None = None
         """The teaching session, once started."""
         try:
@@ -76,22 +70,10 @@ class PlayFlow:
             self.participant_id = store.add_participant(request.participant_id, wall_time=wall_time()).participant_id
 
     def first_scene(self) -> Scene:
-        live = self.settings.live
-        rate = live.decision_rate_hz or self.task.decision_rate_hz
-        plan = TeachingPlan(
-            task=self.task,
-            condition=self.request.condition,
-            seed=self.request.seed,
-            decision_rate_hz=rate,
-            minutes=self.request.minutes,
-            evaluation_episodes=live.evaluation_episodes,
-            evaluation_max_steps=live.evaluation_max_steps,
-            episode_pause_s=live.episode_pause_s,
-            max_catch_up=live.catch_up(rate, self.settings.display.fps, self.settings.run.time_scale),
-            learner_settings=live.learner_settings,
-            blocking_waits=self.settings.run.clock == "stepped",
-        )
-        self.session_id = self.store.start_session(
+        rate = self.settings.live.decision_rate_hz or self.task.decision_rate_hz
+        request = self.request
+        plan = self.teaching_plan(request.condition, request.seed, request.minutes, rate)
+        session_id = self.store.start_session(
             SessionRecord(
                 participant_id=self.participant_id,
                 kind="teaching",
@@ -102,14 +84,11 @@ class PlayFlow:
                 settings={"mode": "play", **plan.record()},
             )
         )
-        recorder = StoreRecorder(
-            self.store, self.session_id, self.participant_id, self.wall_time, store_observations=live.store_observations
+        scene = self.teaching_scene(
+            plan, session_id, f"Free teaching: {plan.condition} on {self.task.name}", free_play=True
         )
-        title = f"Free teaching: {plan.condition} on {self.task.name}"
-        self.session = LiveSession(plan, recorder, background_started=lower_background_threads)
-        return TeachingScene(
-            self.ctx, self.session, title=title, free_play=True, feedback_flash_s=live.feedback_flash_s
-        )
+        self.session = scene.session
+        return scene
 
     def next_scene(self, finished: Scene) -> Scene | None:
         finished.exit("done")
@@ -127,17 +106,6 @@ class PlayFlow:
             )
             return MessageScene(self.ctx, "Session finished", body, name="play-summary")
         return None
-
-    def log(self, kind: str, payload: Mapping[str, Any]) -> None:
-        self.store.log_event(
-            EventRecord(
-                kind,
-                self.wall_time(),
-                participant_id=self.participant_id,
-                session_id=self.session_id,
-                payload=dict(payload),
-            )
-        )
 
     def close_detail(self, scene: Scene) -> str:
         return "The session recorded so far is kept (closed as interrupted)."

@@ -19,10 +19,9 @@ from typing import Any
 
 from app.clock import WallTime
 from app.errors import SetupError
+from app.flow import SessionFlow
 from app.live.practice import PracticePlan, PracticeSession
-from app.live.teaching import LiveSession
-from app.priority import lower_background_threads
-from app.scenes.base import Outcome, Scene, SceneContext
+from app.scenes.base import Outcome, Scene
 from app.scenes.breaks import BreakScene
 from app.scenes.consent import ConsentScene
 from app.scenes.instructions import InstructionsScene
@@ -31,12 +30,10 @@ from app.scenes.practice import PracticeScene
 from app.scenes.questionnaire import QuestionnaireScene
 from app.scenes.setup import ParticipantLine, SetupScene
 from app.scenes.summary import ParticipantPreview, SummaryScene
-from app.scenes.teaching import TeachingScene
 from app.settings import AppSettings
 from app.texts import DEFAULT_CONSENT
-from data import EventRecord, StudyStore, UnknownRecordError
+from data import StudyStore, UnknownRecordError
 from questionnaires import builtin_instrument
-from session import StoreRecorder, TeachingPlan
 from study_protocol import (
     AllocationTable,
     Phase,
@@ -178,7 +175,7 @@ def preview_participant(
     )
 
 
-class StudyFlow:
+class StudyFlow(SessionFlow):
     """Scenes of the user study, driven by the store's record of the participant's progress."""
 
     def __init__(
@@ -192,16 +189,10 @@ class StudyFlow:
         *,
         wall_time: WallTime,
     ) -> None:
-        self.store = store
-        self.config = config
-        self.task = task
-        self.settings = settings
-        self.request = request
-        self.wall_time = wall_time
-        self.ctx = SceneContext(journal=self.log, wall_time=wall_time, **ctx_parts)
-        self.participant_id: str | None = None
         self.phase: Phase | None = None
-        self.session_id: int | None = None
+        super().__init__(store, task, settings, ctx_parts, wall_time=wall_time)
+        self.config = config
+        self.request = request
         self._pending_new: str | None = None
         self._shown_setup = False
 
@@ -247,17 +238,8 @@ class StudyFlow:
             return self._withdrawn_scene()
         return self._phase_scene()
 
-    def log(self, kind: str, payload: Mapping[str, Any]) -> None:
-        extra = {"phase_id": self.phase.id} if self.phase is not None else {}
-        self.store.log_event(
-            EventRecord(
-                kind,
-                self.wall_time(),
-                participant_id=self.participant_id,
-                session_id=self.session_id,
-                payload={**extra, **payload},
-            )
-        )
+    def _event_extra(self) -> dict[str, Any]:
+        return {"phase_id": self.phase.id} if self.phase is not None else {}
 
     def close_detail(self, scene: Scene) -> str:
         if self.participant_id is None or self.phase is None:
@@ -355,19 +337,7 @@ class StudyFlow:
         return live or self.config.decision_rate_hz or self.task.decision_rate_hz
 
     def _catch_up(self) -> int:
-        run = self.settings.run
-        return self.settings.live.catch_up(self._decision_rate(), self.settings.display.fps, run.time_scale)
-
-    def _recorder(self, session_id: int) -> StoreRecorder:
-        assert self.participant_id is not None
-        self.session_id = session_id
-        return StoreRecorder(
-            self.store,
-            session_id,
-            self.participant_id,
-            self.wall_time,
-            store_observations=self.settings.live.store_observations,
-        )
+        return self.catch_up(self._decision_rate())
 
     def _practice_scene(self, phase: Phase) -> Scene:
         plan = PracticePlan(
@@ -381,29 +351,14 @@ class StudyFlow:
         session_id = self.store.start_phase_session(
             self.participant_id, phase.id, wall_time=self.wall_time(), settings=plan.record()
         )
-        return PracticeScene(self.ctx, PracticeSession(plan, self._recorder(session_id)))
+        return PracticeScene(self.ctx, PracticeSession(plan, self.recorder(session_id)))
 
     def _teaching_scene(self, phase: Phase) -> Scene:
-        live = self.settings.live
-        plan = TeachingPlan(
-            task=self.task,
-            condition=phase.condition,
-            seed=phase.seed or 0,
-            decision_rate_hz=self._decision_rate(),
-            minutes=phase.minutes,
-            evaluation_episodes=live.evaluation_episodes,
-            evaluation_max_steps=live.evaluation_max_steps,
-            episode_pause_s=live.episode_pause_s,
-            max_catch_up=self._catch_up(),
-            learner_settings=live.learner_settings,
-            blocking_waits=self.settings.run.clock == "stepped",
-        )
+        plan = self.teaching_plan(phase.condition, phase.seed or 0, phase.minutes, self._decision_rate())
         session_id = self.store.start_phase_session(
             self.participant_id, phase.id, wall_time=self.wall_time(), settings=plan.record()
         )
-        session = LiveSession(plan, self._recorder(session_id), background_started=lower_background_threads)
-        title = f"Teaching session {phase.position} of {self.config.n_conditions}"
-        return TeachingScene(self.ctx, session, title=title, feedback_flash_s=live.feedback_flash_s)
+        return self.teaching_scene(plan, session_id, f"Teaching session {phase.position} of {self.config.n_conditions}")
 
     def _record_result(self, scene: Scene) -> None:
         """Store what a phase's scene produced and complete the phase (or withdraw the participant)."""

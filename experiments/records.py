@@ -6,6 +6,10 @@ Each run becomes a session of the simulated participant ("sim"), kind
 episodes, then the evaluation episodes flagged ``evaluation``). A run already in
 the store (same run key) is not written again, so a resumed sweep fills in only
 what is missing.
+
+``record_runs`` writes the episode rows of finished runs (``session.EpisodeLog``);
+``run_into_store`` runs a spec with ``session.StoreRecorder`` instead, so the run
+keeps every step, as a person's session does (``icreate simulate --store-steps``).
 """
 
 from __future__ import annotations
@@ -14,9 +18,11 @@ import json
 from collections.abc import Iterable
 from pathlib import Path
 
+from common.vocabulary import EPISODE_COUNT_FIELDS, EpisodeCounts, SessionKind
 from data.records import EpisodeRecord, SessionRecord
 from data.store import StudyStore
-from experiments.run import RunResult
+from experiments.run import RunResult, RunSpec, run_learning
+from session import StoreRecorder, WallTime
 
 SIMULATED_PARTICIPANT = "sim"
 
@@ -31,30 +37,55 @@ def stored_run_keys(store: StudyStore) -> set[str]:
     """The run keys of the simulated sessions already in ``store``."""
     keys = set()
     for session in store.sessions():
-        if session.kind == "simulated" and "run" in session.settings:
+        if session.kind == SessionKind.SIMULATED and "run" in session.settings:
             keys.add(session.settings["run"])
     return keys
 
 
 def episode_record(session_id: int, record: dict) -> EpisodeRecord:
-    """A run's per-episode dict as the store's ``EpisodeRecord``."""
-    return EpisodeRecord(
-        session_id=session_id,
-        episode_index=record["episode"],
-        episode_return=float(record["return"]),
-        length=record["steps"],
-        corrections=record["corrections"],
-        rewards=record["rewards"],
-        punishments=record["punishments"],
-        passive_rewards=record["passive_rewards"],
-        queries_epistemic=record["queries_epistemic"],
-        queries_aleatoric=record["queries_aleatoric"],
-        queries_total=record["queries"],
-        uncertain_ratio_epistemic=float(record["uncertain_epistemic_ratio"]),
-        uncertain_ratio_aleatoric=float(record["uncertain_aleatoric_ratio"]),
-        uncertain_ratio_any=float(record["uncertain_ratio"]),
-        evaluation=not record["teaching"],
+    """A run's per-episode row (``session.EpisodeLog``) as the store's ``EpisodeRecord``."""
+    counts = EpisodeCounts(**{name: record[name] for name in EPISODE_COUNT_FIELDS})
+    return EpisodeRecord.from_counts(
+        session_id, record["episode"], record["return"], counts, evaluation=not record["teaching"]
     )
+
+
+def _simulated_session(spec: RunSpec, settings: dict, wall_time: float) -> SessionRecord:
+    return SessionRecord(
+        SIMULATED_PARTICIPANT,
+        SessionKind.SIMULATED,
+        spec.task,
+        wall_time,
+        condition=spec.method,
+        seed=spec.seed,
+        settings=settings,
+    )
+
+
+def _run_settings(spec: RunSpec) -> dict:
+    spec_dict = RunResult(spec, ()).to_dict()["spec"]
+    return {"run": spec.key, "spec": json.loads(json.dumps(spec_dict))}
+
+
+def run_into_store(
+    store: StudyStore, spec: RunSpec, *, wall_time: WallTime, store_observations: bool = True
+) -> int | None:
+    """Run ``spec`` with every step kept in ``store``, as a person's session is; its session id.
+
+    The session's steps, episodes (summarised from the stored steps) and evaluation
+    episodes are the records a person's teaching session has. A run already stored
+    (same run key) is not run again (None).
+    """
+    store.add_simulated_participant(SIMULATED_PARTICIPANT, exist_ok=True, wall_time=wall_time())
+    if spec.key in stored_run_keys(store):
+        return None
+    session_id = store.start_session(_simulated_session(spec, _run_settings(spec), wall_time()))
+
+    def recorder(_agent) -> StoreRecorder:
+        return StoreRecorder(store, session_id, SIMULATED_PARTICIPANT, wall_time, store_observations=store_observations)
+
+    run_learning(spec, recorder=recorder)
+    return session_id
 
 
 def record_runs(store: StudyStore, results: Iterable[RunResult], *, wall_time: float) -> int:
@@ -66,18 +97,7 @@ def record_runs(store: StudyStore, results: Iterable[RunResult], *, wall_time: f
         spec = result.spec
         if spec.key in done:
             continue
-        settings = {"run": spec.key, "spec": json.loads(json.dumps(result.to_dict()["spec"]))}
-        session_id = store.start_session(
-            SessionRecord(
-                SIMULATED_PARTICIPANT,
-                "simulated",
-                spec.task,
-                wall_time,
-                condition=spec.method,
-                seed=spec.seed,
-                settings=settings,
-            )
-        )
+        session_id = store.start_session(_simulated_session(spec, _run_settings(spec), wall_time))
         for record in result.episodes:
             store.append_episode(episode_record(session_id, record))
         store.end_session(session_id, wall_time=wall_time)

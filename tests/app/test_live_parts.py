@@ -3,9 +3,8 @@
 import pytest
 
 from app.clock import RealTimeClock, SteppedClock
-from app.errors import AppError
 from learner import HOLD_OFF, HOLD_ON, PUNISHMENT, REWARD, UNSURE, Correction
-from session import DecisionTicker, FeedbackGate, feedback_kind
+from session import DecisionTicker, FeedbackGate, SessionError, feedback_kind
 
 
 def kinds(gate, decisions, start=0.0):
@@ -75,9 +74,9 @@ def test_decisions_come_at_the_rate_and_a_stall_runs_at_most_the_catch_up():
     ticker.idle(0.5)
     ticker.restart()
     assert ticker.advance(0.0) == pytest.approx([1.6])
-    with pytest.raises(AppError, match="expected a positive decision rate"):
+    with pytest.raises(SessionError, match="expected a positive decision rate"):
         DecisionTicker(0.0, 1)
-    with pytest.raises(AppError, match="expected a finite dt >= 0 seconds, got -1"):
+    with pytest.raises(SessionError, match="expected a finite dt >= 0 seconds, got -1"):
         ticker.advance(-1)
 
 

@@ -56,11 +56,7 @@ def test_episodes_end_train_in_the_background_and_continue(make_session, line_st
     assert [e.episode_index for e in episodes] == [0, 1, 2]
     assert len(session.summaries) >= 2  # the agent's own summaries agree with the stored episodes
     for summary, episode in zip(session.summaries, episodes, strict=False):
-        assert (summary.steps, summary.queries_epistemic, summary.queries_aleatoric) == (
-            episode.length,
-            episode.queries_epistemic,
-            episode.queries_aleatoric,
-        )
+        assert summary.counts == episode.counts  # one EpisodeCounts, from the agent and from the stored steps
 
 
 def test_presses_between_episodes_are_discarded_and_recorded(make_session, line_store, run_until):

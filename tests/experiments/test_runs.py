@@ -28,7 +28,7 @@ def test_a_run_records_every_episode_with_every_column():
         assert set(EPISODE_COLUMNS) <= set(record)
     teaching = [e for e in result.episodes if e["teaching"]]
     given = sum(e["corrections"] + e["rewards"] + e["punishments"] for e in teaching)
-    assert 0 < given < sum(e["steps"] for e in teaching)
+    assert 0 < given < sum(e["length"] for e in teaching)
 
 
 def test_same_spec_same_result_and_round_trip():
@@ -133,7 +133,7 @@ def test_a_truncated_skiing_episode_is_charged_its_unpassed_gates(monkeypatch):
     monkeypatch.setattr(run_module, "get_task", lambda name: short)
     spec = RunSpec("skiing", "ICREATe", 0, task_teacher("skiing", feedback_episodes=0), 1, FAST, "ski")
     episode = run_learning(spec).episodes[0]
-    assert episode["steps"] == 20
+    assert episode["length"] == 20
     # 20 decisions of the game clock (a few points each) plus 20 unpassed gates x -500
     assert -10_000 - 20 * 40 < episode["return"] < -10_000
 

@@ -288,12 +288,12 @@ def test_end_episode_summary_counts():
     feedback = {1: Correction(0), 2: REWARD, 3: PUNISHMENT, 4: PUNISHMENT}
     for i in range(25):
         agent.step(obs, feedback.get(i), now=i * 0.1)
-    summary = agent.end_episode()
-    assert (summary.steps, summary.corrections, summary.rewards, summary.punishments) == (25, 1, 1, 2)
+    counts = agent.end_episode().counts
+    assert (counts.length, counts.corrections, counts.rewards, counts.punishments) == (25, 1, 1, 2)
     # silence from step 5 (0.5 s): rewarded from 0.5 + 1.328 -> step 19 (1.9 s) to 24
-    assert summary.passive_rewards == 6
-    assert summary.queries == summary.queries_epistemic == 25
-    assert summary.uncertain_epistemic_ratio == 1.0
+    assert counts.passive_rewards == 6
+    assert counts.queries_total == counts.queries_epistemic == 25
+    assert counts.uncertain_ratio_epistemic == 1.0
     assert agent.episode == 1 and agent.t == 0
 
 

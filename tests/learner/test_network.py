@@ -167,12 +167,15 @@ def test_training_the_fused_ensemble_equals_training_a_plain_loop_of_heads():
         plain_opt.zero_grad()
         plain.backward()
         plain_opt.step()
-    torch.testing.assert_close(net.trunk[0].weight, trunk.weight, rtol=1e-4, atol=1e-5)
+    # float32 sums run in a CPU-dependent order (seen: exact to 1e-5 on one machine, 4e-5 apart on another);
+    # Adam's normalised steps carry such 1e-7 gradient differences into the weights, which move by ~0.2 here
+    tolerance = {"rtol": 1e-4, "atol": 1e-4}
+    torch.testing.assert_close(net.trunk[0].weight, trunk.weight, **tolerance)
     for k in range(5):
         linears = [m for m in heads[k] if isinstance(m, nn.Linear)]
         for (weight, bias), linear in zip(net.head_layers(k), linears, strict=True):
-            torch.testing.assert_close(weight, linear.weight.T, rtol=1e-4, atol=1e-5)
-            torch.testing.assert_close(bias, linear.bias, rtol=1e-4, atol=1e-5)
+            torch.testing.assert_close(weight, linear.weight.T, **tolerance)
+            torch.testing.assert_close(bias, linear.bias, **tolerance)
     for group in net.head_groups:  # every padded entry is still exactly zero
         for i, weight in enumerate(group.weights):
             for g, widths in enumerate(group.widths):

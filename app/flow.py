@@ -1,0 +1,102 @@
+"""What the study flow and the free-play flow share: the store, the scene context, and how a teaching screen is built.
+
+Both flows turn the app's settings into a ``session.TeachingPlan`` the same way
+(the decision rate, the catch-up, the evaluation, the learner settings, stepped
+clocks waiting for background work) and a teaching screen around a
+``LiveSession`` whose steps go to the store through a ``session.StoreRecorder``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from app.live.teaching import LiveSession
+from app.priority import lower_background_threads
+from app.scenes.base import SceneContext
+from app.scenes.teaching import TeachingScene
+from app.settings import AppSettings
+from data import EventRecord, StudyStore
+from session import StoreRecorder, TeachingPlan, WallTime
+from tasks import Task
+
+
+class SessionFlow:
+    """The part of a flow that stores sessions and builds teaching screens."""
+
+    def __init__(
+        self,
+        store: StudyStore,
+        task: Task,
+        settings: AppSettings,
+        ctx_parts: Mapping[str, Any],
+        *,
+        wall_time: WallTime,
+    ) -> None:
+        self.store = store
+        self.task = task
+        self.settings = settings
+        self.wall_time = wall_time
+        self.ctx = SceneContext(journal=self.log, wall_time=wall_time, **ctx_parts)
+        self.participant_id: str | None = None
+        self.session_id: int | None = None
+
+    def _event_extra(self) -> dict[str, Any]:
+        """Fields every event of this flow carries besides the payload."""
+        return {}
+
+    def log(self, kind: str, payload: Mapping[str, Any]) -> None:
+        """An event of the current participant and session."""
+        self.store.log_event(
+            EventRecord(
+                kind,
+                self.wall_time(),
+                participant_id=self.participant_id,
+                session_id=self.session_id,
+                payload={**self._event_extra(), **payload},
+            )
+        )
+
+    def catch_up(self, decision_rate_hz: float) -> int:
+        """Decisions a frame may run at ``decision_rate_hz`` (``LiveSettings.catch_up``)."""
+        run = self.settings.run
+        return self.settings.live.catch_up(decision_rate_hz, self.settings.display.fps, run.time_scale)
+
+    def teaching_plan(self, condition: str, seed: int, minutes: float | None, decision_rate_hz: float) -> TeachingPlan:
+        """The plan of a teaching session under the app's settings."""
+        live = self.settings.live
+        return TeachingPlan(
+            task=self.task,
+            condition=condition,
+            seed=seed,
+            decision_rate_hz=decision_rate_hz,
+            minutes=minutes,
+            evaluation_episodes=live.evaluation_episodes,
+            evaluation_max_steps=live.evaluation_max_steps,
+            episode_pause_s=live.episode_pause_s,
+            max_catch_up=self.catch_up(decision_rate_hz),
+            learner_settings=live.learner_settings,
+            blocking_waits=self.settings.run.clock == "stepped",
+        )
+
+    def recorder(self, session_id: int) -> StoreRecorder:
+        """The recorder of a stored session of the current participant (it becomes the current session)."""
+        if self.participant_id is None:
+            raise RuntimeError("a session's recorder needs a participant")
+        self.session_id = session_id
+        return StoreRecorder(
+            self.store,
+            session_id,
+            self.participant_id,
+            self.wall_time,
+            store_observations=self.settings.live.store_observations,
+        )
+
+    def teaching_scene(
+        self, plan: TeachingPlan, session_id: int, title: str, *, free_play: bool = False
+    ) -> TeachingScene:
+        """The teaching screen of a stored session run by ``plan``."""
+        session = LiveSession(plan, self.recorder(session_id), background_started=lower_background_threads)
+        return TeachingScene(
+            self.ctx, session, title=title, free_play=free_play, feedback_flash_s=self.settings.live.feedback_flash_s
+        )
