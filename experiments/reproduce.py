@@ -275,7 +275,9 @@ def reproduce_fig7(
     axis.set_ylim(-0.05, 1.05)
     axis.grid(alpha=0.3)
     axis.legend()
-    axis.set_title(f"ICREATe on the MuJoCo robot tasks, expert simulated teacher ({seeds} seed{'s' if seeds > 1 else ''})")
+    axis.set_title(
+        f"ICREATe on the MuJoCo robot tasks, expert simulated teacher ({seeds} seed{'s' if seeds > 1 else ''})"
+    )
     figure.tight_layout()
     path = Path(out_dir) / "fig7.png"
     figure.savefig(path, dpi=120)

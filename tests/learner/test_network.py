@@ -102,7 +102,9 @@ def test_hand_written_gradients_equal_autograd_of_the_per_head_losses(model, sha
             reference = reference + nn.functional.mse_loss(chosen, targets[k])
     reference_grads = torch.autograd.grad(reference, net.policy_parameters)
 
-    torch.testing.assert_close(ensemble_loss(outputs, actions_t, targets, model), reference.detach(), rtol=1e-5, atol=1e-6)
+    torch.testing.assert_close(
+        ensemble_loss(outputs, actions_t, targets, model), reference.detach(), rtol=1e-5, atol=1e-6
+    )
     assert len(fused_grads) == len(net.policy_parameters)
     for a, b in zip(fused_grads, reference_grads, strict=True):
         torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-6)
@@ -152,7 +154,9 @@ def test_training_the_fused_ensemble_equals_training_a_plain_loop_of_heads():
     net = _net((4,), n_actions=2, prior_scale=0.0)
     trunk, heads = _plain_heads(net)
     fused_opt = StackedAdam(net.policy_parameters, lr=1e-2, weight_decay=1e-2)
-    plain_opt = torch.optim.Adam([*trunk.parameters(), *(p for h in heads for p in h.parameters())], lr=1e-2, weight_decay=1e-2)
+    plain_opt = torch.optim.Adam(
+        [*trunk.parameters(), *(p for h in heads for p in h.parameters())], lr=1e-2, weight_decay=1e-2
+    )
     rng = np.random.default_rng(2)
     data = torch.from_numpy(rng.normal(size=(200, 4)).astype(np.float32))
     labels_all = torch.from_numpy(feedback_labels(rng.integers(0, 2, 200), rng.choice([-1, 1], 200), 2))
