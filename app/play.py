@@ -22,6 +22,7 @@ from app.scenes.base import Scene
 from app.scenes.pages import MessageScene
 from app.scenes.teaching import TeachingScene
 from app.settings import AppSettings
+from common.vocabulary import SessionKind
 from data import SessionRecord, StudyStore, UnknownRecordError
 from study_protocol import check_config, default_config
 from tasks import Task
@@ -76,7 +77,7 @@ class PlayFlow(SessionFlow):
         session_id = self.store.start_session(
             SessionRecord(
                 participant_id=self.participant_id,
-                kind="teaching",
+                kind=SessionKind.TEACHING,
                 task=self.task.name,
                 started_wall=self.wall_time(),
                 condition=plan.condition,

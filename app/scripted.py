@@ -42,6 +42,7 @@ from app.scenes.setup import SetupScene
 from app.scenes.summary import SummaryScene
 from app.scenes.teaching import TeachingScene
 from app.settings import KeyBindings, ScriptSettings
+from common.vocabulary import FeedbackKind
 from learner import Correction, Evaluation, Feedback, Hold
 from questionnaires import TickScaleResponse
 from session import ScriptedTeacher
@@ -210,22 +211,22 @@ class ScriptedParticipant:
     def _press_feedback(self, value: Feedback, now: float, counts: Counter) -> list[pygame.event.Event]:
         """Tap the key of one feedback value, counted and noted (nothing for an action without a key)."""
         if isinstance(value, Hold):
-            counts["hold"] += 1
+            counts[FeedbackKind.HOLD] += 1
             self._note(now, "hold on" if value.active else "hold off")
             return tap(self.keys.hold)
         if isinstance(value, Correction):
             key = self._action_keys.get(value.action)
             if key is None:
                 return []
-            counts["correction"] += 1
+            counts[FeedbackKind.CORRECTION] += 1
             self._note(now, f"correct {self.task.action_names[value.action]}")
             return tap(key)
         if isinstance(value, Evaluation):
             good = value.h > 0
-            counts["reward" if good else "punishment"] += 1
+            counts[FeedbackKind.REWARD if good else FeedbackKind.PUNISHMENT] += 1
             self._note(now, "reward" if good else "punish")
             return tap(self.keys.reward if good else self.keys.punish)
-        counts["unsure"] += 1
+        counts[FeedbackKind.UNSURE] += 1
         self._note(now, "unsure")
         return tap(self.keys.unsure)
 

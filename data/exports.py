@@ -28,6 +28,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from common.vocabulary import SessionStatus
 from data.store import StudyStore
 from questionnaires import UnknownInstrumentError, builtin_instrument, score
 
@@ -71,7 +72,7 @@ def _chosen_sessions(store: StudyStore) -> pd.DataFrame:
     )
     if sessions.empty:
         return pd.DataFrame(columns=["participant_id", "condition", "session_id", "session_status", "session_attempts"])
-    sessions["completed"] = sessions["session_status"] == "completed"
+    sessions["completed"] = sessions["session_status"] == SessionStatus.COMPLETED
     attempts = sessions.groupby(["participant_id", "condition"]).size().rename("session_attempts")
     chosen = (
         sessions.sort_values(["completed", "session_id"])

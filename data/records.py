@@ -219,12 +219,12 @@ class StepRecord:
 def _check_feedback_label(kind: str | None, label: Any) -> None:
     expected = {
         None: (None,),
-        "unsure": (None,),
-        "reward": (1,),
-        "punishment": (-1,),
-        "hold": (0, 1),
+        FeedbackKind.UNSURE: (None,),
+        FeedbackKind.REWARD: (1,),
+        FeedbackKind.PUNISHMENT: (-1,),
+        FeedbackKind.HOLD: (0, 1),
     }
-    if kind == "correction":
+    if kind == FeedbackKind.CORRECTION:
         _check_int("StepRecord", "feedback_label", label, None)
         return
     allowed = expected[kind]
@@ -385,7 +385,7 @@ class ParticipantRecord:
     """0-based registration index of a human participant (selects the order); None for simulated."""
     order_id: int | None = None
     practice_seed: int | None = None
-    status: str = "active"
+    status: str = ParticipantStatus.ACTIVE
     """'active', 'withdrawn' or 'finished'."""
 
     def __post_init__(self) -> None:
@@ -416,7 +416,7 @@ class SessionRecord:
     """JSON object with anything else needed to reproduce the run (teacher model, decision rate...)."""
     session_id: int | None = None
     """Assigned by the store."""
-    status: str = "running"
+    status: str = SessionStatus.RUNNING
     ended_wall: float | None = None
 
     def __post_init__(self) -> None:
@@ -425,7 +425,7 @@ class SessionRecord:
         _check_choice(name, "kind", self.kind, SESSION_KINDS)
         _check_text(name, "task", self.task)
         _check_float(name, "started_wall", self.started_wall)
-        _check_text(name, "condition", self.condition, optional=self.kind == "practice")
+        _check_text(name, "condition", self.condition, optional=self.kind == SessionKind.PRACTICE)
         if self.seed is not None:
             _check_int(name, "seed", self.seed)
         _check_int(name, "attempt", self.attempt, 1)

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from app.live.game import GameEnvironment
+from common.vocabulary import SessionStatus
 from session import DecisionTicker, SessionLength, StoreRecorder
 from tasks import Task
 
@@ -143,7 +144,7 @@ class PracticeSession:
                 self.returns.append(self.game.episode_return)
             self.recorder.end_episode(None)
             self.recorder.event("session_end", self.summary(), now=self.time)
-            self.recorder.finish("completed")
+            self.recorder.finish(SessionStatus.COMPLETED)
             self.game.close()
             self.state = PracticeState.FINISHED
         return ran
@@ -167,7 +168,7 @@ class PracticeSession:
         if self.state is PracticeState.RUNNING:
             self.recorder.end_episode(None)
         self.recorder.event("session_interrupted", {"reason": reason, **self.summary()}, now=self.time)
-        self.recorder.finish("interrupted")
+        self.recorder.finish(SessionStatus.INTERRUPTED)
         self.game.close()
         self.state = PracticeState.INTERRUPTED
 

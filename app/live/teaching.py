@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from app.live.game import GameEnvironment
+from common.vocabulary import SessionStatus
 from learner import Agent, EpisodeSummary, StepResult
 from session import (
     DecisionTicker,
@@ -206,7 +207,7 @@ class LiveSession:
         self.recorder.event(
             "session_interrupted", {"reason": reason, "state": str(self.state), **self.summary()}, now=self.time
         )
-        self.recorder.finish("interrupted")
+        self.recorder.finish(SessionStatus.INTERRUPTED)
         self.agent.close()
         self.game.close()
         self.state = SessionState.INTERRUPTED
@@ -301,7 +302,7 @@ class LiveSession:
         for episode in self.evaluation:
             self.recorder.evaluation_episode(episode)
         self.recorder.event("session_end", self.summary(), now=self.time)
-        self.recorder.finish("completed")
+        self.recorder.finish(SessionStatus.COMPLETED)
         self.game.close()
         self.state = SessionState.FINISHED
 

@@ -36,6 +36,7 @@ from app.widgets.button import Button
 from app.widgets.keycaps import action_rows, draw_legend, feedback_rows, key_label
 from app.widgets.smiley import draw_smiley
 from app.widgets.text import draw_line
+from common.vocabulary import FeedbackKind
 from session import Given, feedback_kind
 
 _FEEDBACK_INTENTS = (ActionPressed, RewardPressed, PunishPressed, HoldToggled, UnsurePressed)
@@ -237,16 +238,16 @@ class TeachingScene(GameScene):
 
     def _confirmation_text(self, given: Given) -> tuple[str, tuple[int, int, int]]:
         kind, label = feedback_kind(given.feedback)
-        if kind == "correction":
+        if kind == FeedbackKind.CORRECTION:
             task = self.session.plan.task
             keys = [k for k, a in task.key_map.items() if a == label and not k.startswith("[")]
             shown = f" ({key_label(keys[0])})" if keys else ""
             return f"Correction: {task.action_names[label]}{shown}", theme.ACCENT
         return {
-            "reward": ("Reward: good", theme.GOOD),
-            "punishment": ("Punishment: bad", theme.BAD),
-            "hold": ("Hold on" if label else "Hold off", theme.WARNING),
-            "unsure": ("I don't know", theme.MUTED),
+            FeedbackKind.REWARD: ("Reward: good", theme.GOOD),
+            FeedbackKind.PUNISHMENT: ("Punishment: bad", theme.BAD),
+            FeedbackKind.HOLD: ("Hold on" if label else "Hold off", theme.WARNING),
+            FeedbackKind.UNSURE: ("I don't know", theme.MUTED),
         }[kind]
 
     def screenshot_tags(self) -> tuple[str, ...]:

@@ -18,6 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
+from common.vocabulary import ParticipantKind, SessionKind, SessionStatus
 from data.analysis.measures import OBJECTIVE_COLUMNS
 
 NOT_STARTED = "not started"
@@ -97,7 +98,7 @@ def participant_summary(participants: pd.DataFrame, status: pd.DataFrame, condit
         "not_finished",
         "complete",
     ]
-    humans = participants[participants["kind"] == "human"]
+    humans = participants[participants["kind"] == ParticipantKind.HUMAN]
     rows = []
     for person in humans.itertuples(index=False):
         mine = status[status["participant_id"] == person.participant_id].sort_values("position")
@@ -112,7 +113,7 @@ def participant_summary(participants: pd.DataFrame, status: pd.DataFrame, condit
                 others.append(f"{condition} (not assigned)")
                 continue
             row = mine.loc[condition]
-            if row["session_status"] != "completed":
+            if row["session_status"] != SessionStatus.COMPLETED:
                 others.append(f"{condition} (session {row['session_status']})")
             elif row["questionnaires_missing"]:
                 others.append(f"{condition} (questionnaires missing: {row['questionnaires_missing']})")
@@ -148,7 +149,7 @@ def exclusions(
     rows: list[dict[str, object]] = []
     kinds = dict(zip(participants["participant_id"], participants["kind"], strict=True))
     for pid, kind in kinds.items():
-        if kind == "simulated":
+        if kind == ParticipantKind.SIMULATED:
             n = int((sessions["participant_id"] == pid).sum())
             rows.append(
                 {
@@ -158,7 +159,7 @@ def exclusions(
                     "reason": "simulated-teacher runs are not part of the user study",
                 }
             )
-    human_sessions = sessions[sessions["participant_id"].map(kinds) == "human"]
+    human_sessions = sessions[sessions["participant_id"].map(kinds) == ParticipantKind.HUMAN]
     practice = human_sessions[human_sessions["kind"] == "practice"]
     if not practice.empty:
         rows.append(
@@ -171,7 +172,7 @@ def exclusions(
         )
     chosen = scores.dropna(subset=["session_id"]).set_index(["participant_id", "condition"])
     chosen_ids = set(int(s) for s in chosen["session_id"])
-    for session in human_sessions[human_sessions["kind"] == "teaching"].itertuples(index=False):
+    for session in human_sessions[human_sessions["kind"] == SessionKind.TEACHING].itertuples(index=False):
         if int(session.session_id) in chosen_ids:
             continue
         key = (session.participant_id, session.condition)
@@ -187,7 +188,7 @@ def exclusions(
             }
         )
     for row in chosen.reset_index().itertuples(index=False):
-        if row.session_status != "completed":
+        if row.session_status != SessionStatus.COMPLETED:
             rows.append(
                 {
                     "participant_id": row.participant_id,
@@ -225,7 +226,7 @@ def apply_exclusions(scores: pd.DataFrame) -> pd.DataFrame:
     Count columns become floats (NaN marks a missing value).
     """
     table = scores.copy()
-    incomplete = table["session_status"].notna() & (table["session_status"] != "completed")
+    incomplete = table["session_status"].notna() & (table["session_status"] != SessionStatus.COMPLETED)
     for column in SESSION_COUNT_COLUMNS:
         if column in table.columns:
             values = pd.to_numeric(table[column], errors="coerce").astype(float)
@@ -237,7 +238,7 @@ def apply_exclusions(scores: pd.DataFrame) -> pd.DataFrame:
 
 def analysed_sessions(measures: pd.DataFrame) -> pd.DataFrame:
     """The completed teaching sessions behind the measures: session_id, participant_id, condition, position."""
-    used = measures[measures["session_status"] == "completed"].dropna(subset=["session_id"])
+    used = measures[measures["session_status"] == SessionStatus.COMPLETED].dropna(subset=["session_id"])
     frame = used[["session_id", "participant_id", "condition", "position"]].copy()
     frame["session_id"] = frame["session_id"].astype(int)
     return frame.reset_index(drop=True)

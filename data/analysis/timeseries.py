@@ -27,6 +27,7 @@ import math
 import numpy as np
 import pandas as pd
 
+from common.vocabulary import FeedbackKind
 from data.analysis.errors import AnalysisError
 
 UNCERTAINTY_SERIES = {
@@ -111,9 +112,9 @@ def feedback_rate_by_session(steps: pd.DataFrame, sessions: pd.DataFrame, bin_se
     if steps.empty:
         return pd.DataFrame(columns=SESSION_COLUMNS)
     timed = _timed_steps(steps, bin_seconds)
-    timed["corrections"] = timed["feedback_kind"] == "correction"
-    timed["rewards"] = timed["feedback_kind"] == "reward"
-    timed["punishments"] = timed["feedback_kind"] == "punishment"
+    timed["corrections"] = timed["feedback_kind"] == FeedbackKind.CORRECTION
+    timed["rewards"] = timed["feedback_kind"] == FeedbackKind.REWARD
+    timed["punishments"] = timed["feedback_kind"] == FeedbackKind.PUNISHMENT
     timed["passive_rewards"] = timed["passive"].astype(bool)
     timed["queries"] = timed["query"].astype(bool)
     counts = timed.groupby(["session_id", "bin"])[list(FEEDBACK_SERIES)].sum()
