@@ -1,7 +1,8 @@
 """Study configuration, counterbalanced condition orders, the phase plan and resuming.
 
-Pure logic only (no files except the configuration, no clock, no store): the
-``data`` package records what happens, and the app renders ``Progress.current``.
+Pure logic only (no files except the configuration, no clock, no store). The phase
+rules live in ``progress``; ``data.ledger`` applies them to what the study store
+recorded, and the app renders ``Progress.current``.
 """
 
 from study_protocol.config import (
@@ -46,7 +47,19 @@ from study_protocol.participants import (
     validate_participant_id,
 )
 from study_protocol.phases import Phase, PhaseKind, find_phase, phase_plan
-from study_protocol.progress import Progress, advance, resume_point, start_progress, withdraw
+from study_protocol.progress import (
+    SESSION_PHASE_KINDS,
+    Progress,
+    advance,
+    begin,
+    require_begun,
+    require_current,
+    require_questionnaire_phase,
+    require_session_phase,
+    resume_point,
+    start_progress,
+    withdraw,
+)
 
 __all__ = [
     "DEFAULT_CONDITIONS",
@@ -54,6 +67,7 @@ __all__ = [
     "DEFAULT_TASKS",
     "PAPER_CONDITIONS",
     "PARTICIPANT_ID_RULE",
+    "SESSION_PHASE_KINDS",
     "AllocationTable",
     "ConfigError",
     "DuplicateParticipantError",
@@ -67,6 +81,7 @@ __all__ = [
     "StudyConfig",
     "advance",
     "balanced_latin_square",
+    "begin",
     "carryover_counts",
     "check_config",
     "check_new_participant_id",
@@ -82,6 +97,10 @@ __all__ = [
     "phase_plan",
     "position_counts",
     "practice_seed",
+    "require_begun",
+    "require_current",
+    "require_questionnaire_phase",
+    "require_session_phase",
     "resume_point",
     "session_seed",
     "start_progress",

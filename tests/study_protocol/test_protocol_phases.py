@@ -1,4 +1,4 @@
-"""The phase plan as data and the progress state machine (advance, resume, withdraw)."""
+"""The phase plan as data and the progress state machine (begin, advance, resume, withdraw, what a phase allows)."""
 
 from dataclasses import replace
 
@@ -9,10 +9,15 @@ from study_protocol import (
     PhaseKind,
     Progress,
     advance,
+    begin,
     default_config,
     find_phase,
     participant_schedule,
     phase_plan,
+    require_begun,
+    require_current,
+    require_questionnaire_phase,
+    require_session_phase,
     resume_point,
     start_progress,
     withdraw,
@@ -106,6 +111,9 @@ def test_resume_continues_at_the_start_of_the_interrupted_phase_and_flags_the_re
     assert resume_point(PLAN, []) == Progress(PLAN)
     assert resume_point(PLAN, [p.id for p in PLAN]).finished
     assert resume_point(PLAN, ["consent"], withdrawn=True).finished
+    # one id per attempt: the current phase's attempts are counted
+    twice = resume_point(PLAN, ["consent"], started=["consent", "instructions", "instructions"])
+    assert (twice.current.id, twice.attempts, twice.redoing) == ("instructions", 2, True)
 
 
 def test_resume_refuses_a_history_that_does_not_fit_the_plan():
@@ -118,3 +126,73 @@ def test_resume_refuses_a_history_that_does_not_fit_the_plan():
 def test_plans_must_have_unique_phase_ids():
     with pytest.raises(PhaseError, match="expected unique phase ids"):
         start_progress(PLAN + PLAN[:1])
+
+
+def test_beginning_counts_attempts_and_a_second_begin_is_a_redo():
+    state = start_progress(PLAN)
+    assert (state.attempts, state.redoing) == (0, False)
+    once = begin(state, "consent")
+    assert (once.current.id, once.attempts, once.redoing) == ("consent", 1, True)
+    twice = begin(once, "consent")
+    assert twice.attempts == 2 and twice.completed == 0
+    after = advance(twice, "consent")
+    assert (after.current.id, after.attempts, after.redoing) == ("instructions", 0, False)
+    assert withdraw(twice).attempts == 0
+
+
+def test_only_the_current_phase_can_be_acted_on_and_the_error_says_why():
+    state = advance(begin(start_progress(PLAN), "consent"), "consent")
+    with pytest.raises(PhaseError, match="^cannot begin 'practice': the current phase is 'instructions'$"):
+        begin(state, "practice")
+    with pytest.raises(PhaseError, match="^cannot begin 'consent': it is completed already and is never redone$"):
+        begin(state, "consent")
+    with pytest.raises(PhaseError, match="^phase 'session-9-PL' is not part of this participant's plan$"):
+        require_current(state, "session-9-PL", "begin")
+    with pytest.raises(PhaseError, match="^cannot complete 'instructions': participant 'P7' withdrew$"):
+        require_current(withdraw(state), "instructions", "complete", who="participant 'P7'")
+    done = resume_point(PLAN, [p.id for p in PLAN])
+    with pytest.raises(PhaseError, match="^cannot begin 'end': it is completed already and is never redone$"):
+        begin(done, "end")
+    assert require_current(state, "instructions", "begin") == find_phase(PLAN, "instructions")
+
+
+def test_a_phase_must_be_begun_before_it_is_completed_or_used():
+    state = advance(begin(start_progress(PLAN), "consent"), "consent")
+    with pytest.raises(
+        PhaseError, match="^cannot complete 'instructions': it was not begun \\(call begin_phase first\\)$"
+    ):
+        require_begun(state, "instructions", "complete")
+    assert require_begun(begin(state, "instructions"), "instructions", "complete").id == "instructions"
+
+
+def test_sessions_run_only_in_begun_practice_and_teaching_phases():
+    state = resume_point(PLAN, ["consent"], started=["consent", "instructions"])
+    with pytest.raises(
+        PhaseError, match="^phase 'instructions' \\(instructions\\) is not a practice or teaching session$"
+    ):
+        require_session_phase(state, "instructions")
+    practice = resume_point(PLAN, ["consent", "instructions"])
+    with pytest.raises(PhaseError, match="^cannot start a session in 'practice': it was not begun"):
+        require_session_phase(practice, "practice")
+    assert require_session_phase(begin(practice, "practice"), "practice").seed == SCHEDULE.practice_seed
+    done = [p.id for p in PLAN[: PLAN.index(find_phase(PLAN, "session-1-PL"))]]
+    session = begin(resume_point(PLAN, done), "session-1-PL")
+    assert require_session_phase(session, "session-1-PL").condition == "PL"
+
+
+def test_a_questionnaire_phase_takes_its_own_instrument_about_its_own_condition():
+    done = [p.id for p in PLAN[: PLAN.index(find_phase(PLAN, "questionnaire-1-PL-tlx"))]]
+    state = resume_point(PLAN, done)
+    with pytest.raises(
+        PhaseError, match="^cannot answer a questionnaire in 'questionnaire-1-PL-tlx': it was not begun"
+    ):
+        require_questionnaire_phase(state, "questionnaire-1-PL-tlx", "tlx")
+    state = begin(state, "questionnaire-1-PL-tlx")
+    with pytest.raises(PhaseError, match="^phase 'questionnaire-1-PL-tlx' does not administer 'sus'$"):
+        require_questionnaire_phase(state, "questionnaire-1-PL-tlx", "sus")
+    with pytest.raises(PhaseError, match="^phase 'questionnaire-1-PL-tlx' is about 'PL', not 'EQ'$"):
+        require_questionnaire_phase(state, "questionnaire-1-PL-tlx", "tlx", condition="EQ")
+    phase = require_questionnaire_phase(state, "questionnaire-1-PL-tlx", "tlx", condition="PL")
+    assert (phase.instrument, phase.condition, phase.position) == ("tlx", "PL", 1)
+    with pytest.raises(PhaseError, match="^phase 'session-1-PL' does not administer 'tlx'$"):
+        require_questionnaire_phase(resume_point(PLAN, done[:-2], started=["session-1-PL"]), "session-1-PL", "tlx")
