@@ -2,7 +2,8 @@
 
 Forms live as versioned data files in ``questionnaires/instruments``; they are
 loaded into frozen ``Instrument`` values, answers are checked with
-``validate_answers`` and scored with the generic, pure ``score``.
+``validate_answers`` (``check_answers`` keeps the result as ``CheckedAnswers``,
+which the study store trusts) and scored with the generic, pure ``score``.
 """
 
 from questionnaires.errors import (
@@ -33,7 +34,7 @@ from questionnaires.standard import (
     raw_tlx,
     sus_score,
 )
-from questionnaires.validation import answer_problem, validate_answer, validate_answers
+from questionnaires.validation import CheckedAnswers, answer_problem, check_answers, validate_answer, validate_answers
 
 __all__ = [
     "ACCEPTANCE",
@@ -42,6 +43,7 @@ __all__ = [
     "TLX_SCALES",
     "AnswerError",
     "BipolarResponse",
+    "CheckedAnswers",
     "Instrument",
     "InstrumentFileError",
     "InstrumentLibrary",
@@ -56,6 +58,7 @@ __all__ = [
     "acceptance_scores",
     "answer_problem",
     "builtin_instrument",
+    "check_answers",
     "instrument_from_mapping",
     "item_score",
     "load_instrument",

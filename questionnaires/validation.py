@@ -4,11 +4,16 @@ SUS boxes are integers 1-5, TLX ticks multiples of 5 in 0-100, acceptance boxes
 positions 1-5 (left to right, whether or not the item is mirrored). Booleans and
 floats are refused even when they look integral (a 37.0 or True is a coding bug
 upstream, not an answer).
+
+This is the one place answers are checked: ``check_answers`` returns a
+``CheckedAnswers``, which the app's forms hand on and the study store trusts
+without checking again.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
 from numbers import Integral
 
 from questionnaires.errors import AnswerError
@@ -73,3 +78,39 @@ def validate_answers(instrument: Instrument, answers: Answers) -> dict[str, int]
     if problems:
         raise AnswerError(instrument.key, tuple(problems))
     return {item.id: int(mapping[item.id]) for item in instrument.items}  # type: ignore[call-overload]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class CheckedAnswers(Mapping[str, int]):
+    """A completed form whose answers passed ``validate_answers``: item id -> int, in form order.
+
+    Build it with ``check_answers``. It compares equal to a dict of the same
+    answers (it is a read-only mapping).
+    """
+
+    instrument: Instrument = field(repr=False)
+    values: tuple[int, ...]
+    """One value per item of ``instrument``, in form order."""
+
+    def __post_init__(self) -> None:
+        if len(self.values) != len(self.instrument.items):
+            raise AnswerError(
+                self.instrument.key,
+                (("*", f"expected {len(self.instrument.items)} checked values in form order, got {len(self.values)}"),),
+            )
+
+    def __getitem__(self, item_id: str) -> int:
+        if item_id not in self.instrument.item_ids:
+            raise KeyError(item_id)
+        return self.values[self.instrument.item_ids.index(item_id)]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.instrument.item_ids)
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+
+def check_answers(instrument: Instrument, answers: Answers) -> CheckedAnswers:
+    """The answers of a completed form, checked once (``validate_answers``), as ``CheckedAnswers``."""
+    return CheckedAnswers(instrument, tuple(validate_answers(instrument, answers).values()))

@@ -3,7 +3,16 @@
 import numpy as np
 import pytest
 
-from questionnaires import AnswerError, builtin_instrument, score, sus_score, validate_answer, validate_answers
+from questionnaires import (
+    AnswerError,
+    CheckedAnswers,
+    builtin_instrument,
+    check_answers,
+    score,
+    sus_score,
+    validate_answer,
+    validate_answers,
+)
 
 TLX_OK = {
     "mental_demand": 50,
@@ -74,3 +83,17 @@ def test_validated_answers_come_back_as_ints_in_form_order():
 def test_score_validates_before_scoring():
     with pytest.raises(AnswerError):
         score(builtin_instrument("acceptance"), [1] * 8 + [6])
+
+
+def test_checked_answers_keep_the_form_order_and_compare_as_a_mapping():
+    tlx = builtin_instrument("tlx")
+    checked = check_answers(tlx, dict(reversed(list(TLX_OK.items()))))
+    assert isinstance(checked, CheckedAnswers) and checked.instrument is tlx
+    assert list(checked) == list(TLX_OK) and checked.values == tuple(TLX_OK.values())
+    assert checked == TLX_OK and dict(checked) == TLX_OK and checked["effort"] == TLX_OK["effort"]
+    with pytest.raises(KeyError):
+        checked["q1"]
+    with pytest.raises(AnswerError, match="expected a multiple of 5 between 0 and 100, got 37"):
+        check_answers(tlx, {**TLX_OK, "effort": 37})
+    with pytest.raises(AnswerError, match="expected 6 checked values in form order, got 2"):
+        CheckedAnswers(tlx, (5, 10))
