@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from questionnaires import Instrument, Item, validate_answers
+from questionnaires import CheckedAnswers, Instrument, Item, check_answers
 
 
 def paginate(items: Sequence[Item], heights: Sequence[int], available: int) -> tuple[tuple[str, ...], ...]:
@@ -165,6 +165,6 @@ class FormState:
             raise ValueError(f"{self.instrument.key}: cannot review with unanswered items {list(self.missing())}")
         self.page = len(self.pages)
 
-    def submit(self) -> dict[str, int]:
-        """The checked answers of a complete form (``questionnaires.AnswerError`` otherwise)."""
-        return validate_answers(self.instrument, self.answers)
+    def submit(self) -> CheckedAnswers:
+        """The checked answers of a complete form (``questionnaires.AnswerError`` otherwise), for the ledger to store."""
+        return check_answers(self.instrument, self.answers)

@@ -23,7 +23,7 @@ from app.scenes.base import Scene, SceneContext
 from app.scenes.pages import MessageScene
 from app.scenes.teaching import TeachingScene
 from app.settings import AppSettings
-from data import EventRecord, SessionRecord, StudyStore, UnknownRecordError
+from data import EventRecord, SessionRecord, StudyLedger, StudyStore, UnknownRecordError
 from study_protocol import check_config, default_config
 from tasks import Task
 
@@ -73,7 +73,8 @@ class PlayFlow:
         try:
             self.participant_id = store.participant(request.participant_id).participant_id
         except UnknownRecordError:
-            self.participant_id = store.add_participant(request.participant_id, wall_time=wall_time()).participant_id
+            ledger = StudyLedger(store)
+            self.participant_id = ledger.add_participant(request.participant_id, wall_time=wall_time()).participant_id
 
     def first_scene(self) -> Scene:
         live = self.settings.live

@@ -1,10 +1,10 @@
 """``icreate study``: the user-study flow, from the experimenter's setup to the participant's end screen.
 
-The flow follows the participant's phase plan (``study_protocol``) as the store
-rebuilds it (``StudyStore.progress``): consent, instructions, practice, then
+The flow follows the participant's phase plan (``study_protocol``) as the ledger
+rebuilds it from the store (``StudyLedger.progress``): consent, instructions, practice, then
 for each condition in the allocated order a teaching session, its
 questionnaires and an optional break, and the end. Each phase is begun in the
-store when its scene opens and completed when the scene is done; a teaching
+ledger when its scene opens and completed when the scene is done; a teaching
 session's steps, episodes and events are written as they happen. A returning
 participant continues at the first phase not completed (restarted from its
 beginning if it had been started).
@@ -35,16 +35,14 @@ from app.scenes.summary import ParticipantPreview, SummaryScene
 from app.scenes.teaching import TeachingScene
 from app.settings import AppSettings
 from app.texts import DEFAULT_CONSENT
-from data import EventRecord, StudyStore, UnknownRecordError
+from data import EventRecord, StudyLedger, StudyStore, UnknownRecordError
 from questionnaires import builtin_instrument
 from study_protocol import (
-    AllocationTable,
     Phase,
     PhaseKind,
     ProtocolError,
     StudyConfig,
     check_new_participant_id,
-    participant_schedule,
     phase_plan,
 )
 from tasks import Task
@@ -91,9 +89,10 @@ def phase_label(phase: Phase, config: StudyConfig) -> str:
 class StoreDirectory:
     """The study's participants as the setup screen needs them (``scenes.setup.ParticipantDirectory``)."""
 
-    def __init__(self, store: StudyStore, config: StudyConfig) -> None:
-        self.store = store
+    def __init__(self, ledger: StudyLedger, config: StudyConfig) -> None:
+        self.ledger = ledger
         self.config = config
+        store = ledger.store
         self.humans = [p for p in store.participants() if p.kind == "human"]
         self._ids = [p.participant_id for p in store.participants()]
         self.study_lines = (
@@ -118,16 +117,15 @@ class StoreDirectory:
             except ProtocolError as error:
                 self._checked[participant_id] = (False, str(error))
             else:
-                table = AllocationTable.for_conditions(self.config.conditions)
-                index = len(self.humans)
-                order = " -> ".join(table.order(index))
-                self._checked[participant_id] = (True, f"gets order #{table.order_id(index)}:\n{order}")
+                schedule = self.ledger.next_schedule()
+                order = " -> ".join(schedule.conditions)
+                self._checked[participant_id] = (True, f"gets order #{schedule.order_id}:\n{order}")
         return self._checked[participant_id]
 
     def participants(self) -> tuple[ParticipantLine, ...]:
         lines = []
         for participant in self.humans:
-            current = self.store.progress(participant.participant_id).current
+            current = self.ledger.progress(participant.participant_id).current
             lines.append(
                 ParticipantLine(
                     participant.participant_id,
@@ -139,17 +137,16 @@ class StoreDirectory:
 
 
 def preview_participant(
-    store: StudyStore, config: StudyConfig, participant_id: str, *, new: bool
+    ledger: StudyLedger, config: StudyConfig, participant_id: str, *, new: bool
 ) -> ParticipantPreview:
     """What a new or returning participant will go through."""
     if new:
-        index = len([p for p in store.participants() if p.kind == "human"])
-        schedule = participant_schedule(config, index)
+        schedule = ledger.next_schedule()
         plan = phase_plan(config, schedule)
         return ParticipantPreview(
             participant_id,
             True,
-            index,
+            schedule.participant_index,
             schedule.order_id,
             schedule.conditions,
             0,
@@ -159,9 +156,9 @@ def preview_participant(
             False,
             "active",
         )
-    record = store.participant(participant_id)
-    schedule = store.schedule(record.participant_id)
-    progress = store.progress(record.participant_id)
+    record = ledger.store.participant(participant_id)
+    schedule = ledger.schedule(record.participant_id)
+    progress = ledger.progress(record.participant_id)
     current = progress.current
     return ParticipantPreview(
         record.participant_id,
@@ -193,6 +190,7 @@ class StudyFlow:
         wall_time: WallTime,
     ) -> None:
         self.store = store
+        self.ledger = StudyLedger(store)
         self.config = config
         self.task = task
         self.settings = settings
@@ -220,7 +218,7 @@ class StudyFlow:
                     f"(participants: {known})"
                 ) from None
             return self._summary(request.resume_id, new=False)
-        new_id = request.new_id if request.new_id is not None else StoreDirectory(self.store, self.config).suggest_id()
+        new_id = request.new_id if request.new_id is not None else StoreDirectory(self.ledger, self.config).suggest_id()
         try:
             check_new_participant_id(new_id, [p.participant_id for p in self.store.participants()])
         except ProtocolError as error:
@@ -282,15 +280,15 @@ class StudyFlow:
     # ------------------------------------------------------------------ participants
     def _setup_scene(self) -> Scene:
         self._shown_setup = True
-        return SetupScene(self.ctx, StoreDirectory(self.store, self.config))
+        return SetupScene(self.ctx, StoreDirectory(self.ledger, self.config))
 
     def _summary(self, participant_id: str, *, new: bool) -> Scene:
-        preview = preview_participant(self.store, self.config, participant_id, new=new)
+        preview = preview_participant(self.ledger, self.config, participant_id, new=new)
         return SummaryScene(self.ctx, preview, can_go_back=self._shown_setup)
 
     def _begin_participant(self, preview: ParticipantPreview) -> None:
         if preview.new:
-            record = self.store.add_participant(preview.participant_id, wall_time=self.wall_time())
+            record = self.ledger.add_participant(preview.participant_id, wall_time=self.wall_time())
             if record.order_id != preview.order_id:
                 raise SetupError(
                     f"participant {record.participant_id} got order #{record.order_id}, but #"
@@ -313,7 +311,7 @@ class StudyFlow:
     def _phase_scene(self) -> Scene:
         pid = self.participant_id
         assert pid is not None
-        progress = self.store.progress(pid)
+        progress = self.ledger.progress(pid)
         phase = progress.current
         self.phase, self.session_id = phase, None
         if phase is None:
@@ -325,7 +323,7 @@ class StudyFlow:
                 f"Participant {pid} has completed every phase of the study.",
                 name="finished",
             )
-        self.store.begin_phase(pid, phase.id, wall_time=self.wall_time())
+        self.ledger.begin_phase(pid, phase.id, wall_time=self.wall_time())
         kind = phase.kind
         if kind is PhaseKind.CONSENT:
             return ConsentScene(self.ctx, self.settings.consent_text or DEFAULT_CONSENT)
@@ -341,7 +339,7 @@ class StudyFlow:
             return QuestionnaireScene(self.ctx, instrument, number=number, total=len(self.config.questionnaires))
         if kind is PhaseKind.BREAK:
             return BreakScene(self.ctx, phase.minutes or 0.0, phase.position or 0, self.config.n_conditions)
-        self.store.complete_phase(pid, phase.id, wall_time=self.wall_time())
+        self.ledger.complete_phase(pid, phase.id, wall_time=self.wall_time())
         return MessageScene(
             self.ctx,
             "Thank you!",
@@ -378,7 +376,7 @@ class StudyFlow:
             self.settings.live.episode_pause_s,
             self._catch_up(),
         )
-        session_id = self.store.start_phase_session(
+        session_id = self.ledger.start_phase_session(
             self.participant_id, phase.id, wall_time=self.wall_time(), settings=plan.record()
         )
         return PracticeScene(self.ctx, PracticeSession(plan, self._recorder(session_id)))
@@ -398,7 +396,7 @@ class StudyFlow:
             learner_settings=live.learner_settings,
             blocking_waits=self.settings.run.clock == "stepped",
         )
-        session_id = self.store.start_phase_session(
+        session_id = self.ledger.start_phase_session(
             self.participant_id, phase.id, wall_time=self.wall_time(), settings=plan.record()
         )
         session = TeachingSession(plan, self._recorder(session_id), background_started=lower_background_threads)
@@ -414,12 +412,12 @@ class StudyFlow:
         if isinstance(scene, ConsentScene):
             if result.outcome is Outcome.DECLINED:
                 self.log("consent_declined", dict(result.data))
-                self.store.withdraw(pid, reason="consent declined", wall_time=now)
+                self.ledger.withdraw(pid, reason="consent declined", wall_time=now)
                 self.phase = None
                 return
             self.log("consent", dict(result.data))
         elif isinstance(scene, QuestionnaireScene):
-            self.store.record_questionnaire(
+            self.ledger.record_questionnaire(
                 pid,
                 scene.instrument,
                 result.data["answers"],
@@ -430,7 +428,7 @@ class StudyFlow:
             self.log("questionnaire_submitted", {"instrument": scene.instrument.id, "changes": result.data["changes"]})
         elif isinstance(scene, BreakScene):
             self.log("break_end", dict(result.data))
-        self.store.complete_phase(pid, phase.id, wall_time=now)
+        self.ledger.complete_phase(pid, phase.id, wall_time=now)
         self.phase, self.session_id = None, None
 
     def _withdrawn_scene(self) -> Scene:

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from data import EpisodeRecord, SessionRecord, StepRecord, StudyStore, encode_observation
+from data import EpisodeRecord, SessionRecord, StepRecord, StudyLedger, StudyStore, encode_observation
 from questionnaires import builtin_instrument
 from study_protocol import PhaseKind, default_config
 
@@ -76,7 +76,7 @@ def percentile(values: list[float], q: float) -> float:
 
 
 def simulated_session(store: StudyStore) -> int:
-    store.add_simulated_participant("sim", exist_ok=True)
+    StudyLedger(store).add_simulated_participant("sim", exist_ok=True)
     return store.start_session(SessionRecord("sim", "simulated", "skiing", time.time(), condition="EAQPR"))
 
 
@@ -145,11 +145,12 @@ def bench_participant(directory: Path, sync_interval: float | None) -> dict[str,
     clock = iter(range(10**9, 2 * 10**9))
     counts = {"steps": 0, "episodes": 0, "forms": 0}
     with StudyStore.create(path, config, clock=lambda: float(next(clock)), sync_interval_s=sync_interval) as store:
-        store.add_participant("P001")
-        while (phase := store.progress("P001").current) is not None:
-            store.begin_phase("P001", phase.id)
+        ledger = StudyLedger(store)
+        ledger.add_participant("P001")
+        while (phase := ledger.progress("P001").current) is not None:
+            ledger.begin_phase("P001", phase.id)
             if phase.kind is PhaseKind.SESSION:
-                session_id = store.start_phase_session("P001", phase.id)
+                session_id = ledger.start_phase_session("P001", phase.id)
                 n_steps = int(SESSION_SECONDS * SKIING_RATE_HZ)
                 for index in range(n_steps):
                     now = index / SKIING_RATE_HZ
@@ -162,13 +163,13 @@ def bench_participant(directory: Path, sync_interval: float | None) -> dict[str,
                 counts["steps"] += n_steps
                 store.end_session(session_id)
             elif phase.kind is PhaseKind.PRACTICE:
-                store.end_session(store.start_phase_session("P001", phase.id))
+                store.end_session(ledger.start_phase_session("P001", phase.id))
             elif phase.kind is PhaseKind.QUESTIONNAIRE:
                 instrument = builtin_instrument(phase.instrument)
                 answers = {item.id: int(rng.choice(list(item.response.values))) for item in instrument.items}
-                store.record_questionnaire("P001", instrument, answers, phase_id=phase.id)
+                ledger.record_questionnaire("P001", instrument, answers, phase_id=phase.id)
                 counts["forms"] += 1
-            store.complete_phase("P001", phase.id)
+            ledger.complete_phase("P001", phase.id)
     leftovers = [p for p in (Path(f"{path}-wal"), Path(f"{path}-shm")) if p.exists()]
     size = path.stat().st_size + sum(p.stat().st_size for p in leftovers)
     return {**counts, "bytes": size}

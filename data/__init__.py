@@ -1,4 +1,8 @@
-"""Record types, the SQLite study store and its exports.
+"""Record types, the SQLite study store, the study ledger and the exports.
+
+``StudyStore`` keeps the records (durably, under a lock); ``StudyLedger`` registers
+participants and moves them through the phase plan by the rules of
+``study_protocol.progress``, writing through the store.
 
 ``data.exports`` (pandas) is imported on demand, so that writing processes do
 not pay for pandas: ``from data.exports import scores_table, write_exports``.
@@ -15,6 +19,7 @@ from data.errors import (
     StoreStateError,
     UnknownRecordError,
 )
+from data.ledger import StudyLedger
 from data.records import (
     EVENT_KINDS,
     FEEDBACK_KINDS,
@@ -55,6 +60,7 @@ __all__ = [
     "StoreLockedError",
     "StoreNotFoundError",
     "StoreStateError",
+    "StudyLedger",
     "StudyStore",
     "UnknownRecordError",
     "decode_observation",

@@ -1,5 +1,19 @@
 """The study store: one SQLite file per study (WAL journal), written as things happen.
 
+Who does what. The store only stores: it keeps the records (the SQL), makes
+them durable, holds the writer's lock, recovers after a crash and reads the
+records back. It decides nothing about the study: registering participants
+(their index, condition order and seeds), the phase plan, which phase may be
+begun or completed, and which questionnaire belongs where are the study
+ledger's (``data.ledger.StudyLedger``), which applies the rules of
+``study_protocol.progress`` and writes through the record-level methods here.
+Questionnaire answers arrive checked (``questionnaires.CheckedAnswers``); the
+store checks them no further.
+
+Records are append-only: rows are inserted and never deleted; the only updates
+are status changes (a session ends or is interrupted, a phase attempt is
+completed, a participant withdraws or finishes).
+
 Durability. Every record is committed on its own as it is appended (WAL,
 ``synchronous=NORMAL``), so a crash of the program (even SIGKILL) loses nothing
 that an append returned from. To bound what an OS crash or power cut can lose,
@@ -16,17 +30,13 @@ exclusive ``fcntl.flock`` on ``<file>.lock`` for its lifetime, so a second
 writer (another process, or a second store object) gets ``StoreLockedError``
 naming the holder's pid; the kernel drops the lock when the holder dies. A
 ``read_only`` store takes no lock and can export a study that is running.
-
-Protocol. Human participants follow the study configuration stored at
-creation: ``add_participant`` fixes their order and seeds, ``progress`` rebuilds
-their place in the phase plan from the recorded phase attempts, and
-``begin_phase``/``complete_phase`` keep the plan order (a completed phase is
-never begun again; beginning an interrupted one records a ``phase_redone`` event).
+Opening for writing marks the sessions a crash left running as interrupted.
 """
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import fcntl
 import json
 import os
@@ -35,20 +45,13 @@ import time
 import tomllib
 import urllib.parse
 from collections.abc import Callable, Iterable, Iterator, Mapping
+from numbers import Integral, Real
 from pathlib import Path
 from typing import Any
 
-import questionnaires
-from data.errors import (
-    NotAStoreError,
-    RecordError,
-    StoreExistsError,
-    StoreLocationError,
-    StoreLockedError,
-    StoreNotFoundError,
-    StoreStateError,
-    UnknownRecordError,
-)
+import numpy as np
+
+from data import errors
 from data.provenance import git_commit, package_version, store_metadata
 from data.records import (
     AnswerRecord,
@@ -62,24 +65,14 @@ from data.records import (
     to_json,
 )
 from data.schema import APPLICATION_ID, SCHEMA_VERSION, TABLES
-from questionnaires import Instrument, InstrumentLibrary
+from questionnaires import CheckedAnswers, Instrument, InstrumentLibrary, parse_instrument
 from study_protocol import (
     AllocationTable,
     ParticipantSchedule,
-    Phase,
-    PhaseError,
-    PhaseKind,
-    Progress,
     StudyConfig,
-    check_new_participant_id,
     config_from_mapping,
     config_hash,
     config_to_toml,
-    find_phase,
-    participant_schedule,
-    phase_plan,
-    resume_point,
-    validate_participant_id,
 )
 
 Clock = Callable[[], float]
@@ -112,24 +105,10 @@ _STEP_COLUMNS = (
     "updated",
 )
 _INSERT_STEP = f"INSERT INTO steps ({', '.join(_STEP_COLUMNS)}) VALUES ({', '.join('?' * len(_STEP_COLUMNS))})"
-_EPISODE_COLUMNS = (
-    "session_id",
-    "episode_index",
-    "episode_return",
-    "length",
-    "corrections",
-    "rewards",
-    "punishments",
-    "passive_rewards",
-    "queries_epistemic",
-    "queries_aleatoric",
-    "queries_total",
-    "uncertain_ratio_epistemic",
-    "uncertain_ratio_aleatoric",
-    "uncertain_ratio_any",
-    "evaluation",
-    "wall_time",
-)
+_EPISODE_COLUMNS = tuple(f.name for f in dataclasses.fields(EpisodeRecord))
+_PARTICIPANT_COLUMNS = tuple(f.name for f in dataclasses.fields(ParticipantRecord))
+_INSERT_PARTICIPANT = f"INSERT INTO participants ({', '.join(_PARTICIPANT_COLUMNS)}) VALUES ({', '.join('?' * len(_PARTICIPANT_COLUMNS))})"
+_SELECT_PARTICIPANTS = f"SELECT {', '.join(_PARTICIPANT_COLUMNS)} FROM participants"
 _INSERT_EPISODE = (
     f"INSERT INTO episodes ({', '.join(_EPISODE_COLUMNS)}) VALUES ({', '.join('?' * len(_EPISODE_COLUMNS))})"
 )
@@ -148,7 +127,7 @@ class _WriterLock:
         try:
             self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as error:
-            raise StoreLocationError(
+            raise errors.StoreLocationError(
                 f"cannot create the lock file {self.path}: {error.strerror or error} (is the directory writable?)"
             ) from error
         try:
@@ -157,7 +136,7 @@ class _WriterLock:
             holder = self._holder_pid()
             os.close(self.fd)
             who = f"process {holder}" if holder is not None else "another process"
-            raise StoreLockedError(
+            raise errors.StoreLockedError(
                 f"{store_path} is open for writing by {who} (lock file {self.path}); "
                 "close that program first, or open the store read-only",
                 holder,
@@ -181,10 +160,10 @@ class _WriterLock:
 def _check_directory(path: Path) -> None:
     parent = path.parent
     if not parent.is_dir():
-        raise StoreLocationError(f"cannot create the store {path}: the directory {parent} does not exist")
+        raise errors.StoreLocationError(f"cannot create the store {path}: the directory {parent} does not exist")
     # os.access is advisory only (root passes it everywhere); a failing create is reported as well.
     if not os.access(parent, os.W_OK | os.X_OK):
-        raise StoreLocationError(f"cannot create the store {path}: the directory {parent} is not writable")
+        raise errors.StoreLocationError(f"cannot create the store {path}: the directory {parent} is not writable")
 
 
 def _connect(path: Path, mode: str) -> sqlite3.Connection:
@@ -198,7 +177,7 @@ def _connect(path: Path, mode: str) -> sqlite3.Connection:
 def _configure_writer(connection: sqlite3.Connection, path: Path) -> None:
     mode = connection.execute("PRAGMA journal_mode = WAL").fetchone()[0]
     if mode != "wal":
-        raise StoreLocationError(f"cannot use write-ahead logging for {path} (journal mode {mode!r})")
+        raise errors.StoreLocationError(f"cannot use write-ahead logging for {path} (journal mode {mode!r})")
     connection.execute("PRAGMA synchronous = NORMAL")
 
 
@@ -207,11 +186,11 @@ def _check_schema(connection: sqlite3.Connection, path: Path) -> None:
         application_id = connection.execute("PRAGMA application_id").fetchone()[0]
         rows = dict(connection.execute("SELECT key, value FROM metadata WHERE key = 'schema_version'").fetchall())
     except sqlite3.DatabaseError as error:
-        raise NotAStoreError(f"{path} is not a study store: {error}") from error
+        raise errors.NotAStoreError(f"{path} is not a study store: {error}") from error
     if application_id != APPLICATION_ID or "schema_version" not in rows:
-        raise NotAStoreError(f"{path} is not a study store of this package")
+        raise errors.NotAStoreError(f"{path} is not a study store of this package")
     if rows["schema_version"] != str(SCHEMA_VERSION):
-        raise NotAStoreError(
+        raise errors.NotAStoreError(
             f"{path} has schema version {rows['schema_version']}, this package reads version {SCHEMA_VERSION}"
         )
 
@@ -245,10 +224,26 @@ def _float(value: Any) -> float | None:
     return None if value is None else float(value)
 
 
+def _sql_value(value: Any) -> Any:
+    """A checked record's field as SQLite binds it (numpy numbers as Python ones, flags as 0 / 1)."""
+    if value is None or isinstance(value, str):
+        return value
+    if isinstance(value, Integral | np.bool_):
+        return int(value)  # bool included
+    if isinstance(value, Real):
+        return float(value)
+    raise errors.RecordError(f"expected a number, a string or None for a column, got {value!r}")
+
+
+def _record_row(record: Any, columns: tuple[str, ...]) -> tuple[Any, ...]:
+    return tuple(_sql_value(getattr(record, column)) for column in columns)
+
+
 class StudyStore:
-    """One study's data. Create it with ``StudyStore.create``, reopen it with ``StudyStore.open``.
+    """One study's records. Create it with ``StudyStore.create``, reopen it with ``StudyStore.open``.
 
     Use from one thread (the app's main loop); close it (or use ``with``) to release the lock.
+    Participants and their phases are registered and moved on through ``data.ledger.StudyLedger``.
     """
 
     def __init__(
@@ -295,7 +290,7 @@ class StudyStore:
         """
         path = Path(path)
         if path.exists():
-            raise StoreExistsError(
+            raise errors.StoreExistsError(
                 f"{path} exists already; a study file is never overwritten (open it with StudyStore.open)"
             )
         _check_directory(path)
@@ -305,9 +300,9 @@ class StudyStore:
             try:
                 os.close(os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644))
             except FileExistsError:
-                raise StoreExistsError(f"{path} exists already; a study file is never overwritten") from None
+                raise errors.StoreExistsError(f"{path} exists already; a study file is never overwritten") from None
             except OSError as error:
-                raise StoreLocationError(f"cannot create the store {path}: {error.strerror or error}") from error
+                raise errors.StoreLocationError(f"cannot create the store {path}: {error.strerror or error}") from error
             created = True
             connection = _connect(path, "rw")
             try:
@@ -339,7 +334,7 @@ class StudyStore:
         rows = {"schema_version": str(SCHEMA_VERSION), "created_wall": repr(now), **store_metadata(config)}
         for key, value in extra.items():
             if key in rows:
-                raise RecordError(f"metadata: key {key!r} is written by the store itself")
+                raise errors.RecordError(f"metadata: key {key!r} is written by the store itself")
             rows[key] = str(value)
         connection.executemany("INSERT INTO metadata (key, value) VALUES (?, ?)", sorted(rows.items()))
         connection.execute(
@@ -376,7 +371,7 @@ class StudyStore:
         """
         path = Path(path)
         if not path.is_file():
-            raise StoreNotFoundError(f"no study store at {path} (create one with StudyStore.create)")
+            raise errors.StoreNotFoundError(f"no study store at {path} (create one with StudyStore.create)")
         if read_only:
             connection = _connect(path, "ro")
             try:
@@ -396,7 +391,7 @@ class StudyStore:
                 raise
         except sqlite3.OperationalError as error:
             lock.release()
-            raise StoreLocationError(f"cannot open {path} for writing: {error}") from error
+            raise errors.StoreLocationError(f"cannot open {path} for writing: {error}") from error
         except BaseException:
             lock.release()
             raise
@@ -408,9 +403,7 @@ class StudyStore:
         now = self._clock()
         for session_id in sorted(self._running):
             with self._transaction():
-                self._connection.execute(
-                    "UPDATE sessions SET status = 'interrupted' WHERE session_id = ?", (session_id,)
-                )
+                self._mark_interrupted(session_id)
                 self._insert_event(
                     EventRecord(
                         "session_interrupted",
@@ -477,12 +470,12 @@ class StudyStore:
 
     def _require_open(self) -> None:
         if self._closed:
-            raise StoreStateError(f"the store {self.path} is closed")
+            raise errors.StoreStateError(f"the store {self.path} is closed")
 
     def _require_writable(self) -> None:
         self._require_open()
         if self.read_only:
-            raise StoreStateError(f"the store {self.path} is open read-only")
+            raise errors.StoreStateError(f"the store {self.path} is open read-only")
 
     def _sync_wal(self) -> None:
         wal = f"{self.path}-wal"
@@ -516,8 +509,13 @@ class StudyStore:
         self._connection.execute("COMMIT")
         self._after_commit(durable)
 
-    def _now(self, wall_time: float | None) -> float:
+    def now(self, wall_time: float | None = None) -> float:
+        """Unix time: ``wall_time`` when given, else a reading of the store's clock (a fake one in tests)."""
         return self._clock() if wall_time is None else float(wall_time)
+
+    def check_writable(self) -> None:
+        """Raise ``StoreStateError`` unless the store is open for writing (for callers that check before they work)."""
+        self._require_writable()
 
     # ------------------------------------------------------------------ metadata
 
@@ -528,127 +526,81 @@ class StudyStore:
 
     # ------------------------------------------------------------------ participants
 
-    def _require_config(self) -> StudyConfig:
-        if self.config is None:
-            raise StoreStateError(
-                f"{self.path} has no study configuration (a simulated-teacher store); "
-                "human participants need one: create the store with a StudyConfig"
-            )
-        return self.config
+    def append_participant(
+        self, record: ParticipantRecord, schedule: ParticipantSchedule | None = None
+    ) -> ParticipantRecord:
+        """Commit a new participant, with a person's ``schedule`` (order, positions, seeds) fixed now.
 
-    def _participant_ids(self) -> list[str]:
-        return [row[0] for row in self._connection.execute("SELECT participant_id FROM participants")]
-
-    def add_participant(self, participant_id: str, *, wall_time: float | None = None) -> ParticipantRecord:
-        """Register a new human participant: next index, its order id, positions and seeds are fixed now.
-
-        Raises ``ParticipantIdError`` for an id off the rule and ``DuplicateParticipantError``
-        for an id that exists (ignoring case): resume that participant instead.
+        The record is stored as given: choosing the id, the index and the order is
+        the ledger's (``StudyLedger.add_participant``).
         """
         self._require_writable()
-        config = self._require_config()
-        new_id = check_new_participant_id(participant_id, self._participant_ids())
-        row = self._connection.execute("SELECT MAX(participant_index) FROM participants").fetchone()
-        index = 0 if row[0] is None else row[0] + 1
-        schedule = participant_schedule(config, index)
-        if self.allocation is not None and schedule.conditions != self.allocation.order(index):
-            raise StoreStateError(
-                f"the condition order this package derives for participant index {index} "
-                f"{list(schedule.conditions)} differs from the one recorded in {self.path} "
-                f"{list(self.allocation.order(index))}; run the study with the version that created it"
+        if (record.kind == "human") != (schedule is not None):
+            raise errors.RecordError(
+                f"participant {record.participant_id!r}: expected a schedule for a human participant and none "
+                f"for a simulated one, got kind {record.kind!r} and {'a' if schedule else 'no'} schedule"
             )
-        record = ParticipantRecord(
-            participant_id=new_id,
-            kind="human",
-            created_wall=self._now(wall_time),
-            participant_index=index,
-            order_id=schedule.order_id,
-            practice_seed=schedule.practice_seed,
-        )
+        fixed = (record.participant_index, record.order_id, record.practice_seed)
+        if schedule is not None and (schedule.participant_index, schedule.order_id, schedule.practice_seed) != fixed:
+            raise errors.RecordError(
+                f"participant {record.participant_id!r}: expected a schedule with (index, order id, practice seed) "
+                f"{fixed}, got {(schedule.participant_index, schedule.order_id, schedule.practice_seed)}"
+            )
         with self._transaction() as connection:
-            self._insert_participant(record)
-            connection.executemany(
-                "INSERT INTO assignments (participant_id, position, condition, seed) VALUES (?, ?, ?, ?)",
-                [
-                    (new_id, p, c, s)
-                    for p, (c, s) in enumerate(zip(schedule.conditions, schedule.seeds, strict=True), start=1)
-                ],
-            )
+            try:
+                connection.execute(_INSERT_PARTICIPANT, _record_row(record, _PARTICIPANT_COLUMNS))
+                if schedule is not None:
+                    connection.executemany(
+                        "INSERT INTO assignments (participant_id, position, condition, seed) VALUES (?, ?, ?, ?)",
+                        [
+                            (record.participant_id, p, c, s)
+                            for p, (c, s) in enumerate(zip(schedule.conditions, schedule.seeds, strict=True), start=1)
+                        ],
+                    )
+            except sqlite3.IntegrityError as error:
+                raise errors.RecordError(f"participant {record.participant_id!r} cannot be stored: {error}") from error
         return record
 
-    def add_simulated_participant(
-        self, participant_id: str = "sim", *, exist_ok: bool = False, wall_time: float | None = None
-    ) -> ParticipantRecord:
-        """Register the participant that simulated-teacher runs are filed under (e.g. "sim")."""
+    def set_participant_status(self, participant_id: str, status: str, *, event: EventRecord | None = None) -> None:
+        """Commit a participant's new status ('withdrawn', 'finished'), with ``event`` in the same transaction."""
         self._require_writable()
-        validate_participant_id(participant_id)
-        if exist_ok:
-            with contextlib.suppress(UnknownRecordError):
-                existing = self.participant(participant_id)
-                if existing.kind == "simulated":
-                    return existing
-        new_id = check_new_participant_id(participant_id, self._participant_ids())
-        record = ParticipantRecord(participant_id=new_id, kind="simulated", created_wall=self._now(wall_time))
+        pid = self.participant(participant_id).participant_id
         with self._transaction():
-            self._insert_participant(record)
-        return record
+            self._update_participant_status(pid, status)
+            if event is not None:
+                self._insert_event(event)
 
-    def _insert_participant(self, record: ParticipantRecord) -> None:
-        self._connection.execute(
-            "INSERT INTO participants (participant_id, kind, participant_index, order_id, practice_seed, status, "
-            "created_wall) VALUES (?, ?, ?, ?, ?, ?, ?)",
-            (
-                record.participant_id,
-                record.kind,
-                record.participant_index,
-                record.order_id,
-                record.practice_seed,
-                record.status,
-                record.created_wall,
-            ),
-        )
-
-    @staticmethod
-    def _participant_from_row(row: sqlite3.Row | tuple) -> ParticipantRecord:
-        pid, kind, index, order_id, practice, status, created = row
-        return ParticipantRecord(
-            participant_id=pid,
-            kind=kind,
-            created_wall=created,
-            participant_index=index,
-            order_id=order_id,
-            practice_seed=practice,
-            status=status,
-        )
-
-    _PARTICIPANT_SELECT = (
-        "SELECT participant_id, kind, participant_index, order_id, practice_seed, status, created_wall "
-        "FROM participants"
-    )
+    def _update_participant_status(self, participant_id: str, status: str) -> None:
+        try:
+            self._connection.execute(
+                "UPDATE participants SET status = ? WHERE participant_id = ?", (status, participant_id)
+            )
+        except sqlite3.IntegrityError as error:
+            raise errors.RecordError(
+                f"participant {participant_id!r}: status {status!r} cannot be stored: {error}"
+            ) from error
 
     def participant(self, participant_id: str) -> ParticipantRecord:
         """The participant with this id (ignoring case)."""
         self._require_open()
-        row = self._connection.execute(
-            f"{self._PARTICIPANT_SELECT} WHERE participant_id = ?", (participant_id,)
-        ).fetchone()
+        row = self._connection.execute(f"{_SELECT_PARTICIPANTS} WHERE participant_id = ?", (participant_id,)).fetchone()
         if row is None:
-            raise UnknownRecordError(f"no participant {participant_id!r} in {self.path}")
-        return self._participant_from_row(row)
+            raise errors.UnknownRecordError(f"no participant {participant_id!r} in {self.path}")
+        return ParticipantRecord(*row)
 
     def participants(self) -> tuple[ParticipantRecord, ...]:
         """Every participant, human ones in index order, then simulated ones."""
         self._require_open()
         rows = self._connection.execute(
-            f"{self._PARTICIPANT_SELECT} ORDER BY participant_index IS NULL, participant_index, created_wall"
+            f"{_SELECT_PARTICIPANTS} ORDER BY participant_index IS NULL, participant_index, created_wall"
         )
-        return tuple(self._participant_from_row(row) for row in rows)
+        return tuple(ParticipantRecord(*row) for row in rows)
 
     def schedule(self, participant_id: str) -> ParticipantSchedule:
         """The order, positions and seeds recorded for a human participant at registration."""
         participant = self.participant(participant_id)
         if participant.kind != "human":
-            raise StoreStateError(f"participant {participant.participant_id!r} is simulated and has no schedule")
+            raise errors.StoreStateError(f"participant {participant.participant_id!r} is simulated and has no schedule")
         rows = self._connection.execute(
             "SELECT condition, seed FROM assignments WHERE participant_id = ? ORDER BY position",
             (participant.participant_id,),
@@ -661,11 +613,65 @@ class StudyStore:
             practice_seed=participant.practice_seed,
         )
 
-    def plan(self, participant_id: str) -> tuple[Phase, ...]:
-        """The participant's phase plan, from the stored configuration and their recorded schedule."""
-        return phase_plan(self._require_config(), self.schedule(participant_id))
+    # ------------------------------------------------------------------ phase attempts
 
-    # ------------------------------------------------------------------ phases and progress
+    def start_phase_attempt(
+        self, attempt: PhaseAttempt, *, interrupted_sessions: Iterable[int] = (), event: EventRecord | None = None
+    ) -> None:
+        """Commit a phase attempt that begins now; close ``interrupted_sessions`` and log ``event`` with it.
+
+        Which attempt this is, and whether it redoes an earlier one, is the ledger's
+        to say (``StudyLedger.begin_phase``).
+        """
+        self._require_writable()
+        if attempt.status != "started":
+            raise errors.RecordError(
+                f"PhaseAttempt.status: expected 'started' for a phase attempt that begins, got {attempt.status!r}"
+            )
+        interrupted = tuple(int(s) for s in interrupted_sessions)
+        for session_id in interrupted:
+            self._require_running(session_id)
+        with self._transaction() as connection:
+            try:
+                connection.execute(
+                    "INSERT INTO phases (participant_id, phase_id, attempt, kind, status, started_wall) "
+                    "VALUES (?, ?, ?, ?, 'started', ?)",
+                    (attempt.participant_id, attempt.phase_id, attempt.attempt, attempt.kind, attempt.started_wall),
+                )
+            except sqlite3.IntegrityError as error:
+                raise errors.RecordError(
+                    f"attempt {attempt.attempt} at phase {attempt.phase_id!r} of participant "
+                    f"{attempt.participant_id!r} cannot be stored: {error}"
+                ) from error
+            for session_id in interrupted:
+                self._mark_interrupted(session_id)
+            if event is not None:
+                self._insert_event(event)
+        self._running.difference_update(interrupted)
+
+    def complete_phase_attempt(
+        self,
+        participant_id: str,
+        phase_id: str,
+        attempt: int,
+        *,
+        wall_time: float | None = None,
+        participant_status: str | None = None,
+    ) -> None:
+        """Commit that a begun phase attempt is completed; with ``participant_status`` set in the same transaction."""
+        self._require_writable()
+        with self._transaction() as connection:
+            cursor = connection.execute(
+                "UPDATE phases SET status = 'completed', ended_wall = ? WHERE participant_id = ? AND phase_id = ? "
+                "AND attempt = ? AND status = 'started'",
+                (self.now(wall_time), participant_id, phase_id, attempt),
+            )
+            if cursor.rowcount != 1:
+                raise errors.StoreStateError(
+                    f"participant {participant_id!r} has no begun attempt {attempt} at phase {phase_id!r} to complete"
+                )
+            if participant_status is not None:
+                self._update_participant_status(participant_id, participant_status)
 
     def phase_history(self, participant_id: str) -> tuple[PhaseAttempt, ...]:
         """Every phase attempt of the participant, in the order they were begun."""
@@ -680,110 +686,6 @@ class StudyStore:
             for phase_id, attempt, kind, started, status, ended in rows
         )
 
-    def progress(self, participant_id: str) -> Progress:
-        """Where the participant is: ``progress.current`` is the phase to show (None when done).
-
-        After an interruption this is the start of the first phase not completed,
-        with ``redoing`` set if that phase had been begun.
-        """
-        participant = self.participant(participant_id)
-        history = self.phase_history(participant.participant_id)
-        completed = [a.phase_id for a in history if a.status == "completed"]
-        started = {a.phase_id for a in history}
-        return resume_point(
-            self.plan(participant.participant_id), completed, started, withdrawn=participant.status == "withdrawn"
-        )
-
-    def _current_phase(self, participant_id: str, phase_id: str, action: str) -> tuple[str, Progress, Phase]:
-        participant = self.participant(participant_id)
-        if participant.status == "withdrawn":
-            raise PhaseError(f"cannot {action} {phase_id!r}: participant {participant.participant_id!r} withdrew")
-        state = self.progress(participant.participant_id)
-        phase = find_phase(state.plan, phase_id)
-        if state.current is None or state.current.id != phase_id:
-            if phase in state.completed_phases:
-                raise PhaseError(f"cannot {action} {phase_id!r}: it is completed already and is never redone")
-            current = state.current.id if state.current else None
-            raise PhaseError(f"cannot {action} {phase_id!r}: the current phase is {current!r}")
-        return participant.participant_id, state, phase
-
-    def _latest_attempt(self, participant_id: str, phase_id: str) -> tuple[int, str] | None:
-        return self._connection.execute(
-            "SELECT attempt, status FROM phases WHERE participant_id = ? AND phase_id = ? "
-            "ORDER BY attempt DESC LIMIT 1",
-            (participant_id, phase_id),
-        ).fetchone()
-
-    def begin_phase(self, participant_id: str, phase_id: str, *, wall_time: float | None = None) -> int:
-        """Record that the current phase starts; returns its attempt number (1, or more when redone).
-
-        Beginning a phase that had been begun before (an interruption) records a
-        ``phase_redone`` event; a completed phase cannot be begun again.
-        """
-        self._require_writable()
-        pid, _, phase = self._current_phase(participant_id, phase_id, "begin")
-        now = self._now(wall_time)
-        previous = self._latest_attempt(pid, phase_id)
-        attempt = 1 if previous is None else previous[0] + 1
-        with self._transaction() as connection:
-            connection.execute(
-                "INSERT INTO phases (participant_id, phase_id, attempt, kind, status, started_wall) "
-                "VALUES (?, ?, ?, ?, 'started', ?)",
-                (pid, phase_id, attempt, str(phase.kind), now),
-            )
-            if previous is not None:
-                interrupted = [
-                    r[0]
-                    for r in connection.execute(
-                        "SELECT session_id FROM sessions WHERE participant_id = ? AND phase_id = ? "
-                        "AND status = 'running'",
-                        (pid, phase_id),
-                    )
-                ]
-                for session_id in interrupted:
-                    connection.execute("UPDATE sessions SET status = 'interrupted' WHERE session_id = ?", (session_id,))
-                    self._running.discard(session_id)
-                self._insert_event(
-                    EventRecord(
-                        "phase_redone",
-                        now,
-                        participant_id=pid,
-                        payload={
-                            "phase_id": phase_id,
-                            "attempt": attempt,
-                            "interrupted_attempt": previous[0],
-                            "interrupted_sessions": interrupted,
-                        },
-                    )
-                )
-        return attempt
-
-    def complete_phase(self, participant_id: str, phase_id: str, *, wall_time: float | None = None) -> Progress:
-        """Record that the current phase is done; returns the new progress (the end phase finishes the plan)."""
-        self._require_writable()
-        pid, state, phase = self._current_phase(participant_id, phase_id, "complete")
-        latest = self._latest_attempt(pid, phase_id)
-        if latest is None or latest[1] != "started":
-            raise PhaseError(f"cannot complete {phase_id!r}: it was not begun (call begin_phase first)")
-        with self._transaction() as connection:
-            connection.execute(
-                "UPDATE phases SET status = 'completed', ended_wall = ? WHERE participant_id = ? AND phase_id = ? "
-                "AND attempt = ?",
-                (self._now(wall_time), pid, phase_id, latest[0]),
-            )
-            if phase.kind is PhaseKind.END:
-                connection.execute("UPDATE participants SET status = 'finished' WHERE participant_id = ?", (pid,))
-        return self.progress(pid)
-
-    def withdraw(self, participant_id: str, *, reason: str, wall_time: float | None = None) -> None:
-        """Record that the participant declined consent or left; no further phase is shown."""
-        self._require_writable()
-        pid = self.participant(participant_id).participant_id
-        now = self._now(wall_time)
-        with self._transaction() as connection:
-            connection.execute("UPDATE participants SET status = 'withdrawn' WHERE participant_id = ?", (pid,))
-            self._insert_event(EventRecord("withdrawn", now, participant_id=pid, payload={"reason": reason}))
-
     # ------------------------------------------------------------------ sessions
 
     def start_session(self, record: SessionRecord) -> int:
@@ -791,7 +693,9 @@ class StudyStore:
         self._require_writable()
         participant = self.participant(record.participant_id)
         if record.status != "running":
-            raise RecordError(f"SessionRecord.status: expected 'running' for a new session, got {record.status!r}")
+            raise errors.RecordError(
+                f"SessionRecord.status: expected 'running' for a new session, got {record.status!r}"
+            )
         with self._transaction() as connection:
             cursor = connection.execute(
                 "INSERT INTO sessions (participant_id, kind, task, condition, seed, position, order_id, phase_id, "
@@ -814,57 +718,21 @@ class StudyStore:
         self._running.add(session_id)
         return session_id
 
-    def start_phase_session(
-        self,
-        participant_id: str,
-        phase_id: str,
-        *,
-        wall_time: float | None = None,
-        settings: Mapping[str, Any] | None = None,
-    ) -> int:
-        """Start the session of the participant's current practice or teaching phase (begun already).
-
-        Condition, position, order id, seed, task and attempt come from the
-        recorded schedule and the stored configuration.
-        """
-        pid, _, phase = self._current_phase(participant_id, phase_id, "start a session in")
-        if phase.kind not in (PhaseKind.SESSION, PhaseKind.PRACTICE):
-            raise PhaseError(f"phase {phase_id!r} ({phase.kind}) is not a practice or teaching session")
-        latest = self._latest_attempt(pid, phase_id)
-        if latest is None or latest[1] != "started":
-            raise PhaseError(f"cannot start a session in {phase_id!r}: it was not begun (call begin_phase first)")
-        config = self._require_config()
-        extra = dict(settings or {})
-        if config.decision_rate_hz is not None:
-            extra.setdefault("decision_rate_hz", config.decision_rate_hz)
-        return self.start_session(
-            SessionRecord(
-                participant_id=pid,
-                kind="teaching" if phase.kind is PhaseKind.SESSION else "practice",
-                task=config.task,
-                started_wall=self._now(wall_time),
-                condition=phase.condition,
-                seed=phase.seed,
-                position=phase.position,
-                order_id=self.participant(pid).order_id,
-                phase_id=phase_id,
-                attempt=latest[0],
-                settings=extra,
-            )
-        )
-
     def end_session(self, session_id: int, *, status: str = "completed", wall_time: float | None = None) -> None:
         """Close a running session as 'completed' or 'interrupted'."""
         self._require_writable()
         if status not in ("completed", "interrupted"):
-            raise RecordError(f"end_session: expected status 'completed' or 'interrupted', got {status!r}")
+            raise errors.RecordError(f"end_session: expected status 'completed' or 'interrupted', got {status!r}")
         self._require_running(session_id)
         with self._transaction() as connection:
             connection.execute(
                 "UPDATE sessions SET status = ?, ended_wall = ? WHERE session_id = ?",
-                (status, self._now(wall_time), session_id),
+                (status, self.now(wall_time), session_id),
             )
         self._running.discard(session_id)
+
+    def _mark_interrupted(self, session_id: int) -> None:
+        self._connection.execute("UPDATE sessions SET status = 'interrupted' WHERE session_id = ?", (session_id,))
 
     def _require_running(self, session_id: int) -> None:
         if session_id not in self._running:
@@ -872,13 +740,13 @@ class StudyStore:
                 "SELECT status FROM sessions WHERE session_id = ?", (int(session_id),)
             ).fetchone()
             state = "does not exist" if row is None else f"is {row[0]}"
-            raise StoreStateError(f"session {session_id} {state}; records go to running sessions only")
+            raise errors.StoreStateError(f"session {session_id} {state}; records go to running sessions only")
 
     def _session_row(self, session_id: int) -> dict[str, Any]:
         cursor = self._connection.execute("SELECT * FROM sessions WHERE session_id = ?", (int(session_id),))
         row = cursor.fetchone()
         if row is None:
-            raise UnknownRecordError(f"no session {session_id} in {self.path}")
+            raise errors.UnknownRecordError(f"no session {session_id} in {self.path}")
         return dict(zip([c[0] for c in cursor.description], row, strict=True))
 
     def session(self, session_id: int) -> SessionRecord:
@@ -951,7 +819,7 @@ class StudyStore:
         try:
             self._connection.execute(_INSERT_STEP, self._step_row(step))
         except sqlite3.IntegrityError as error:
-            raise RecordError(
+            raise errors.RecordError(
                 f"step {step.step_index} of session {step.session_id} cannot be stored: {error}"
             ) from error
         self._after_commit(durable=False)
@@ -965,34 +833,17 @@ class StudyStore:
             try:
                 connection.executemany(_INSERT_STEP, [self._step_row(s) for s in steps])
             except sqlite3.IntegrityError as error:
-                raise RecordError(f"steps cannot be stored: {error}") from error
+                raise errors.RecordError(f"steps cannot be stored: {error}") from error
 
     def append_episode(self, episode: EpisodeRecord) -> None:
         """Commit one episode's summary now and sync it (with the steps before it)."""
         self._require_writable()
         self._require_running(episode.session_id)
-        row = (
-            int(episode.session_id),
-            int(episode.episode_index),
-            float(episode.episode_return),
-            int(episode.length),
-            int(episode.corrections),
-            int(episode.rewards),
-            int(episode.punishments),
-            int(episode.passive_rewards),
-            int(episode.queries_epistemic),
-            int(episode.queries_aleatoric),
-            int(episode.queries_total),
-            float(episode.uncertain_ratio_epistemic),
-            float(episode.uncertain_ratio_aleatoric),
-            float(episode.uncertain_ratio_any),
-            int(bool(episode.evaluation)),
-            _float(episode.wall_time),
-        )
+        row = _record_row(episode, _EPISODE_COLUMNS)
         try:
             self._connection.execute(_INSERT_EPISODE, row)
         except sqlite3.IntegrityError as error:
-            raise RecordError(
+            raise errors.RecordError(
                 f"episode {episode.episode_index} of session {episode.session_id} cannot be stored: {error}"
             ) from error
         self._after_commit(durable=True)  # an episode end often precedes a pause (training, a break)
@@ -1042,13 +893,15 @@ class StudyStore:
         ).fetchone()
         if row is None:
             if not instrument.source_text:
-                raise RecordError(f"{instrument.key}: expected an instrument read from a data file (no source text)")
+                raise errors.RecordError(
+                    f"{instrument.key}: expected an instrument read from a data file (no source text)"
+                )
             self._connection.execute(
                 "INSERT INTO instruments (instrument, version, source_format, source_text) VALUES (?, ?, ?, ?)",
                 (instrument.id, instrument.version, instrument.source_format, instrument.source_text),
             )
         elif row[0] != instrument.source_text:
-            raise RecordError(
+            raise errors.RecordError(
                 f"{instrument.key}: this store administered a different form under the same id and version; "
                 "a changed form needs a new version"
             )
@@ -1060,54 +913,38 @@ class StudyStore:
             "SELECT instrument, version, source_format, source_text FROM instruments ORDER BY instrument, version"
         )
         return InstrumentLibrary(
-            tuple(
-                questionnaires.parse_instrument(text, f"{self.path}:instruments/{i}-{v}", fmt)
-                for i, v, fmt, text in rows
-            )
+            tuple(parse_instrument(text, f"{self.path}:instruments/{i}-{v}", fmt) for i, v, fmt, text in rows)
         )
 
-    def record_questionnaire(
+    def append_form(
         self,
-        participant_id: str,
-        instrument: Instrument | str,
-        answers: Mapping[str, int],
+        answers: CheckedAnswers,
         *,
-        phase_id: str | None = None,
-        condition: str | None = None,
-        session_id: int | None = None,
+        participant_id: str,
         wall_time: float | None = None,
         item_times: Mapping[str, float] | None = None,
+        condition: str | None = None,
+        phase_id: str | None = None,
+        attempt: int = 1,
+        session_id: int | None = None,
     ) -> tuple[AnswerRecord, ...]:
-        """Check a completed form and store every raw answer in one transaction.
+        """Store a completed form, every raw answer with its time, in one transaction.
 
-        ``instrument`` is an ``Instrument`` or the id of a built-in one. With
-        ``phase_id`` (a questionnaire phase that is current and begun) the
-        condition and attempt come from the plan, and the session defaults to
-        the latest teaching session with that condition. ``item_times`` may give the
-        time each item was answered (default: the submission time). Raises
-        ``questionnaires.AnswerError`` (nothing is stored) if any item is
-        missing or out of range.
+        ``answers`` were checked by ``questionnaires.check_answers`` and are trusted;
+        the form itself is saved with the first answers to it. Which phase, condition
+        and session the form belongs to is the ledger's (``StudyLedger.record_questionnaire``).
+        ``item_times`` may give the time each item was answered (default: ``wall_time``).
         """
         self._require_writable()
-        if isinstance(instrument, str):
-            instrument = questionnaires.builtin_instrument(instrument)
-        checked = questionnaires.validate_answers(instrument, answers)
+        if not isinstance(answers, CheckedAnswers):
+            raise errors.RecordError(
+                "append_form: expected questionnaires.CheckedAnswers (see questionnaires.check_answers), "
+                f"got {type(answers).__name__}"
+            )
+        instrument = answers.instrument
         pid = self.participant(participant_id).participant_id
-        attempt = 1
-        if phase_id is not None:
-            pid, _, phase = self._current_phase(pid, phase_id, "answer a questionnaire in")
-            if phase.kind is not PhaseKind.QUESTIONNAIRE or phase.instrument != instrument.id:
-                raise PhaseError(f"phase {phase_id!r} does not administer {instrument.id!r}")
-            latest = self._latest_attempt(pid, phase_id)
-            if latest is None or latest[1] != "started":
-                raise PhaseError(f"cannot answer in {phase_id!r}: it was not begun (call begin_phase first)")
-            if condition is not None and condition != phase.condition:
-                raise PhaseError(f"phase {phase_id!r} is about {phase.condition!r}, not {condition!r}")
-            condition, attempt = phase.condition, latest[0]
-            if session_id is None:
-                session_id = self._latest_teaching_session(pid, phase.condition)
-        now = self._now(wall_time)
-        times = {item: float((item_times or {}).get(item, now)) for item in checked}
+        now = self.now(wall_time)
+        times = {item: float((item_times or {}).get(item, now)) for item in answers}
         with self._transaction() as connection:
             self._store_instrument(instrument)
             cursor = connection.execute(
@@ -1118,7 +955,7 @@ class StudyStore:
             form_id = int(cursor.lastrowid)
             connection.executemany(
                 "INSERT INTO answers (form_id, item, value, wall_time) VALUES (?, ?, ?, ?)",
-                [(form_id, item, value, times[item]) for item, value in checked.items()],
+                [(form_id, item, value, times[item]) for item, value in answers.items()],
             )
         return tuple(
             AnswerRecord(
@@ -1134,15 +971,8 @@ class StudyStore:
                 session_id,
                 form_id,
             )
-            for item, value in checked.items()
+            for item, value in answers.items()
         )
-
-    def _latest_teaching_session(self, participant_id: str, condition: str | None) -> int | None:
-        row = self._connection.execute(
-            "SELECT MAX(session_id) FROM sessions WHERE participant_id = ? AND condition = ? AND kind = 'teaching'",
-            (participant_id, condition),
-        ).fetchone()
-        return row[0]
 
     def answers(self, participant_id: str | None = None) -> tuple[AnswerRecord, ...]:
         """Every stored answer (of one participant when given), by form then form order of items."""
@@ -1186,7 +1016,7 @@ class StudyStore:
             try:
                 return self._insert_event(event)
             except sqlite3.IntegrityError as error:
-                raise RecordError(f"event {event.kind!r} cannot be stored: {error}") from error
+                raise errors.RecordError(f"event {event.kind!r} cannot be stored: {error}") from error
 
     def events(self, participant_id: str | None = None, kind: str | None = None) -> tuple[EventRecord, ...]:
         """Stored events in order, filtered by participant and/or kind."""

@@ -14,6 +14,7 @@ import json
 from collections.abc import Iterable
 from pathlib import Path
 
+from data.ledger import StudyLedger
 from data.records import EpisodeRecord, SessionRecord
 from data.store import StudyStore
 from experiments.run import RunResult
@@ -59,7 +60,7 @@ def episode_record(session_id: int, record: dict) -> EpisodeRecord:
 
 def record_runs(store: StudyStore, results: Iterable[RunResult], *, wall_time: float) -> int:
     """Write every run not stored yet; returns how many were written."""
-    store.add_simulated_participant(SIMULATED_PARTICIPANT, exist_ok=True, wall_time=wall_time)
+    StudyLedger(store).add_simulated_participant(SIMULATED_PARTICIPANT, exist_ok=True, wall_time=wall_time)
     done = stored_run_keys(store)
     written = 0
     for result in results:

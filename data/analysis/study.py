@@ -18,6 +18,7 @@ import pandas as pd
 
 from data.analysis.completeness import analysed_sessions, apply_exclusions, exclusions
 from data.exports import DEFAULT_LAST_EPISODES, answers_table, scores_table
+from data.ledger import StudyLedger
 from data.store import StudyStore
 
 STEP_COLUMNS = (
@@ -105,10 +106,11 @@ def _sessions(store: StudyStore) -> pd.DataFrame:
 
 
 def _phases(store: StudyStore, participants: pd.DataFrame) -> pd.DataFrame:
+    ledger = StudyLedger(store)
     rows = []
     for pid in participants.loc[participants["kind"] == "human", "participant_id"]:
         history = store.phase_history(pid)
-        for phase in store.plan(pid):
+        for phase in ledger.plan(pid):
             attempts = [a for a in history if a.phase_id == phase.id]
             rows.append(
                 {

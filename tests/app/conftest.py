@@ -20,7 +20,7 @@ import numpy as np
 import pygame
 import pytest
 
-from data import StudyStore
+from data import StudyLedger, StudyStore
 from study_protocol import default_config
 from tasks import Task
 
@@ -184,7 +184,7 @@ def make_session(line_store, wall_clock, fast_learner):
     from app.live.teaching import TeachingPlan, TeachingSession
     from data import SessionRecord
 
-    line_store.add_participant("T1")
+    StudyLedger(line_store).add_participant("T1")
 
     def build(condition="EAQPR", *, minutes=0.5, episode_steps=None, evaluation_episodes=1, **plan):
         task = LINE_TASK

@@ -14,7 +14,7 @@ from collections import Counter
 import pytest
 
 from app.cli import main
-from data import StudyStore
+from data import StudyLedger, StudyStore
 from data.exports import scores_table
 from questionnaires import builtin_instrument, score
 
@@ -77,7 +77,7 @@ def finished_study(tmp_path_factory):
         == 0
     )
     with StudyStore.open(store, read_only=True) as reader:
-        between = reader.progress("P001")
+        between = StudyLedger(reader).progress("P001")
         history_before = reader.phase_history("P001")
     assert main(study_args(store, second, "--resume", "P001", "--script-seed", "6")) == 0
     logs = [json.loads(path.read_text()) for path in (first, second)]
@@ -114,7 +114,7 @@ def test_five_sessions_in_the_allocated_order_then_the_end(finished_study):
         assert [s.position for s in teaching] == [1, 2, 3, 4, 5]
         assert [s.seed for s in teaching] == list(schedule.seeds)
         assert all(s.settings["agent_seed"] == s.seed for s in teaching)
-        assert reader.participant("P001").status == "finished" and reader.progress("P001").finished
+        assert reader.participant("P001").status == "finished" and StudyLedger(reader).progress("P001").finished
         for session in teaching:
             episodes = reader.episodes(session.session_id)
             assert [e.evaluation for e in episodes].count(True) == 1  # the final policy, without feedback

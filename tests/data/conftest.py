@@ -1,4 +1,4 @@
-"""Fixtures of the data tests: a store on a fake clock, known forms, step records, walking a plan.
+"""Fixtures of the data tests: a store on a fake clock and its ledger, known forms, step records, walking a plan.
 
 The suite imports test modules with ``--import-mode=importlib``, so shared helpers
 are handed out as fixtures rather than imported.
@@ -8,7 +8,7 @@ import itertools
 
 import pytest
 
-from data import StepRecord, StudyStore
+from data import StepRecord, StudyLedger, StudyStore
 from study_protocol import PhaseKind, default_config
 
 SUS_NEUTRAL = {f"q{i}": 3 for i in range(1, 11)}
@@ -48,21 +48,21 @@ def step(session_id, index, *, episode=0, episode_step=None, **fields):
     )
 
 
-def walk(store, participant_id, until=None, forms=FORMS):
+def walk(ledger, participant_id, until=None, forms=FORMS):
     """Complete phases of the participant's plan in order, up to (not including) phase id ``until``.
 
     Sessions get no steps here; questionnaires get ``forms[instrument]``.
     """
     while True:
-        phase = store.progress(participant_id).current
+        phase = ledger.progress(participant_id).current
         if phase is None or phase.id == until:
             return phase
-        store.begin_phase(participant_id, phase.id)
+        ledger.begin_phase(participant_id, phase.id)
         if phase.kind in (PhaseKind.SESSION, PhaseKind.PRACTICE):
-            store.end_session(store.start_phase_session(participant_id, phase.id))
+            ledger.store.end_session(ledger.start_phase_session(participant_id, phase.id))
         if phase.kind is PhaseKind.QUESTIONNAIRE:
-            store.record_questionnaire(participant_id, phase.instrument, forms[phase.instrument], phase_id=phase.id)
-        store.complete_phase(participant_id, phase.id)
+            ledger.record_questionnaire(participant_id, phase.instrument, forms[phase.instrument], phase_id=phase.id)
+        ledger.complete_phase(participant_id, phase.id)
 
 
 @pytest.fixture
@@ -74,6 +74,11 @@ def store_path(tmp_path):
 def store(store_path):
     with StudyStore.create(store_path, default_config(), clock=FakeClock()) as opened:
         yield opened
+
+
+@pytest.fixture
+def ledger(store):
+    return StudyLedger(store)
 
 
 @pytest.fixture

@@ -41,58 +41,59 @@ def as_answers(store, instrument, values):
     return dict(zip(builtin_instrument(instrument).item_ids, values, strict=True))
 
 
-def run_phase(store, pid, *, steps=(), returns=(), evaluation_returns=(), forms=None, make_step=None):
+def run_phase(ledger, pid, *, steps=(), returns=(), evaluation_returns=(), forms=None, make_step=None):
     """Do the current phase: sessions get the given steps and episodes, questionnaires the given answers."""
-    phase = store.progress(pid).current
-    store.begin_phase(pid, phase.id)
+    store = ledger.store
+    phase = ledger.progress(pid).current
+    ledger.begin_phase(pid, phase.id)
     if phase.kind in (PhaseKind.SESSION, PhaseKind.PRACTICE):
-        sid = store.start_phase_session(pid, phase.id)
+        sid = ledger.start_phase_session(pid, phase.id)
         store.append_steps([make_step(sid, i, **fields) for i, fields in enumerate(steps)])
         episodes = [(r, False) for r in returns] + [(r, True) for r in evaluation_returns]
         for index, (value, evaluation) in enumerate(episodes):
             store.append_episode(EpisodeRecord(sid, index, value, 100, evaluation=evaluation))
         store.end_session(sid)
     elif phase.kind is PhaseKind.QUESTIONNAIRE:
-        store.record_questionnaire(
+        ledger.record_questionnaire(
             pid, phase.instrument, as_answers(store, phase.instrument, forms[phase.instrument]), phase_id=phase.id
         )
-    store.complete_phase(pid, phase.id)
+    ledger.complete_phase(pid, phase.id)
     return phase
 
 
-def run_until(store, pid, kind, **kwargs):
-    while (phase := store.progress(pid).current).kind is not kind:
-        run_phase(store, pid, **kwargs)
+def run_until(ledger, pid, kind, **kwargs):
+    while (phase := ledger.progress(pid).current).kind is not kind:
+        run_phase(ledger, pid, **kwargs)
     return phase
 
 
 @pytest.fixture
-def study(store, make_step):
+def study(store, ledger, make_step):
     neutral = {"sus": SUS_NEUTRAL, "tlx": TLX, "acceptance": ACCEPTANCE_NEUTRAL}
-    store.add_participant("P001")  # order 0: PL, EQ, EAQPR, AQ, EAQ
-    run_until(store, "P001", PhaseKind.SESSION)
-    run_phase(store, "P001", steps=PL_FEEDBACK, returns=[-100, -80, -60, -40], make_step=make_step)
+    ledger.add_participant("P001")  # order 0: PL, EQ, EAQPR, AQ, EAQ
+    run_until(ledger, "P001", PhaseKind.SESSION)
+    run_phase(ledger, "P001", steps=PL_FEEDBACK, returns=[-100, -80, -60, -40], make_step=make_step)
     for _ in range(3):
-        run_phase(store, "P001", forms={"sus": SUS_NEUTRAL, "tlx": TLX, "acceptance": ACCEPTANCE_POSITIVE})
+        run_phase(ledger, "P001", forms={"sus": SUS_NEUTRAL, "tlx": TLX, "acceptance": ACCEPTANCE_POSITIVE})
     run_phase(
-        store, "P001", steps=[{}] * 4, returns=[-50, -30], evaluation_returns=[-20, -10], make_step=make_step
+        ledger, "P001", steps=[{}] * 4, returns=[-50, -30], evaluation_returns=[-20, -10], make_step=make_step
     )  # EQ
     for _ in range(3):
-        run_phase(store, "P001", forms={"sus": SUS_BEST, "tlx": TLX, "acceptance": ACCEPTANCE_POSITIVE})
+        run_phase(ledger, "P001", forms={"sus": SUS_BEST, "tlx": TLX, "acceptance": ACCEPTANCE_POSITIVE})
     # EAQPR: the SUS form is submitted, then the app dies before the phase completes; redone with other answers
-    run_phase(store, "P001", steps=[{}], returns=[-5], make_step=make_step)
-    phase = store.progress("P001").current
-    store.begin_phase("P001", phase.id)
-    store.record_questionnaire("P001", "sus", as_answers(store, "sus", SUS_BEST), phase_id=phase.id)
+    run_phase(ledger, "P001", steps=[{}], returns=[-5], make_step=make_step)
+    phase = ledger.progress("P001").current
+    ledger.begin_phase("P001", phase.id)
+    ledger.record_questionnaire("P001", "sus", as_answers(store, "sus", SUS_BEST), phase_id=phase.id)
     for _ in range(3):  # the first of these redoes the SUS phase (attempt 2)
-        run_phase(store, "P001", forms=neutral)
-    store.add_participant("P002")  # order 1: EQ, AQ, PL, EAQ, EAQPR; stops after the first condition
-    run_until(store, "P002", PhaseKind.SESSION)
+        run_phase(ledger, "P001", forms=neutral)
+    ledger.add_participant("P002")  # order 1: EQ, AQ, PL, EAQ, EAQPR; stops after the first condition
+    run_until(ledger, "P002", PhaseKind.SESSION)
     run_phase(
-        store, "P002", steps=[{"feedback_kind": "reward", "feedback_label": 1}], returns=[-7], make_step=make_step
+        ledger, "P002", steps=[{"feedback_kind": "reward", "feedback_label": 1}], returns=[-7], make_step=make_step
     )
     for _ in range(3):
-        run_phase(store, "P002", forms={"sus": SUS_BEST, "tlx": [0] * 6, "acceptance": ACCEPTANCE_POSITIVE})
+        run_phase(ledger, "P002", forms={"sus": SUS_BEST, "tlx": [0] * 6, "acceptance": ACCEPTANCE_POSITIVE})
     return store
 
 
@@ -228,8 +229,8 @@ def test_session_performance_known_answers():
     assert math.isnan(value) and source is None
 
 
-def test_a_study_without_answers_yet_has_every_score_column_empty(store):
-    store.add_participant("P001")
+def test_a_study_without_answers_yet_has_every_score_column_empty(store, ledger):
+    ledger.add_participant("P001")
     table = scores_table(store)
     assert len(table) == 5
     for column in ("sus_score", "tlx_mean", "tlx_performance", "acceptance_satisfying", "performance"):

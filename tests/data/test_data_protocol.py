@@ -1,19 +1,19 @@
-"""A participant through the store: phases in order, questionnaires, resuming, withdrawing."""
+"""A participant through the ledger and its store: phases in order, questionnaires, resuming, withdrawing."""
 
 from dataclasses import replace
 
 import pytest
 
-from data import RecordError, StudyStore
+from data import RecordError, StudyLedger, StudyStore
 from questionnaires import AnswerError, builtin_instrument
 from study_protocol import PhaseError, PhaseKind
 
 
-def test_a_participant_from_consent_to_the_end(store, walk_plan):
-    store.add_participant("P001")
-    assert store.progress("P001").current.id == "consent"
-    assert walk_plan(store, "P001") is None
-    progress = store.progress("P001")
+def test_a_participant_from_consent_to_the_end(store, ledger, walk_plan):
+    ledger.add_participant("P001")
+    assert ledger.progress("P001").current.id == "consent"
+    assert walk_plan(ledger, "P001") is None
+    progress = ledger.progress("P001")
     assert progress.finished and not progress.withdrawn
     assert store.participant("P001").status == "finished"
     sessions = [s for s in store.sessions("P001") if s.kind == "teaching"]
@@ -24,7 +24,7 @@ def test_a_participant_from_consent_to_the_end(store, walk_plan):
         ("AQ", 4, 0),
         ("EAQ", 5, 0),
     ]
-    schedule = store.schedule("P001")
+    schedule = ledger.schedule("P001")
     assert [s.seed for s in sessions] == [schedule.seed(s.condition) for s in sessions]
     practice = [s for s in store.sessions("P001") if s.kind == "practice"]
     assert [(p.seed, p.task) for p in practice] == [(schedule.practice_seed, "skiing")]
@@ -36,75 +36,76 @@ def test_a_participant_from_consent_to_the_end(store, walk_plan):
     assert len(store.answers("P001")) == 5 * (10 + 6 + 9)
 
 
-def test_phases_are_begun_and_completed_in_plan_order(store):
-    store.add_participant("P001")
+def test_phases_are_begun_and_completed_in_plan_order(store, ledger):
+    ledger.add_participant("P001")
     with pytest.raises(PhaseError, match="cannot begin 'instructions': the current phase is 'consent'"):
-        store.begin_phase("P001", "instructions")
+        ledger.begin_phase("P001", "instructions")
     with pytest.raises(PhaseError, match="cannot complete 'consent': it was not begun"):
-        store.complete_phase("P001", "consent")
-    store.begin_phase("P001", "consent")
-    store.complete_phase("P001", "consent")
+        ledger.complete_phase("P001", "consent")
+    ledger.begin_phase("P001", "consent")
+    ledger.complete_phase("P001", "consent")
     with pytest.raises(PhaseError, match="cannot begin 'consent': it is completed already and is never redone"):
-        store.begin_phase("P001", "consent")
+        ledger.begin_phase("P001", "consent")
     with pytest.raises(PhaseError, match="'session-7-PL' is not part of this participant's plan"):
-        store.begin_phase("P001", "session-7-PL")
+        ledger.begin_phase("P001", "session-7-PL")
     assert [(a.phase_id, a.attempt, a.status) for a in store.phase_history("P001")] == [("consent", 1, "completed")]
 
 
-def test_resuming_restarts_the_interrupted_phase_and_records_the_redo(store, store_path, walk_plan, make_step):
-    store.add_participant("P001")
-    phase = walk_plan(store, "P001", until="session-2-EQ")
-    assert store.begin_phase("P001", phase.id) == 1
-    first = store.start_phase_session("P001", phase.id)
+def test_resuming_restarts_the_interrupted_phase_and_records_the_redo(store, ledger, store_path, walk_plan, make_step):
+    ledger.add_participant("P001")
+    phase = walk_plan(ledger, "P001", until="session-2-EQ")
+    assert ledger.begin_phase("P001", phase.id) == 1
+    first = ledger.start_phase_session("P001", phase.id)
     store.append_steps([make_step(first, i) for i in range(5)])
     store.close()  # the app went away mid-session
 
     with StudyStore.open(store_path) as reopened:
-        progress = reopened.progress("P001")
+        again = StudyLedger(reopened)
+        progress = again.progress("P001")
         assert progress.current.id == "session-2-EQ" and progress.redoing
         assert reopened.session(first).status == "interrupted"
         assert [e.payload["reason"] for e in reopened.events(kind="session_interrupted")] == [
             "the store was not closed while the session ran"
         ]
-        assert reopened.begin_phase("P001", phase.id) == 2
+        assert again.begin_phase("P001", phase.id) == 2
         redone = reopened.events(participant_id="P001", kind="phase_redone")
         assert [(e.payload["phase_id"], e.payload["attempt"]) for e in redone] == [("session-2-EQ", 2)]
-        second = reopened.start_phase_session("P001", phase.id)
+        second = again.start_phase_session("P001", phase.id)
         assert reopened.session(second).attempt == 2
         assert reopened.session(second).seed == reopened.session(first).seed
         assert len(reopened.steps(first)) == 5  # the interrupted attempt's data stay
         reopened.end_session(second)
-        after = reopened.complete_phase("P001", phase.id)
+        after = again.complete_phase("P001", phase.id)
         assert after.current.id == "questionnaire-2-EQ-sus" and not after.redoing
 
 
-def test_a_redo_within_one_run_also_closes_the_running_session(store, walk_plan):
-    store.add_participant("P001")
-    phase = walk_plan(store, "P001", until="session-1-PL")
-    store.begin_phase("P001", phase.id)
-    session_id = store.start_phase_session("P001", phase.id)
-    assert store.begin_phase("P001", phase.id) == 2
+def test_a_redo_within_one_run_also_closes_the_running_session(store, ledger, walk_plan):
+    ledger.add_participant("P001")
+    phase = walk_plan(ledger, "P001", until="session-1-PL")
+    ledger.begin_phase("P001", phase.id)
+    session_id = ledger.start_phase_session("P001", phase.id)
+    assert ledger.begin_phase("P001", phase.id) == 2
     assert store.session(session_id).status == "interrupted"
     assert store.events(kind="phase_redone")[0].payload["interrupted_sessions"] == [session_id]
 
 
-def test_questionnaires_are_checked_before_anything_is_stored(store, walk_plan, forms):
-    store.add_participant("P001")
-    phase = walk_plan(store, "P001", until="questionnaire-1-PL-tlx")
-    store.begin_phase("P001", phase.id)
+def test_questionnaires_are_checked_before_anything_is_stored(store, ledger, walk_plan, forms):
+    ledger.add_participant("P001")
+    phase = walk_plan(ledger, "P001", until="questionnaire-1-PL-tlx")
+    ledger.begin_phase("P001", phase.id)
     before = len(store.answers())
     with pytest.raises(AnswerError, match="item 'effort': expected a multiple of 5 between 0 and 100, got 37"):
-        store.record_questionnaire("P001", "tlx", {**forms["tlx"], "effort": 37}, phase_id=phase.id)
+        ledger.record_questionnaire("P001", "tlx", {**forms["tlx"], "effort": 37}, phase_id=phase.id)
     with pytest.raises(AnswerError, match="item 'frustration': missing"):
-        store.record_questionnaire(
+        ledger.record_questionnaire(
             "P001", "tlx", {k: v for k, v in forms["tlx"].items() if k != "frustration"}, phase_id=phase.id
         )
     with pytest.raises(PhaseError, match="does not administer 'sus'"):
-        store.record_questionnaire("P001", "sus", forms["sus"], phase_id=phase.id)
+        ledger.record_questionnaire("P001", "sus", forms["sus"], phase_id=phase.id)
     with pytest.raises(PhaseError, match="is about 'PL', not 'EQ'"):
-        store.record_questionnaire("P001", "tlx", forms["tlx"], phase_id=phase.id, condition="EQ")
+        ledger.record_questionnaire("P001", "tlx", forms["tlx"], phase_id=phase.id, condition="EQ")
     assert len(store.answers()) == before
-    records = store.record_questionnaire(
+    records = ledger.record_questionnaire(
         "P001", "tlx", forms["tlx"], phase_id=phase.id, wall_time=77.0, item_times={"effort": 70.0}
     )
     assert [(r.item, r.value) for r in records] == list(forms["tlx"].items())
@@ -113,35 +114,35 @@ def test_questionnaires_are_checked_before_anything_is_stored(store, walk_plan, 
     assert store.answers("P001")[-6:] == records
 
 
-def test_declining_consent_ends_the_participant(store):
-    store.add_participant("P001")
-    store.begin_phase("P001", "consent")
-    store.withdraw("P001", reason="declined consent")
-    assert store.progress("P001").finished and store.progress("P001").withdrawn
+def test_declining_consent_ends_the_participant(store, ledger):
+    ledger.add_participant("P001")
+    ledger.begin_phase("P001", "consent")
+    ledger.withdraw("P001", reason="declined consent")
+    assert ledger.progress("P001").finished and ledger.progress("P001").withdrawn
     assert store.participant("P001").status == "withdrawn"
     assert store.events(kind="withdrawn")[0].payload == {"reason": "declined consent"}
     with pytest.raises(PhaseError, match="participant 'P001' withdrew"):
-        store.complete_phase("P001", "consent")
+        ledger.complete_phase("P001", "consent")
     # the withdrawn participant keeps the order slot; the next one gets the next order
-    assert store.add_participant("P002").order_id == 1
+    assert ledger.add_participant("P002").order_id == 1
 
 
-def test_a_changed_form_under_the_same_version_is_refused(store, walk_plan, forms):
-    store.add_participant("P001")
-    phase = walk_plan(store, "P001", until="questionnaire-1-PL-sus")
-    store.begin_phase("P001", phase.id)
+def test_a_changed_form_under_the_same_version_is_refused(store, ledger, walk_plan, forms):
+    ledger.add_participant("P001")
+    phase = walk_plan(ledger, "P001", until="questionnaire-1-PL-sus")
+    ledger.begin_phase("P001", phase.id)
     sus = builtin_instrument("sus")
     edited = replace(sus, source_text=sus.source_text.replace("frequently", "often"))
-    store.record_questionnaire("P001", sus, forms["sus"], phase_id=phase.id)
+    ledger.record_questionnaire("P001", sus, forms["sus"], phase_id=phase.id)
     with pytest.raises(RecordError, match="a changed form needs a new version"):
-        store.record_questionnaire("P001", edited, forms["sus"], phase_id=phase.id)
+        ledger.record_questionnaire("P001", edited, forms["sus"], phase_id=phase.id)
     assert store.stored_instruments().get("sus").source_text == sus.source_text
 
 
-def test_phase_kinds_decide_what_a_session_is(store, walk_plan):
-    store.add_participant("P001")
-    phase = walk_plan(store, "P001", until="instructions")
+def test_phase_kinds_decide_what_a_session_is(store, ledger, walk_plan):
+    ledger.add_participant("P001")
+    phase = walk_plan(ledger, "P001", until="instructions")
     assert phase.kind is PhaseKind.INSTRUCTIONS
-    store.begin_phase("P001", phase.id)
+    ledger.begin_phase("P001", phase.id)
     with pytest.raises(PhaseError, match=r"'instructions' \(instructions\) is not a practice or teaching session"):
-        store.start_phase_session("P001", phase.id)
+        ledger.start_phase_session("P001", phase.id)

@@ -24,6 +24,7 @@ from data import (
     StoreExistsError,
     StoreLocationError,
     StoreLockedError,
+    StudyLedger,
     StudyStore,
     lock_path_for,
 )
@@ -33,10 +34,10 @@ from study_protocol import ConfigError, DuplicateParticipantError, default_confi
 WRITER = textwrap.dedent("""
     import sys, time
     import numpy as np
-    from data import EpisodeRecord, StepRecord, StudyStore, encode_observation
+    from data import EpisodeRecord, StepRecord, StudyLedger, StudyStore, encode_observation
 
     store = StudyStore.open(sys.argv[1])
-    session = store.start_phase_session("P001", "session-1-PL")
+    session = StudyLedger(store).start_phase_session("P001", "session-1-PL")
     ram = np.zeros(128, dtype=np.uint8)
     index = 0
     while True:
@@ -83,10 +84,12 @@ def snapshot(path):
         return [line for line in reader.connection.iterdump()]
 
 
-def test_sigkill_mid_session_loses_at_most_the_last_second_and_the_participant_resumes(store, store_path, walk_plan):
-    store.add_participant("P001")
-    walk_plan(store, "P001", until="session-1-PL")
-    store.begin_phase("P001", "session-1-PL")
+def test_sigkill_mid_session_loses_at_most_the_last_second_and_the_participant_resumes(
+    store, ledger, store_path, walk_plan
+):
+    ledger.add_participant("P001")
+    walk_plan(ledger, "P001", until="session-1-PL")
+    ledger.begin_phase("P001", "session-1-PL")
     store.close()
 
     child, (_, session) = spawn(WRITER, store_path)
@@ -105,16 +108,17 @@ def test_sigkill_mid_session_loses_at_most_the_last_second_and_the_participant_r
         assert steps[-1].wall_time >= killed_at - 1.0  # everything up to the last second is there
         assert len(reopened.episodes(session_id)) == len(steps) // 100
         assert reopened.session(session_id).status == "interrupted"
-        progress = reopened.progress("P001")
+        again = StudyLedger(reopened)
+        progress = again.progress("P001")
         assert progress.current.id == "session-1-PL" and progress.redoing
-        assert reopened.begin_phase("P001", "session-1-PL") == 2
+        assert again.begin_phase("P001", "session-1-PL") == 2
         assert reopened.events(kind="phase_redone")[0].payload["phase_id"] == "session-1-PL"
         assert lock_path_for(store_path).read_text().strip() == str(os.getpid())  # the lock changed hands
 
 
-def test_a_store_held_by_another_process_is_refused_and_left_intact(store, store_path, walk_plan):
-    store.add_participant("P001")
-    walk_plan(store, "P001", until="practice")
+def test_a_store_held_by_another_process_is_refused_and_left_intact(store, ledger, store_path, walk_plan):
+    ledger.add_participant("P001")
+    walk_plan(ledger, "P001", until="practice")
     store.close()
     before = snapshot(store_path)
     child, _ = spawn(HOLDER, store_path)
@@ -123,7 +127,7 @@ def test_a_store_held_by_another_process_is_refused_and_left_intact(store, store
             StudyStore.open(store_path)
         assert caught.value.pid == child.pid
         with StudyStore.open(store_path, read_only=True) as reader:
-            assert reader.progress("P001").current.id == "practice"
+            assert StudyLedger(reader).progress("P001").current.id == "practice"
     finally:
         child.communicate("", timeout=10)
     after = snapshot(store_path)
@@ -131,7 +135,7 @@ def test_a_store_held_by_another_process_is_refused_and_left_intact(store, store
         line for line in before if "store_opened" not in line
     ]
     with StudyStore.open(store_path) as writer:
-        assert writer.progress("P001").current.id == "practice"
+        assert StudyLedger(writer).progress("P001").current.id == "practice"
 
 
 @pytest.mark.parametrize(
@@ -158,10 +162,10 @@ def test_a_directory_that_is_not_writable_is_refused_before_anything_is_created(
     assert list(tmp_path.iterdir()) == []
 
 
-def test_bad_inputs_leave_existing_data_intact(store, store_path, walk_plan, forms, tmp_path):
-    store.add_participant("P001")
-    phase = walk_plan(store, "P001", until="questionnaire-1-PL-tlx")
-    store.begin_phase("P001", phase.id)
+def test_bad_inputs_leave_existing_data_intact(store, ledger, store_path, walk_plan, forms, tmp_path):
+    ledger.add_participant("P001")
+    phase = walk_plan(ledger, "P001", until="questionnaire-1-PL-tlx")
+    ledger.begin_phase("P001", phase.id)
     store.flush()
     before = list(store.connection.iterdump())
     bad_config = tmp_path / "bad.toml"
@@ -172,9 +176,9 @@ def test_bad_inputs_leave_existing_data_intact(store, store_path, walk_plan, for
     with pytest.raises(ConfigError, match="not valid TOML"):
         load_config(bad_config)
     with pytest.raises(DuplicateParticipantError):
-        store.add_participant("P001")
+        ledger.add_participant("P001")
     with pytest.raises(AnswerError, match="expected a multiple of 5 between 0 and 100, got 101"):
-        store.record_questionnaire("P001", "tlx", {**forms["tlx"], "mental_demand": 101}, phase_id=phase.id)
+        ledger.record_questionnaire("P001", "tlx", {**forms["tlx"], "mental_demand": 101}, phase_id=phase.id)
     with pytest.raises(StoreExistsError):
         StudyStore.create(store_path, default_config())
     with pytest.raises(StoreLockedError):
@@ -189,7 +193,7 @@ def test_steps_are_synced_at_most_every_half_second_other_records_at_once(store_
     monkeypatch.setattr(data.store, "_monotonic", lambda: now[0])
     monkeypatch.setattr(data.store, "_fsync", lambda fd: syncs.append(now[0]))
     store = StudyStore.create(store_path)
-    store.add_simulated_participant("sim")
+    StudyLedger(store).add_simulated_participant("sim")
     session_id = store.start_session(SessionRecord("sim", "simulated", "skiing", 0.0, condition="EAQ"))
     assert len(syncs) == 3  # creation, participant, session: each synced at once
     for index in range(30):  # 30 steps within 0.3 s

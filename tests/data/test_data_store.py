@@ -16,6 +16,7 @@ from data import (
     StoreLockedError,
     StoreNotFoundError,
     StoreStateError,
+    StudyLedger,
     StudyStore,
     UnknownRecordError,
     decode_observation,
@@ -41,7 +42,7 @@ TABLES = {
 }
 
 
-def test_a_new_store_holds_the_schema_config_orders_and_provenance(store, store_path):
+def test_a_new_store_holds_the_schema_config_orders_and_provenance(store, ledger, store_path):
     names = {r[0] for r in store.connection.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
     assert names == TABLES
     assert store.connection.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
@@ -59,8 +60,8 @@ def test_a_new_store_holds_the_schema_config_orders_and_provenance(store, store_
     assert lock_path_for(store_path).read_text().strip().isdigit()
 
 
-def test_a_study_file_is_never_overwritten(store, store_path):
-    store.add_participant("P001")
+def test_a_study_file_is_never_overwritten(store, ledger, store_path):
+    ledger.add_participant("P001")
     store.close()
     with pytest.raises(StoreExistsError, match="exists already; a study file is never overwritten"):
         StudyStore.create(store_path, default_config())
@@ -83,24 +84,24 @@ def test_opening_requires_an_existing_store(tmp_path):
     assert text.read_text().startswith("not a database")
 
 
-def test_a_second_writer_is_refused_naming_the_holder_pid_and_readers_are_welcome(store, store_path):
+def test_a_second_writer_is_refused_naming_the_holder_pid_and_readers_are_welcome(store, ledger, store_path):
     import os
 
     with pytest.raises(StoreLockedError, match=f"open for writing by process {os.getpid()}") as caught:
         StudyStore.open(store_path)
     assert caught.value.pid == os.getpid()
-    store.add_participant("P001")
+    ledger.add_participant("P001")
     with StudyStore.open(store_path, read_only=True) as reader:
         assert reader.read_only and reader.participant("P001").order_id == 0
         with pytest.raises(StoreStateError, match="open read-only"):
-            reader.add_participant("P002")
+            StudyLedger(reader).add_participant("P002")
     store.close()
     with StudyStore.open(store_path) as writer:
         assert writer.participant("p001").participant_id == "P001"
 
 
-def test_participants_get_consecutive_indices_orders_and_seeds(store):
-    records = [store.add_participant(f"P{i:03d}") for i in range(12)]
+def test_participants_get_consecutive_indices_orders_and_seeds(store, ledger):
+    records = [ledger.add_participant(f"P{i:03d}") for i in range(12)]
     assert [r.participant_index for r in records] == list(range(12))
     assert [r.order_id for r in records] == [*range(10), 0, 1]
     schedule = store.schedule("P003")
@@ -108,18 +109,18 @@ def test_participants_get_consecutive_indices_orders_and_seeds(store):
     assert schedule.seed("EAQ") == 465945024
     assert store.participant("P003").practice_seed == 281775722
     with pytest.raises(DuplicateParticipantError, match="participant 'P003' exists already"):
-        store.add_participant("P003")
+        ledger.add_participant("P003")
     with pytest.raises(DuplicateParticipantError, match="exists already as 'P003'"):
-        store.add_participant("p003")
+        ledger.add_participant("p003")
     with pytest.raises(ParticipantIdError):
-        store.add_participant("P 3")
+        ledger.add_participant("P 3")
     assert len(store.participants()) == 12
     with pytest.raises(UnknownRecordError, match="no participant 'P999'"):
         store.participant("P999")
 
 
-def test_steps_and_episodes_read_back_as_written(store, make_step):
-    store.add_simulated_participant("sim")
+def test_steps_and_episodes_read_back_as_written(store, ledger, make_step):
+    ledger.add_simulated_participant("sim")
     session_id = store.start_session(
         SessionRecord("sim", "simulated", "skiing", 1.0, condition="ICREATe", seed=11, settings={"mistake_rate": 0.1})
     )
@@ -172,8 +173,8 @@ def test_steps_and_episodes_read_back_as_written(store, make_step):
     )
 
 
-def test_records_only_go_to_running_sessions_and_duplicates_are_refused(store, make_step):
-    store.add_simulated_participant("sim")
+def test_records_only_go_to_running_sessions_and_duplicates_are_refused(store, ledger, make_step):
+    ledger.add_simulated_participant("sim")
     session_id = store.start_session(SessionRecord("sim", "simulated", "pong", 1.0, condition="EAQ"))
     store.append_step(make_step(session_id, 0))
     with pytest.raises(RecordError, match="step 0 of session 1 cannot be stored: UNIQUE constraint failed"):
@@ -191,13 +192,14 @@ def test_records_only_go_to_running_sessions_and_duplicates_are_refused(store, m
 
 def test_simulated_teacher_runs_share_the_store_without_a_study_config(tmp_path):
     with StudyStore.create(tmp_path / "sim.sqlite") as store:
+        ledger = StudyLedger(store)
         assert store.config is None and "config_hash" not in store.metadata()
         with pytest.raises(StoreStateError, match="no study configuration"):
-            store.add_participant("P001")
-        first = store.add_simulated_participant("sim")
-        assert store.add_simulated_participant("sim", exist_ok=True) == first
+            ledger.add_participant("P001")
+        first = ledger.add_simulated_participant("sim")
+        assert ledger.add_simulated_participant("sim", exist_ok=True) == first
         with pytest.raises(DuplicateParticipantError):
-            store.add_simulated_participant("sim")
+            ledger.add_simulated_participant("sim")
         for seed in (1, 2):
             sid = store.start_session(
                 SessionRecord("sim", "simulated", "enduro", 0.0, condition="HG-DAgger", seed=seed)
@@ -213,8 +215,8 @@ def test_simulated_teacher_runs_share_the_store_without_a_study_config(tmp_path)
         assert [e.episode_return for e in store.episodes(runs[1].session_id)] == [2.0, 12.0, 22.0]
 
 
-def test_events_keep_their_payload(store):
-    store.add_participant("P001")
+def test_events_keep_their_payload(store, ledger):
+    ledger.add_participant("P001")
     event_id = store.log_event(
         EventRecord("pause", 12.5, participant_id="P001", monotonic_time=3.0, payload={"reason": "participant asked"})
     )
@@ -235,7 +237,7 @@ def test_metadata_can_be_extended_but_not_overridden(tmp_path):
     assert not (tmp_path / "b.sqlite").exists()
 
 
-def test_a_closed_store_refuses_work(store):
+def test_a_closed_store_refuses_work(store, ledger):
     store.close()
     store.close()
     with pytest.raises(StoreStateError, match="is closed"):
@@ -254,7 +256,7 @@ def test_the_stored_configuration_is_the_one_given(tmp_path):
 def test_paths_with_uri_characters_work(tmp_path):
     path = tmp_path / "pilot #1? 100%.sqlite"
     with StudyStore.create(path, default_config()) as store:
-        store.add_participant("P001")
+        StudyLedger(store).add_participant("P001")
     with StudyStore.open(path) as store:
         assert store.participant("P001").order_id == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["pilot #1? 100%.sqlite", "pilot #1? 100%.sqlite.lock"]

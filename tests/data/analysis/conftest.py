@@ -1,4 +1,4 @@
-"""A known study for the analysis tests, built through the StudyStore API from formulas the tests recompute.
+"""A known study for the analysis tests, built through the StudyLedger API from formulas the tests recompute.
 
 Five conditions (the paper's), participants P01-P06 finish all of them; P03's
 second session is interrupted once and redone; P04 answers the SUS of its third
@@ -19,7 +19,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from data import EpisodeRecord, SessionRecord, StepRecord, StudyStore
+from data import EpisodeRecord, SessionRecord, StepRecord, StudyLedger, StudyStore
 from study_protocol import PAPER_CONDITIONS, PhaseKind, default_config
 
 CONDITIONS = PAPER_CONDITIONS
@@ -159,25 +159,26 @@ def build_study(path, people=(*COMPLETE, STOPPED, WITHDRAWN), *, simulated=True)
     index: dict = {}
     ticks = itertools.count()
     with StudyStore.create(path, default_config(), clock=lambda: 1e9 + next(ticks), sync_interval_s=None) as store:
+        ledger = StudyLedger(store)
         for pid in people:
-            record = store.add_participant(pid)
+            record = ledger.add_participant(pid)
             i = record.participant_index
             index[pid] = i
-            while (phase := store.progress(pid).current) is not None:
+            while (phase := ledger.progress(pid).current) is not None:
                 if pid == WITHDRAWN and phase.kind is PhaseKind.PRACTICE:
-                    store.withdraw(pid, reason="declined to continue")
+                    ledger.withdraw(pid, reason="declined to continue")
                     break
                 if pid == STOPPED and phase.kind is PhaseKind.SESSION and phase.position == 3:
-                    store.begin_phase(pid, phase.id)
-                    stopped_session = store.start_phase_session(pid, phase.id)
+                    ledger.begin_phase(pid, phase.id)
+                    stopped_session = ledger.start_phase_session(pid, phase.id)
                     _write_session(store, stopped_session, i, CONDITIONS.index(phase.condition))
                     store.end_session(stopped_session, status="interrupted")
                     break
-                store.begin_phase(pid, phase.id)
+                ledger.begin_phase(pid, phase.id)
                 j = CONDITIONS.index(phase.condition) if phase.condition else None
                 if phase.kind is PhaseKind.SESSION:
                     if pid == "P03" and phase.position == 2:
-                        redone_session = store.start_phase_session(pid, phase.id)
+                        redone_session = ledger.start_phase_session(pid, phase.id)
                         store.append_steps(
                             [
                                 StepRecord(
@@ -195,24 +196,24 @@ def build_study(path, people=(*COMPLETE, STOPPED, WITHDRAWN), *, simulated=True)
                                 for k in range(5)
                             ]
                         )
-                        store.begin_phase(pid, phase.id)  # the app died: the phase is begun again
-                    sid = store.start_phase_session(pid, phase.id)
+                        ledger.begin_phase(pid, phase.id)  # the app died: the phase is begun again
+                    sid = ledger.start_phase_session(pid, phase.id)
                     _write_session(store, sid, i, j)
                     store.end_session(sid)
                 elif phase.kind is PhaseKind.PRACTICE:
-                    store.end_session(store.start_phase_session(pid, phase.id))
+                    store.end_session(ledger.start_phase_session(pid, phase.id))
                 elif phase.kind is PhaseKind.QUESTIONNAIRE:
                     if pid == "P04" and phase.position == 3 and phase.instrument == "sus":
-                        first = store.record_questionnaire(pid, "sus", dict.fromkeys(SUS_ITEMS, 3), phase_id=phase.id)
+                        first = ledger.record_questionnaire(pid, "sus", dict.fromkeys(SUS_ITEMS, 3), phase_id=phase.id)
                         superseded = {"form_id": first[0].form_id, "condition": phase.condition}
-                        store.begin_phase(pid, phase.id)
-                    store.record_questionnaire(
+                        ledger.begin_phase(pid, phase.id)
+                    ledger.record_questionnaire(
                         pid, phase.instrument, _answers(phase.instrument, i, j), phase_id=phase.id
                     )
-                store.complete_phase(pid, phase.id)
+                ledger.complete_phase(pid, phase.id)
         if not simulated:
             return Built(path, index, redone_session, stopped_session, superseded)
-        store.add_simulated_participant("sim")
+        ledger.add_simulated_participant("sim")
         sim = store.start_session(SessionRecord("sim", "simulated", "cartpole", 1e9, condition="ICREATe"))
         store.append_steps([StepRecord(sim, k, 0, k, float(k), 1e9 + k, 0, 0) for k in range(3)])
         store.end_session(sim)

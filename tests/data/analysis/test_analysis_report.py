@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from app.cli import main
-from data import NotAStoreError, StoreNotFoundError, StudyStore
+from data import NotAStoreError, StoreNotFoundError, StudyLedger, StudyStore
 from data.analysis.command import default_out
 from data.analysis.errors import AnalysisError
 from data.analysis.report import FIGURES, TABLES, analyze, render_markdown, run_analysis
@@ -156,7 +156,7 @@ def test_an_empty_study_writes_the_report_and_says_why_there_are_no_statistics(t
 def test_a_store_of_simulated_runs_is_not_a_study(tmp_path, capsys):
     path = tmp_path / "sim.sqlite"
     with StudyStore.create(path, None, sync_interval_s=None) as store:
-        store.add_simulated_participant("sim")
+        StudyLedger(store).add_simulated_participant("sim")
     out = tmp_path / "out"
     assert main(["analyze", str(path), "--out", str(out)]) == 0
     captured = capsys.readouterr()

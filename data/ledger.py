@@ -1,0 +1,325 @@
+"""The study ledger: participants, their allocation and their phases, kept in a study store.
+
+Who does what. ``study_protocol`` holds the rules as pure functions: the
+allocation (``participant_schedule``: order, positions, seeds by participant
+index), the phase plan (``phase_plan``) and, in ``study_protocol.progress``, every
+phase rule (begin, redo, complete in plan order, withdraw, what a phase allows).
+``data.store.StudyStore`` only stores: records, durability, the lock, recovery.
+The ledger sits between them: it reads what the store recorded, rebuilds a
+participant's ``Progress`` from it (``resume_point``), asks ``progress`` whether a
+step is allowed and what state follows, and writes the outcome as records.
+Questionnaire answers are checked once, by ``questionnaires.check_answers`` (or
+arrive checked from the app's forms).
+
+Protocol. ``add_participant`` fixes a person's order and seeds at registration;
+``progress`` rebuilds their place in the plan from the recorded phase attempts;
+``begin_phase`` / ``complete_phase`` keep the plan order (a completed phase is
+never begun again; beginning one begun before records a ``phase_redone`` event
+and interrupts its running sessions); ``start_phase_session`` and
+``record_questionnaire`` file sessions and forms under the current phase;
+``withdraw`` ends the participation.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from data.errors import RecordError, StoreStateError, UnknownRecordError
+from data.records import AnswerRecord, EventRecord, ParticipantRecord, PhaseAttempt, SessionRecord
+from data.store import StudyStore
+from questionnaires import CheckedAnswers, Instrument, builtin_instrument, check_answers
+from questionnaires.validation import Answers
+from study_protocol import (
+    ParticipantSchedule,
+    Phase,
+    PhaseKind,
+    Progress,
+    StudyConfig,
+    advance,
+    begin,
+    check_new_participant_id,
+    find_phase,
+    participant_schedule,
+    phase_plan,
+    require_begun,
+    require_questionnaire_phase,
+    require_session_phase,
+    resume_point,
+    validate_participant_id,
+    withdraw,
+)
+
+
+def _who(participant_id: str) -> str:
+    return f"participant {participant_id!r}"
+
+
+def _session_kind(phase: Phase) -> str:
+    """The store's session kind of a session phase: a teaching session or the practice."""
+    return "teaching" if phase.kind is PhaseKind.SESSION else "practice"
+
+
+def next_participant_index(participants: Sequence[ParticipantRecord]) -> int:
+    """The index of the next person registered: one after the highest so far (0 for the first)."""
+    return 1 + max((p.participant_index for p in participants if p.participant_index is not None), default=-1)
+
+
+def _checked(instrument: Instrument, answers: Answers | CheckedAnswers) -> CheckedAnswers:
+    if not isinstance(answers, CheckedAnswers):
+        return check_answers(instrument, answers)
+    if answers.instrument != instrument:
+        raise RecordError(f"expected answers to {instrument.key}, got answers checked against {answers.instrument.key}")
+    return answers
+
+
+class StudyLedger:
+    """The participants and phases of the study kept in ``store`` (which may be read-only, for reading)."""
+
+    def __init__(self, store: StudyStore) -> None:
+        self.store = store
+
+    @property
+    def config(self) -> StudyConfig:
+        """The study configuration fixed at the store's creation (``StoreStateError`` for a simulated-teacher store)."""
+        config = self.store.config
+        if config is None:
+            raise StoreStateError(
+                f"{self.store.path} has no study configuration (a simulated-teacher store); "
+                "human participants need one: create the store with a StudyConfig"
+            )
+        return config
+
+    # ------------------------------------------------------------------ participants
+
+    def next_schedule(self) -> ParticipantSchedule:
+        """The order, positions and seeds the next person registered gets."""
+        return participant_schedule(self.config, next_participant_index(self.store.participants()))
+
+    def add_participant(self, participant_id: str, *, wall_time: float | None = None) -> ParticipantRecord:
+        """Register a new human participant: next index, its order id, positions and seeds are fixed now.
+
+        Raises ``ParticipantIdError`` for an id off the rule and ``DuplicateParticipantError``
+        for an id that exists (ignoring case): resume that participant instead.
+        """
+        self.store.check_writable()
+        config = self.config
+        participants = self.store.participants()
+        new_id = check_new_participant_id(participant_id, [p.participant_id for p in participants])
+        index = next_participant_index(participants)
+        schedule = participant_schedule(config, index)
+        recorded = self.store.allocation
+        if recorded is not None and schedule.conditions != recorded.order(index):
+            raise StoreStateError(
+                f"the condition order this package derives for participant index {index} "
+                f"{list(schedule.conditions)} differs from the one recorded in {self.store.path} "
+                f"{list(recorded.order(index))}; run the study with the version that created it"
+            )
+        record = ParticipantRecord(
+            participant_id=new_id,
+            kind="human",
+            created_wall=self.store.now(wall_time),
+            participant_index=index,
+            order_id=schedule.order_id,
+            practice_seed=schedule.practice_seed,
+        )
+        return self.store.append_participant(record, schedule)
+
+    def add_simulated_participant(
+        self, participant_id: str = "sim", *, exist_ok: bool = False, wall_time: float | None = None
+    ) -> ParticipantRecord:
+        """Register the participant that simulated-teacher runs are filed under (e.g. "sim")."""
+        self.store.check_writable()
+        validate_participant_id(participant_id)
+        if exist_ok:
+            with contextlib.suppress(UnknownRecordError):
+                existing = self.store.participant(participant_id)
+                if existing.kind == "simulated":
+                    return existing
+        new_id = check_new_participant_id(participant_id, [p.participant_id for p in self.store.participants()])
+        record = ParticipantRecord(participant_id=new_id, kind="simulated", created_wall=self.store.now(wall_time))
+        return self.store.append_participant(record)
+
+    def schedule(self, participant_id: str) -> ParticipantSchedule:
+        """The order, positions and seeds recorded for a human participant at registration."""
+        return self.store.schedule(participant_id)
+
+    def plan(self, participant_id: str) -> tuple[Phase, ...]:
+        """The participant's phase plan, from the stored configuration and their recorded schedule."""
+        return phase_plan(self.config, self.store.schedule(participant_id))
+
+    # ------------------------------------------------------------------ phases and progress
+
+    def progress(self, participant_id: str) -> Progress:
+        """Where the participant is: ``progress.current`` is the phase to show (None when done).
+
+        After an interruption this is the start of the first phase not completed,
+        with ``redoing`` set if that phase had been begun.
+        """
+        return self._progress(self.store.participant(participant_id))
+
+    def _progress(self, participant: ParticipantRecord) -> Progress:
+        history = self.store.phase_history(participant.participant_id)
+        return resume_point(
+            self.plan(participant.participant_id),
+            [a.phase_id for a in history if a.status == "completed"],
+            [a.phase_id for a in history],
+            withdrawn=participant.status == "withdrawn",
+        )
+
+    def begin_phase(self, participant_id: str, phase_id: str, *, wall_time: float | None = None) -> int:
+        """Record that the current phase starts; returns its attempt number (1, or more when redone).
+
+        Beginning a phase that had been begun before (an interruption) records a
+        ``phase_redone`` event and interrupts the sessions still running in it; a
+        completed phase cannot be begun again.
+        """
+        self.store.check_writable()
+        participant = self.store.participant(participant_id)
+        pid = participant.participant_id
+        state = self._progress(participant)
+        begun = begin(state, phase_id, who=_who(pid))
+        now = self.store.now(wall_time)
+        interrupted: list[int] = []
+        event = None
+        if state.redoing:
+            interrupted = [
+                s.session_id for s in self.store.sessions(pid) if s.phase_id == phase_id and s.status == "running"
+            ]
+            event = EventRecord(
+                "phase_redone",
+                now,
+                participant_id=pid,
+                payload={
+                    "phase_id": phase_id,
+                    "attempt": begun.attempts,
+                    "interrupted_attempt": state.attempts,
+                    "interrupted_sessions": interrupted,
+                },
+            )
+        kind = str(find_phase(state.plan, phase_id).kind)
+        self.store.start_phase_attempt(
+            PhaseAttempt(pid, phase_id, begun.attempts, kind, now, "started"),
+            interrupted_sessions=interrupted,
+            event=event,
+        )
+        return begun.attempts
+
+    def complete_phase(self, participant_id: str, phase_id: str, *, wall_time: float | None = None) -> Progress:
+        """Record that the current phase is done; returns the new progress (the end phase finishes the plan)."""
+        self.store.check_writable()
+        participant = self.store.participant(participant_id)
+        pid = participant.participant_id
+        state = self._progress(participant)
+        require_begun(state, phase_id, "complete", who=_who(pid))
+        after = advance(state, phase_id)
+        self.store.complete_phase_attempt(
+            pid,
+            phase_id,
+            state.attempts,
+            wall_time=self.store.now(wall_time),
+            participant_status="finished" if after.finished else None,
+        )
+        return after
+
+    def withdraw(self, participant_id: str, *, reason: str, wall_time: float | None = None) -> Progress:
+        """Record that the participant declined consent or left; no further phase is shown. The new progress."""
+        self.store.check_writable()
+        participant = self.store.participant(participant_id)
+        pid = participant.participant_id
+        after = withdraw(self._progress(participant))
+        event = EventRecord("withdrawn", self.store.now(wall_time), participant_id=pid, payload={"reason": reason})
+        self.store.set_participant_status(pid, "withdrawn", event=event)
+        return after
+
+    # ------------------------------------------------------------------ what happens in a phase
+
+    def start_phase_session(
+        self,
+        participant_id: str,
+        phase_id: str,
+        *,
+        wall_time: float | None = None,
+        settings: Mapping[str, Any] | None = None,
+    ) -> int:
+        """Start the session of the participant's current practice or teaching phase (begun already); its id.
+
+        Condition, position, order id, seed, task and attempt come from the
+        recorded schedule and the stored configuration.
+        """
+        self.store.check_writable()
+        participant = self.store.participant(participant_id)
+        pid = participant.participant_id
+        state = self._progress(participant)
+        phase = require_session_phase(state, phase_id, who=_who(pid))
+        config = self.config
+        extra = dict(settings or {})
+        if config.decision_rate_hz is not None:
+            extra.setdefault("decision_rate_hz", config.decision_rate_hz)
+        return self.store.start_session(
+            SessionRecord(
+                participant_id=pid,
+                kind=_session_kind(phase),
+                task=config.task,
+                started_wall=self.store.now(wall_time),
+                condition=phase.condition,
+                seed=phase.seed,
+                position=phase.position,
+                order_id=participant.order_id,
+                phase_id=phase_id,
+                attempt=state.attempts,
+                settings=extra,
+            )
+        )
+
+    def record_questionnaire(
+        self,
+        participant_id: str,
+        instrument: Instrument | str,
+        answers: Answers | CheckedAnswers,
+        *,
+        phase_id: str | None = None,
+        condition: str | None = None,
+        session_id: int | None = None,
+        wall_time: float | None = None,
+        item_times: Mapping[str, float] | None = None,
+    ) -> tuple[AnswerRecord, ...]:
+        """Store a completed form: every raw answer, in one transaction.
+
+        ``instrument`` is an ``Instrument`` or the id of a built-in one;
+        ``answers`` are checked by ``questionnaires.check_answers`` unless they come
+        checked (``CheckedAnswers``). With ``phase_id`` (a questionnaire phase that
+        is current and begun) the condition and attempt come from the plan, and the
+        session defaults to the latest teaching session with that condition.
+        ``item_times`` may give the time each item was answered (default: the
+        submission time). Raises ``questionnaires.AnswerError`` (nothing is
+        stored) if any item is missing or out of range.
+        """
+        self.store.check_writable()
+        if isinstance(instrument, str):
+            instrument = builtin_instrument(instrument)
+        checked = _checked(instrument, answers)
+        participant = self.store.participant(participant_id)
+        pid = participant.participant_id
+        attempt = 1
+        if phase_id is not None:
+            state = self._progress(participant)
+            phase = require_questionnaire_phase(state, phase_id, instrument.id, condition=condition, who=_who(pid))
+            condition, attempt = phase.condition, state.attempts
+            if session_id is None:
+                session_id = self._latest_teaching_session(pid, phase.condition)
+        return self.store.append_form(
+            checked,
+            participant_id=pid,
+            wall_time=self.store.now(wall_time),
+            item_times=item_times,
+            condition=condition,
+            phase_id=phase_id,
+            attempt=attempt,
+            session_id=session_id,
+        )
+
+    def _latest_teaching_session(self, participant_id: str, condition: str | None) -> int | None:
+        sessions = self.store.sessions(participant_id)
+        return max((s.session_id for s in sessions if s.kind == "teaching" and s.condition == condition), default=None)
