@@ -61,7 +61,7 @@ def _session_kind(phase: Phase) -> str:
     return "teaching" if phase.kind is PhaseKind.SESSION else "practice"
 
 
-def next_participant_index(participants: Sequence[ParticipantRecord]) -> int:
+def _next_index(participants: Sequence[ParticipantRecord]) -> int:
     """The index of the next person registered: one after the highest so far (0 for the first)."""
     return 1 + max((p.participant_index for p in participants if p.participant_index is not None), default=-1)
 
@@ -95,7 +95,7 @@ class StudyLedger:
 
     def next_schedule(self) -> ParticipantSchedule:
         """The order, positions and seeds the next person registered gets."""
-        return participant_schedule(self.config, next_participant_index(self.store.participants()))
+        return participant_schedule(self.config, _next_index(self.store.participants()))
 
     def add_participant(self, participant_id: str, *, wall_time: float | None = None) -> ParticipantRecord:
         """Register a new human participant: next index, its order id, positions and seeds are fixed now.
@@ -107,7 +107,7 @@ class StudyLedger:
         config = self.config
         participants = self.store.participants()
         new_id = check_new_participant_id(participant_id, [p.participant_id for p in participants])
-        index = next_participant_index(participants)
+        index = _next_index(participants)
         schedule = participant_schedule(config, index)
         recorded = self.store.allocation
         if recorded is not None and schedule.conditions != recorded.order(index):
@@ -168,6 +168,12 @@ class StudyLedger:
             withdrawn=participant.status == "withdrawn",
         )
 
+    def _to_write(self, participant_id: str) -> tuple[ParticipantRecord, Progress]:
+        """The participant (with the id as stored) and their progress, for a write (the store must be writable)."""
+        self.store.check_writable()
+        participant = self.store.participant(participant_id)
+        return participant, self._progress(participant)
+
     def begin_phase(self, participant_id: str, phase_id: str, *, wall_time: float | None = None) -> int:
         """Record that the current phase starts; returns its attempt number (1, or more when redone).
 
@@ -175,10 +181,8 @@ class StudyLedger:
         ``phase_redone`` event and interrupts the sessions still running in it; a
         completed phase cannot be begun again.
         """
-        self.store.check_writable()
-        participant = self.store.participant(participant_id)
+        participant, state = self._to_write(participant_id)
         pid = participant.participant_id
-        state = self._progress(participant)
         begun = begin(state, phase_id, who=_who(pid))
         now = self.store.now(wall_time)
         interrupted: list[int] = []
@@ -208,10 +212,8 @@ class StudyLedger:
 
     def complete_phase(self, participant_id: str, phase_id: str, *, wall_time: float | None = None) -> Progress:
         """Record that the current phase is done; returns the new progress (the end phase finishes the plan)."""
-        self.store.check_writable()
-        participant = self.store.participant(participant_id)
+        participant, state = self._to_write(participant_id)
         pid = participant.participant_id
-        state = self._progress(participant)
         require_begun(state, phase_id, "complete", who=_who(pid))
         after = advance(state, phase_id)
         self.store.complete_phase_attempt(
@@ -225,10 +227,9 @@ class StudyLedger:
 
     def withdraw(self, participant_id: str, *, reason: str, wall_time: float | None = None) -> Progress:
         """Record that the participant declined consent or left; no further phase is shown. The new progress."""
-        self.store.check_writable()
-        participant = self.store.participant(participant_id)
+        participant, state = self._to_write(participant_id)
         pid = participant.participant_id
-        after = withdraw(self._progress(participant))
+        after = withdraw(state)
         event = EventRecord("withdrawn", self.store.now(wall_time), participant_id=pid, payload={"reason": reason})
         self.store.set_participant_status(pid, "withdrawn", event=event)
         return after
@@ -248,10 +249,8 @@ class StudyLedger:
         Condition, position, order id, seed, task and attempt come from the
         recorded schedule and the stored configuration.
         """
-        self.store.check_writable()
-        participant = self.store.participant(participant_id)
+        participant, state = self._to_write(participant_id)
         pid = participant.participant_id
-        state = self._progress(participant)
         phase = require_session_phase(state, phase_id, who=_who(pid))
         config = self.config
         extra = dict(settings or {})

@@ -109,6 +109,8 @@ _EPISODE_COLUMNS = tuple(f.name for f in dataclasses.fields(EpisodeRecord))
 _PARTICIPANT_COLUMNS = tuple(f.name for f in dataclasses.fields(ParticipantRecord))
 _INSERT_PARTICIPANT = f"INSERT INTO participants ({', '.join(_PARTICIPANT_COLUMNS)}) VALUES ({', '.join('?' * len(_PARTICIPANT_COLUMNS))})"
 _SELECT_PARTICIPANTS = f"SELECT {', '.join(_PARTICIPANT_COLUMNS)} FROM participants"
+_SESSION_COLUMNS = tuple(f.name for f in dataclasses.fields(SessionRecord))
+_SELECT_SESSIONS = f"SELECT {', '.join(_SESSION_COLUMNS)} FROM sessions"
 _INSERT_EPISODE = (
     f"INSERT INTO episodes ({', '.join(_EPISODE_COLUMNS)}) VALUES ({', '.join('?' * len(_EPISODE_COLUMNS))})"
 )
@@ -214,6 +216,11 @@ def _stored_allocation(connection: sqlite3.Connection) -> AllocationTable:
     for order_id, condition in rows:
         orders.setdefault(order_id, []).append(condition)
     return AllocationTable(tuple(tuple(orders[k]) for k in sorted(orders)))
+
+
+def _session_from_row(row: tuple[Any, ...]) -> SessionRecord:
+    values = dict(zip(_SESSION_COLUMNS, row, strict=True))
+    return SessionRecord(**{**values, "settings": json.loads(values["settings"])})
 
 
 def _int(value: Any) -> int | None:
@@ -409,7 +416,7 @@ class StudyStore:
                         "session_interrupted",
                         now,
                         session_id=session_id,
-                        participant_id=self._session_row(session_id)["participant_id"],
+                        participant_id=self.session(session_id).participant_id,
                         payload={"reason": "the store was not closed while the session ran"},
                     )
                 )
@@ -742,46 +749,21 @@ class StudyStore:
             state = "does not exist" if row is None else f"is {row[0]}"
             raise errors.StoreStateError(f"session {session_id} {state}; records go to running sessions only")
 
-    def _session_row(self, session_id: int) -> dict[str, Any]:
-        cursor = self._connection.execute("SELECT * FROM sessions WHERE session_id = ?", (int(session_id),))
-        row = cursor.fetchone()
-        if row is None:
-            raise errors.UnknownRecordError(f"no session {session_id} in {self.path}")
-        return dict(zip([c[0] for c in cursor.description], row, strict=True))
-
     def session(self, session_id: int) -> SessionRecord:
         """The session with this id."""
         self._require_open()
-        return self._session_from_row(self._session_row(session_id))
-
-    @staticmethod
-    def _session_from_row(row: Mapping[str, Any]) -> SessionRecord:
-        return SessionRecord(
-            participant_id=row["participant_id"],
-            kind=row["kind"],
-            task=row["task"],
-            started_wall=row["started_wall"],
-            condition=row["condition"],
-            seed=row["seed"],
-            position=row["position"],
-            order_id=row["order_id"],
-            phase_id=row["phase_id"],
-            attempt=row["attempt"],
-            settings=json.loads(row["settings"]),
-            session_id=row["session_id"],
-            status=row["status"],
-            ended_wall=row["ended_wall"],
-        )
+        row = self._connection.execute(f"{_SELECT_SESSIONS} WHERE session_id = ?", (int(session_id),)).fetchone()
+        if row is None:
+            raise errors.UnknownRecordError(f"no session {session_id} in {self.path}")
+        return _session_from_row(row)
 
     def sessions(self, participant_id: str | None = None) -> tuple[SessionRecord, ...]:
         """Every session (of one participant when given), in the order they started."""
         self._require_open()
-        sql, params = "SELECT * FROM sessions", ()
+        sql, params = _SELECT_SESSIONS, ()
         if participant_id is not None:
             sql, params = sql + " WHERE participant_id = ?", (self.participant(participant_id).participant_id,)
-        cursor = self._connection.execute(sql + " ORDER BY session_id", params)
-        names = [c[0] for c in cursor.description]
-        return tuple(self._session_from_row(dict(zip(names, row, strict=True))) for row in cursor)
+        return tuple(_session_from_row(row) for row in self._connection.execute(sql + " ORDER BY session_id", params))
 
     # ------------------------------------------------------------------ steps and episodes
 

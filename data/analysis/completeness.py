@@ -5,7 +5,7 @@ Pure functions over the frames ``data.analysis.study.load_study`` reads:
 - ``condition_status``: per participant x condition, the session analysed, the
   questionnaires answered and whether every phase of that condition was completed;
 - ``participant_summary``: per participant, the conditions finished and not;
-- ``redone_phases``: phases begun more than once (an interruption, Sect. "Protocol" of ``data.store``);
+- ``redone_phases``: phases begun more than once (an interruption, Sect. "Protocol" of ``data.ledger``);
 - ``exclusions`` and ``apply_exclusions``: what is not analysed and why (simulated
   runs, practice, superseded sessions and forms, the counts of sessions that were
   not completed), and the measures table with those values removed.

@@ -4,8 +4,9 @@ from dataclasses import replace
 
 import pytest
 
+import data.ledger
 from data import RecordError, StudyLedger, StudyStore
-from questionnaires import AnswerError, builtin_instrument
+from questionnaires import AnswerError, builtin_instrument, check_answers
 from study_protocol import PhaseError, PhaseKind
 
 
@@ -139,10 +140,46 @@ def test_a_changed_form_under_the_same_version_is_refused(store, ledger, walk_pl
     assert store.stored_instruments().get("sus").source_text == sus.source_text
 
 
-def test_phase_kinds_decide_what_a_session_is(store, ledger, walk_plan):
+def test_phase_kinds_decide_what_a_session_is(ledger, walk_plan):
     ledger.add_participant("P001")
     phase = walk_plan(ledger, "P001", until="instructions")
     assert phase.kind is PhaseKind.INSTRUCTIONS
     ledger.begin_phase("P001", phase.id)
     with pytest.raises(PhaseError, match=r"'instructions' \(instructions\) is not a practice or teaching session"):
         ledger.start_phase_session("P001", phase.id)
+
+
+def test_the_ledger_returns_the_progress_it_records(ledger, walk_plan):
+    ledger.add_participant("P001")
+    walk_plan(ledger, "P001", until="practice")
+    ledger.begin_phase("P001", "practice")
+    after = ledger.complete_phase("P001", "practice")
+    assert after == ledger.progress("P001") and after.current.id == "session-1-PL"
+    withdrawn = ledger.withdraw("P001", reason="left")
+    assert withdrawn == ledger.progress("P001") and withdrawn.withdrawn and withdrawn.finished
+
+
+def test_the_next_schedule_is_the_one_a_new_participant_gets(ledger):
+    ledger.add_participant("P001")
+    upcoming = ledger.next_schedule()
+    ledger.add_participant("P002")
+    assert ledger.schedule("P002") == upcoming and upcoming.participant_index == 1
+
+
+def test_checked_answers_are_trusted_and_not_checked_again(store, ledger, walk_plan, forms, monkeypatch):
+    ledger.add_participant("P001")
+    phase = walk_plan(ledger, "P001", until="questionnaire-1-PL-sus")
+    ledger.begin_phase("P001", phase.id)
+    sus = builtin_instrument("sus")
+    checked = check_answers(sus, forms["sus"])
+    with pytest.raises(RecordError, match="expected answers to sus-1, got answers checked against tlx-1"):
+        ledger.record_questionnaire("P001", sus, check_answers(builtin_instrument("tlx"), forms["tlx"]))
+
+    def no_second_check(*args):
+        raise AssertionError("checked answers were checked again")
+
+    monkeypatch.setattr(data.ledger, "check_answers", no_second_check)
+    records = ledger.record_questionnaire("P001", sus, checked, phase_id=phase.id)
+    assert [(r.item, r.value) for r in records] == list(forms["sus"].items())
+    with pytest.raises(RecordError, match="append_form: expected questionnaires.CheckedAnswers"):
+        store.append_form(dict(forms["sus"]), participant_id="P001")

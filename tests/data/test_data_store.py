@@ -1,4 +1,4 @@
-"""The study store: creation and opening rules, the schema, and records read back as written."""
+"""The study store: creation and opening rules, the schema, and records stored and read back as written."""
 
 import sqlite3
 from dataclasses import replace
@@ -10,6 +10,8 @@ from data import (
     EpisodeRecord,
     EventRecord,
     NotAStoreError,
+    ParticipantRecord,
+    PhaseAttempt,
     RecordError,
     SessionRecord,
     StoreExistsError,
@@ -42,7 +44,7 @@ TABLES = {
 }
 
 
-def test_a_new_store_holds_the_schema_config_orders_and_provenance(store, ledger, store_path):
+def test_a_new_store_holds_the_schema_config_orders_and_provenance(store, store_path):
     names = {r[0] for r in store.connection.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
     assert names == TABLES
     assert store.connection.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
@@ -237,7 +239,7 @@ def test_metadata_can_be_extended_but_not_overridden(tmp_path):
     assert not (tmp_path / "b.sqlite").exists()
 
 
-def test_a_closed_store_refuses_work(store, ledger):
+def test_a_closed_store_refuses_work(store):
     store.close()
     store.close()
     with pytest.raises(StoreStateError, match="is closed"):
@@ -260,3 +262,31 @@ def test_paths_with_uri_characters_work(tmp_path):
     with StudyStore.open(path) as store:
         assert store.participant("P001").order_id == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["pilot #1? 100%.sqlite", "pilot #1? 100%.sqlite.lock"]
+
+
+def test_the_store_keeps_participants_and_phase_attempts_as_given(store, ledger):
+    schedule = ledger.next_schedule()
+    person = ParticipantRecord("P001", "human", 5.0, 0, schedule.order_id, schedule.practice_seed)
+    with pytest.raises(RecordError, match="expected a schedule for a human participant and none for a simulated one"):
+        store.append_participant(person)
+    with pytest.raises(RecordError, match=r"expected a schedule with \(index, order id, practice seed\)"):
+        store.append_participant(replace(person, practice_seed=1), schedule)
+    assert store.append_participant(person, schedule) == person == store.participant("p001")
+    assert store.schedule("P001") == schedule
+    with pytest.raises(RecordError, match="participant 'P001' cannot be stored: UNIQUE constraint failed"):
+        store.append_participant(replace(person, participant_index=1), replace(schedule, participant_index=1))
+    store.start_phase_attempt(PhaseAttempt("P001", "consent", 1, "consent", 6.0, "started"))
+    with pytest.raises(RecordError, match="attempt 1 at phase 'consent' of participant 'P001' cannot be stored"):
+        store.start_phase_attempt(PhaseAttempt("P001", "consent", 1, "consent", 7.0, "started"))
+    with pytest.raises(StoreStateError, match="session 9 does not exist; records go to running sessions only"):
+        store.start_phase_attempt(
+            PhaseAttempt("P001", "consent", 2, "consent", 7.0, "started"), interrupted_sessions=[9]
+        )
+    with pytest.raises(StoreStateError, match="has no begun attempt 2 at phase 'consent' to complete"):
+        store.complete_phase_attempt("P001", "consent", 2)
+    store.complete_phase_attempt("P001", "consent", 1, wall_time=8.0)
+    assert store.phase_history("P001") == (PhaseAttempt("P001", "consent", 1, "consent", 6.0, "completed", 8.0),)
+    store.set_participant_status("P001", "withdrawn", event=EventRecord("withdrawn", 9.0, participant_id="P001"))
+    assert store.participant("P001").status == "withdrawn" and store.events(kind="withdrawn")[0].wall_time == 9.0
+    with pytest.raises(RecordError, match="status 'gone' cannot be stored"):
+        store.set_participant_status("P001", "gone")
