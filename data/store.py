@@ -81,6 +81,11 @@ Clock = Callable[[], float]
 _monotonic = time.monotonic
 _fsync = os.fsync
 
+
+def _insert_sql(table: str, columns: tuple[str, ...]) -> str:
+    return f"INSERT INTO {table} ({', '.join(columns)}) VALUES ({', '.join('?' * len(columns))})"
+
+
 _STEP_COLUMNS = (
     "session_id",
     "step_index",
@@ -104,16 +109,14 @@ _STEP_COLUMNS = (
     "query_cause",
     "updated",
 )
-_INSERT_STEP = f"INSERT INTO steps ({', '.join(_STEP_COLUMNS)}) VALUES ({', '.join('?' * len(_STEP_COLUMNS))})"
+_INSERT_STEP = _insert_sql("steps", _STEP_COLUMNS)
 _EPISODE_COLUMNS = tuple(f.name for f in dataclasses.fields(EpisodeRecord))
 _PARTICIPANT_COLUMNS = tuple(f.name for f in dataclasses.fields(ParticipantRecord))
-_INSERT_PARTICIPANT = f"INSERT INTO participants ({', '.join(_PARTICIPANT_COLUMNS)}) VALUES ({', '.join('?' * len(_PARTICIPANT_COLUMNS))})"
+_INSERT_PARTICIPANT = _insert_sql("participants", _PARTICIPANT_COLUMNS)
 _SELECT_PARTICIPANTS = f"SELECT {', '.join(_PARTICIPANT_COLUMNS)} FROM participants"
 _SESSION_COLUMNS = tuple(f.name for f in dataclasses.fields(SessionRecord))
 _SELECT_SESSIONS = f"SELECT {', '.join(_SESSION_COLUMNS)} FROM sessions"
-_INSERT_EPISODE = (
-    f"INSERT INTO episodes ({', '.join(_EPISODE_COLUMNS)}) VALUES ({', '.join('?' * len(_EPISODE_COLUMNS))})"
-)
+_INSERT_EPISODE = _insert_sql("episodes", _EPISODE_COLUMNS)
 
 
 def lock_path_for(path: Path) -> Path:
