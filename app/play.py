@@ -23,7 +23,7 @@ from app.scenes.pages import MessageScene
 from app.scenes.teaching import TeachingScene
 from app.settings import AppSettings
 from common.vocabulary import SessionKind
-from data import SessionRecord, StudyStore, UnknownRecordError
+from data import SessionRecord, StudyLedger, StudyStore, UnknownRecordError
 from study_protocol import check_config, default_config
 from tasks import Task
 
@@ -68,7 +68,8 @@ class PlayFlow(SessionFlow):
         try:
             self.participant_id = store.participant(request.participant_id).participant_id
         except UnknownRecordError:
-            self.participant_id = store.add_participant(request.participant_id, wall_time=wall_time()).participant_id
+            ledger = StudyLedger(store)
+            self.participant_id = ledger.add_participant(request.participant_id, wall_time=wall_time()).participant_id
 
     def first_scene(self) -> Scene:
         rate = self.settings.live.decision_rate_hz or self.task.decision_rate_hz

@@ -19,6 +19,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from common.vocabulary import EPISODE_COUNT_FIELDS, EpisodeCounts, SessionKind
+from data.ledger import StudyLedger
 from data.records import EpisodeRecord, SessionRecord
 from data.store import StudyStore
 from experiments.run import RunResult, RunSpec, run_learning
@@ -76,7 +77,7 @@ def run_into_store(
     episodes are the records a person's teaching session has. A run already stored
     (same run key) is not run again (None).
     """
-    store.add_simulated_participant(SIMULATED_PARTICIPANT, exist_ok=True, wall_time=wall_time())
+    StudyLedger(store).add_simulated_participant(SIMULATED_PARTICIPANT, exist_ok=True, wall_time=wall_time())
     if spec.key in stored_run_keys(store):
         return None
     session_id = store.start_session(_simulated_session(spec, _run_settings(spec), wall_time()))
@@ -90,7 +91,7 @@ def run_into_store(
 
 def record_runs(store: StudyStore, results: Iterable[RunResult], *, wall_time: float) -> int:
     """Write every run not stored yet; returns how many were written."""
-    store.add_simulated_participant(SIMULATED_PARTICIPANT, exist_ok=True, wall_time=wall_time)
+    StudyLedger(store).add_simulated_participant(SIMULATED_PARTICIPANT, exist_ok=True, wall_time=wall_time)
     done = stored_run_keys(store)
     written = 0
     for result in results:
