@@ -3,6 +3,7 @@
 Each check takes the value, the name to show (``what``) and the error class of the
 calling package (``SettingsError``, ``AppError``, ...), and raises it with a message
 that says what was expected and what came. ``bool`` is never accepted as a number.
+``kind_of`` names what came for the messages of file loaders.
 """
 
 from __future__ import annotations
@@ -36,6 +37,12 @@ def require_positive(value: object, what: str, *, error: type[Exception] = Value
         raise error(f"{what} must be > 0, got {value!r}")
 
 
+def require_at_least(value: object, what: str, minimum: float = 0.0, *, error: type[Exception] = ValueError) -> None:
+    """``value`` is a number >= ``minimum`` (infinity allowed, NaN refused)."""
+    if not (_is_number(value) and value >= minimum):
+        raise error(f"{what} must be >= {minimum:g}, got {value!r}")
+
+
 def require_in(
     value: object,
     what: str,
@@ -61,3 +68,11 @@ def require_fractions(
     """Every attribute ``names`` of ``owner`` lies in [0, 1]."""
     for name in names:
         require_in(getattr(owner, name), f"{prefix}{name}", 0.0, 1.0, error=error)
+
+
+_KINDS = {str: "a string", int: "an integer", float: "a number", bool: "a boolean", list: "a list", dict: "a table"}
+
+
+def kind_of(value: object) -> str:
+    """What came, in words, for a message about a parsed TOML or JSON value ("a string", "a table"...)."""
+    return _KINDS.get(type(value), type(value).__name__)
