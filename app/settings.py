@@ -13,16 +13,19 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 from app.errors import AppError, BindingError
+from common.checks import (
+    require_at_least,
+    require_fractions,
+    require_in,
+    require_int,
+    require_optional_int,
+    require_positive,
+)
 
 ClockKind = Literal["wall", "stepped"]
-
-
-def _require(condition: bool, message: str) -> None:
-    if not condition:
-        raise AppError(message)
 
 
 @dataclass(frozen=True)
@@ -41,13 +44,9 @@ class DisplaySettings:
     """Window caption."""
 
     def __post_init__(self) -> None:
-        _require(
-            isinstance(self.width, int) and isinstance(self.height, int) and self.width >= 960 and self.height >= 600,
-            f"expected a window of at least 960x600 pixels, got {self.width}x{self.height}",
-        )
-        _require(
-            math.isfinite(self.fps) and 10 <= self.fps <= 240, f"expected 10..240 frames per second, got {self.fps}"
-        )
+        require_int(self.width, "width", minimum=960, error=AppError)
+        require_int(self.height, "height", minimum=600, error=AppError)
+        require_in(self.fps, "fps", 10, 240, error=AppError)
 
     @property
     def size(self) -> tuple[int, int]:
@@ -123,7 +122,7 @@ class GamepadBindings:
     """An axis counts as pressed (``axis<i>-`` / ``axis<i>+``) beyond this deflection."""
 
     def __post_init__(self) -> None:
-        _require(0.05 <= self.axis_dead_zone <= 0.95, f"expected a dead zone in 0.05..0.95, got {self.axis_dead_zone}")
+        require_in(self.axis_dead_zone, "axis_dead_zone", 0.05, 0.95, error=AppError)
 
     def feedback_controls(self) -> dict[str, str]:
         """Role -> control name of the four feedback controls."""
@@ -157,15 +156,10 @@ class RunSettings:
     """SDL's dummy video and audio drivers: no window, the real application code."""
 
     def __post_init__(self) -> None:
-        _require(self.clock in ("wall", "stepped"), f"expected clock 'wall' or 'stepped', got {self.clock!r}")
-        _require(
-            math.isfinite(self.time_scale) and 0 < self.time_scale <= 1000,
-            f"expected a time scale in (0, 1000], got {self.time_scale}",
-        )
-        _require(
-            self.frame_limit is None or (isinstance(self.frame_limit, int) and self.frame_limit >= 1),
-            f"expected a frame limit >= 1 or None, got {self.frame_limit!r}",
-        )
+        if self.clock not in get_args(ClockKind):
+            raise AppError(f"clock must be 'wall' or 'stepped', got {self.clock!r}")
+        require_in(self.time_scale, "time_scale", 0, 1000, open_low=True, error=AppError)
+        require_optional_int(self.frame_limit, "frame_limit", minimum=1, error=AppError)
 
 
 @dataclass(frozen=True)
@@ -190,22 +184,12 @@ class LiveSettings:
     """How long the discreet confirmation of a feedback stays on screen (session time)."""
 
     def __post_init__(self) -> None:
-        _require(
-            self.decision_rate_hz is None or (math.isfinite(self.decision_rate_hz) and 0 < self.decision_rate_hz <= 60),
-            f"expected a decision rate in (0, 60] Hz or None, got {self.decision_rate_hz!r}",
-        )
-        _require(
-            isinstance(self.evaluation_episodes, int) and self.evaluation_episodes >= 0,
-            f"expected evaluation_episodes >= 0, got {self.evaluation_episodes!r}",
-        )
-        _require(
-            self.evaluation_max_steps is None or self.evaluation_max_steps >= 1,
-            f"expected evaluation_max_steps >= 1 or None, got {self.evaluation_max_steps!r}",
-        )
-        _require(self.episode_pause_s >= 0, f"expected episode_pause_s >= 0, got {self.episode_pause_s}")
-        _require(
-            self.max_catch_up is None or self.max_catch_up >= 1, f"expected max_catch_up >= 1, got {self.max_catch_up}"
-        )
+        if self.decision_rate_hz is not None:
+            require_in(self.decision_rate_hz, "decision_rate_hz", 0, 60, open_low=True, error=AppError)
+        require_int(self.evaluation_episodes, "evaluation_episodes", minimum=0, error=AppError)
+        require_optional_int(self.evaluation_max_steps, "evaluation_max_steps", minimum=1, error=AppError)
+        require_at_least(self.episode_pause_s, "episode_pause_s", 0.0, error=AppError)
+        require_optional_int(self.max_catch_up, "max_catch_up", minimum=1, error=AppError)
 
     @property
     def learner_settings(self) -> dict[str, Any]:
@@ -251,7 +235,7 @@ class ScriptSettings:
     """Time spent reading a screen of text before acting."""
 
     def __post_init__(self) -> None:
-        for name in (
+        shares = (
             "mistake_rate",
             "feedback_probability",
             "query_feedback_probability",
@@ -260,11 +244,12 @@ class ScriptSettings:
             "unsure_probability",
             "mouse_share",
             "review_change_probability",
-        ):
-            value = getattr(self, name)
-            _require(0.0 <= value <= 1.0, f"expected {name} between 0 and 1, got {value}")
-        _require(self.reaction_shape > 0 and self.reaction_scale > 0, "expected a positive reaction-time model")
-        _require(self.minimum_reaction_s >= 0 and self.reading_s >= 0, "expected non-negative script times")
+        )
+        require_fractions(self, shares, error=AppError)
+        require_positive(self.reaction_shape, "reaction_shape", error=AppError)
+        require_positive(self.reaction_scale, "reaction_scale", error=AppError)
+        require_at_least(self.minimum_reaction_s, "minimum_reaction_s", 0.0, error=AppError)
+        require_at_least(self.reading_s, "reading_s", 0.0, error=AppError)
 
 
 @dataclass(frozen=True)

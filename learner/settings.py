@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 
+from common.checks import require_at_least, require_in, require_int, require_positive
 from learner.errors import SettingsError
 from learner.grace import ResponseTimeModel
 
@@ -116,18 +117,9 @@ class LearnerSettings:
             "torch_threads",
         )
         for name in positive_ints:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise SettingsError(f"{name} must be a positive int, got {value!r}")
-        if (
-            isinstance(self.episode_update_steps, bool)
-            or not isinstance(self.episode_update_steps, int)
-            or self.episode_update_steps < 0
-        ):
-            raise SettingsError(f"episode_update_steps must be an int >= 0, got {self.episode_update_steps!r}")
-        for name in ("learning_rate",):
-            if not getattr(self, name) > 0:
-                raise SettingsError(f"{name} must be > 0, got {getattr(self, name)!r}")
+            require_int(getattr(self, name), name, minimum=1, error=SettingsError)
+        require_int(self.episode_update_steps, "episode_update_steps", minimum=0, error=SettingsError)
+        require_positive(self.learning_rate, "learning_rate", error=SettingsError)
         for name in (
             "weight_decay",
             "epistemic_threshold",
@@ -136,10 +128,17 @@ class LearnerSettings:
             "head_bias_std",
             "prior_scale",
         ):
-            if not getattr(self, name) >= 0:
-                raise SettingsError(f"{name} must be >= 0, got {getattr(self, name)!r}")
-        if self.target_query_rate is not None and not 0.0 < self.target_query_rate < 1.0:
-            raise SettingsError(f"target_query_rate must lie in (0, 1) or be None, got {self.target_query_rate!r}")
+            require_at_least(getattr(self, name), name, 0.0, error=SettingsError)
+        if self.target_query_rate is not None:
+            require_in(
+                self.target_query_rate,
+                "target_query_rate",
+                0.0,
+                1.0,
+                open_low=True,
+                open_high=True,
+                error=SettingsError,
+            )
         if self.head_weights is not None and len(self.head_weights) != self.ensemble_size:
             raise SettingsError(
                 f"head_weights needs {self.ensemble_size} values (one per head), got {len(self.head_weights)}"
