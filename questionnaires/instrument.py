@@ -16,8 +16,24 @@ Aggregate = Literal["sum", "mean"]
 End = Literal["left", "right"]
 
 
+class _Boxes:
+    """What the box responses share: the answer is a box position 1 .. ``n_boxes``."""
+
+    __slots__ = ()
+    n_boxes: int
+
+    @property
+    def values(self) -> range:
+        """The answers this response accepts."""
+        return range(1, self.n_boxes + 1)
+
+    def accepts(self, value: int) -> bool:
+        """Whether ``value`` (already known to be an int) is a valid answer."""
+        return 1 <= value <= self.n_boxes
+
+
 @dataclass(frozen=True, slots=True)
-class LikertResponse:
+class LikertResponse(_Boxes):
     """``n_boxes`` boxes answered with their position 1 (left) .. n (right), as SUS."""
 
     n_boxes: int
@@ -26,18 +42,9 @@ class LikertResponse:
 
     kind: ClassVar[str] = "likert"
 
-    @property
-    def values(self) -> range:
-        """The answers this response accepts."""
-        return range(1, self.n_boxes + 1)
-
     def expected(self) -> str:
         """What a valid answer is, in words (for error messages)."""
         return f"an integer box position between 1 and {self.n_boxes}"
-
-    def accepts(self, value: int) -> bool:
-        """Whether ``value`` (already known to be an int) is a valid answer."""
-        return 1 <= value <= self.n_boxes
 
 
 @dataclass(frozen=True, slots=True)
@@ -70,7 +77,7 @@ class TickScaleResponse:
 
 
 @dataclass(frozen=True, slots=True)
-class BipolarResponse:
+class BipolarResponse(_Boxes):
     """``n_boxes`` boxes between two opposite adjectives, answered with the box position.
 
     ``mirrored`` marks the items whose positive pole is on the right (acceptance
@@ -82,18 +89,9 @@ class BipolarResponse:
 
     kind: ClassVar[str] = "bipolar"
 
-    @property
-    def values(self) -> range:
-        """The answers this response accepts."""
-        return range(1, self.n_boxes + 1)
-
     def expected(self) -> str:
         """What a valid answer is, in words (for error messages)."""
         return f"a box position between 1 (left) and {self.n_boxes} (right)"
-
-    def accepts(self, value: int) -> bool:
-        """Whether ``value`` (already known to be an int) is a valid answer."""
-        return 1 <= value <= self.n_boxes
 
 
 Response = LikertResponse | TickScaleResponse | BipolarResponse

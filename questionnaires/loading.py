@@ -24,6 +24,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from common.checks import kind_of
 from questionnaires.errors import InstrumentFileError
 from questionnaires.instrument import (
     IDENTITY,
@@ -48,7 +49,7 @@ class _Table:
 
     def __init__(self, data: Any, where: str, file: str) -> None:
         if not isinstance(data, Mapping):
-            raise InstrumentFileError(file, where or "<top level>", f"expected a table, got {_kind(data)}")
+            raise InstrumentFileError(file, where or "<top level>", f"expected a table, got {kind_of(data)}")
         self.data = data
         self.where = where
         self.file = file
@@ -70,7 +71,7 @@ class _Table:
         if isinstance(value, bool) and bool not in _as_tuple(kind):
             raise self.error(key, f"expected {_names(kind)}, got {value!r}")
         if not isinstance(value, kind):
-            raise self.error(key, f"expected {_names(kind)}, got {_kind(value)} {value!r}")
+            raise self.error(key, f"expected {_names(kind)}, got {kind_of(value)} {value!r}")
         return value
 
     def text(self, key: str, default: Any = _MISSING, *, non_empty: bool = False) -> str:
@@ -109,17 +110,6 @@ def _names(kind: type | tuple[type, ...]) -> str:
         list: "a list",
     }
     return " or ".join(words.get(k, k.__name__) for k in _as_tuple(kind))
-
-
-def _kind(value: Any) -> str:
-    return {
-        str: "a string",
-        int: "an integer",
-        float: "a number",
-        bool: "a boolean",
-        dict: "a table",
-        list: "a list",
-    }.get(type(value), type(value).__name__)
 
 
 def _positive_int(table: _Table, key: str, default: Any = _MISSING, minimum: int = 1) -> int:

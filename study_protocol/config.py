@@ -32,6 +32,7 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
+from common.checks import kind_of
 from study_protocol.errors import ConfigError
 
 PAPER_CONDITIONS = ("PL", "EQ", "AQ", "EAQ", "EAQPR")
@@ -79,20 +80,9 @@ def default_config() -> StudyConfig:
     return StudyConfig()
 
 
-def _kind(value: Any) -> str:
-    return {
-        str: "a string",
-        int: "an integer",
-        float: "a number",
-        bool: "a boolean",
-        list: "a list",
-        dict: "a table",
-    }.get(type(value), type(value).__name__)
-
-
 def _number(file: str, key: str, value: Any, *, minimum: float, strict: bool) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise ConfigError(file, key, f"expected a number, got {_kind(value)} {value!r}")
+        raise ConfigError(file, key, f"expected a number, got {kind_of(value)} {value!r}")
     if value < minimum or (strict and value == minimum):
         relation = ">" if strict else ">="
         raise ConfigError(file, key, f"expected a number {relation} {minimum:g}, got {value!r}")
@@ -101,10 +91,10 @@ def _number(file: str, key: str, value: Any, *, minimum: float, strict: bool) ->
 
 def _names(file: str, key: str, value: Any, known: Collection[str], what: str) -> tuple[str, ...]:
     if not isinstance(value, list) or not value:
-        raise ConfigError(file, key, f"expected a non-empty list of {what} names, got {_kind(value)} {value!r}")
+        raise ConfigError(file, key, f"expected a non-empty list of {what} names, got {kind_of(value)} {value!r}")
     for name in value:
         if not isinstance(name, str):
-            raise ConfigError(file, key, f"expected {what} names as strings, got {_kind(name)} {name!r}")
+            raise ConfigError(file, key, f"expected {what} names as strings, got {kind_of(name)} {name!r}")
         if name not in known:
             raise ConfigError(file, key, f"unknown {what} {name!r} (known: {', '.join(sorted(known))})")
     duplicates = sorted({name for name in value if value.count(name) > 1})
@@ -134,7 +124,7 @@ def config_from_mapping(
         raise ConfigError(file, "study", "missing (required): the file must hold a [study] table")
     study = data["study"]
     if not isinstance(study, Mapping):
-        raise ConfigError(file, "study", f"expected a table, got {_kind(study)}")
+        raise ConfigError(file, "study", f"expected a table, got {kind_of(study)}")
     unknown = sorted(set(study) - set(FIELD_NAMES))
     if unknown:
         raise ConfigError(file, f"study.{unknown[0]}", f"unknown field (known fields: {', '.join(FIELD_NAMES)})")
@@ -153,11 +143,11 @@ def config_from_mapping(
 
     name = study.get("name", defaults.name)
     if not isinstance(name, str) or not name.strip():
-        raise ConfigError(file, key("name"), f"expected a non-empty string, got {_kind(name)} {name!r}")
+        raise ConfigError(file, key("name"), f"expected a non-empty string, got {kind_of(name)} {name!r}")
     values["name"] = name
     seed = study.get("seed", defaults.seed)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ConfigError(file, key("seed"), f"expected a non-negative integer, got {_kind(seed)} {seed!r}")
+        raise ConfigError(file, key("seed"), f"expected a non-negative integer, got {kind_of(seed)} {seed!r}")
     values["seed"] = seed
     values["conditions"] = _names(
         file, key("conditions"), study.get("conditions", list(defaults.conditions)), conditions_known, "condition"
