@@ -1,6 +1,6 @@
 """The ``icreate analyze STORE [--out DIR]`` subcommand: arguments and the run function for ``app.cli``.
 
-Importing this module is cheap (argparse and pathlib only); the analysis itself
+Importing this module is cheap (argparse, pathlib and ``common.arguments`` only); the analysis itself
 is imported when the command runs.
 """
 
@@ -11,27 +11,12 @@ import math
 import sys
 from pathlib import Path
 
+from common.arguments import number_type, positive_int
+
 HELP = "experimenter analysis of a study store: completeness, Table 5, statistics, figures"
 
 
-def _seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds > 0, got {text!r}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds > 0, got {text}")
-    return value
-
-
-def _episodes(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {value}")
-    return value
+_seconds = number_type(float, "a number of seconds > 0", lambda value: math.isfinite(value) and value > 0)
 
 
 def default_out(store: Path) -> Path:
@@ -57,7 +42,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--last-episodes",
-        type=_episodes,
+        type=positive_int,
         default=3,
         metavar="N",
         help="performance of a session without evaluation episodes: mean return of its last N "
