@@ -3,7 +3,8 @@
 Subcommands register themselves through ``COMMANDS``: a name, a function that
 adds its arguments to a parser, and a function that runs it. Errors a user can
 fix (an unknown task, method or table, a bad number) are printed as one clear
-message with exit status 2, never as a traceback.
+message with exit status 2, never as a traceback. ``--teacher`` and ``--learner``
+take ``NAME=VALUE`` with the one value grammar of ``app.overrides``.
 """
 
 from __future__ import annotations
@@ -13,6 +14,9 @@ import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+
+from app.overrides import EXPECTED, parse_setting
+from common.arguments import number_type, positive_int
 
 
 @dataclass(frozen=True)
@@ -25,32 +29,24 @@ class Command:
     run: Callable[[argparse.Namespace], int]
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {value}")
-    return value
+_share = number_type(float, "a number between 0 and 1", lambda value: 0.0 <= value <= 1.0)
+_scale = number_type(float, "a positive number", lambda value: value > 0)
 
 
-def _share(text: str) -> float:
+def _learner_setting(text: str) -> tuple[str, object]:
+    """``--learner NAME=VALUE`` (the grammar of ``app.overrides``); the names are checked by ``make_settings``."""
     try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number between 0 and 1, got {text!r}") from None
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"expected a number between 0 and 1, got {value}")
-    return value
+        return parse_setting(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
 
 
 # ----------------------------------------------------------------- simulate
 def _add_simulate(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--task", required=True, help="task name (cartpole, skiing, pong, enduro, ...)")
     parser.add_argument("--method", required=True, help="condition preset (ICREATe, HG-DAgger, D-TAMER, CEILing, ...)")
-    parser.add_argument("--seeds", type=_positive_int, default=1, help="number of seeds, runs use seeds 0..N-1")
-    parser.add_argument("--episodes", type=_positive_int, help="teaching episodes (default: the task's)")
+    parser.add_argument("--seeds", type=positive_int, default=1, help="number of seeds, runs use seeds 0..N-1")
+    parser.add_argument("--episodes", type=positive_int, help="teaching episodes (default: the task's)")
     parser.add_argument("--evaluation-episodes", type=int, default=5, help="episodes without feedback at the end")
     parser.add_argument(
         "--correction-share",
@@ -63,7 +59,7 @@ def _add_simulate(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--feedback-rate", type=_share, help="share of steps with feedback (default: the task's)")
     parser.add_argument("--out", type=Path, default=Path("runs/simulate"), help="output folder (resumable)")
     parser.add_argument("--store", type=Path, help="study store to add the runs to (default: OUT/runs.sqlite)")
-    parser.add_argument("--workers", type=_positive_int, help="local worker processes (default: all cores)")
+    parser.add_argument("--workers", type=positive_int, help="local worker processes (default: all cores)")
     parser.add_argument("--ray-address", help="run on a Ray cluster at this address ('local' starts one)")
 
 
@@ -124,15 +120,15 @@ def _run_simulate(args: argparse.Namespace) -> int:
 # ---------------------------------------------------------------- reproduce
 def _add_reproduce(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("target", help="table1, table2, table3, table4, fig6 or fig7")
-    parser.add_argument("--seeds", type=_positive_int, default=5, help="seeds per row (default 5)")
-    parser.add_argument("--episodes", type=_positive_int, help="teaching episodes per run (default: the task's)")
+    parser.add_argument("--seeds", type=positive_int, default=5, help="seeds per row (default 5)")
+    parser.add_argument("--episodes", type=positive_int, help="teaching episodes per run (default: the task's)")
     parser.add_argument("--rows", help="comma-separated row numbers (default: all)")
     parser.add_argument(
         "--teacher",
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="override a simulated-teacher setting, e.g. attention_span_steps=20 (repeatable)",
+        help=f"override a simulated-teacher setting, e.g. attention_span_steps=20; VALUE is {EXPECTED} (repeatable)",
     )
     parser.add_argument(
         "--learner",
@@ -140,29 +136,22 @@ def _add_reproduce(parser: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="override a learner setting, e.g. aleatoric_threshold=0.5 (repeatable)",
+        help=f"override a learner setting, e.g. aleatoric_threshold=0.5; VALUE is {EXPECTED} (repeatable)",
     )
     parser.add_argument("--out", type=Path, default=Path("runs/reproduce"), help="output folder (resumable)")
-    parser.add_argument("--workers", type=_positive_int, help="local worker processes (default: all cores)")
+    parser.add_argument("--workers", type=positive_int, help="local worker processes (default: all cores)")
     parser.add_argument("--ray-address", help="run on a Ray cluster at this address ('local' starts one)")
 
 
 def _overrides(pairs: Sequence[str], settings_type: type, flag: str) -> dict[str, object]:
-    """NAME=VALUE pairs as overrides of a settings dataclass, values parsed as TOML scalars (20, 0.5, true)."""
-    import tomllib
+    """NAME=VALUE pairs (the grammar of ``app.overrides``) as overrides of the fields of a settings dataclass."""
     from dataclasses import fields
 
-    valid = {f.name for f in fields(settings_type)}
-    overrides: dict[str, object] = {}
-    for pair in pairs:
-        name, sep, text = pair.partition("=")
-        if not sep or name not in valid:
-            raise ValueError(f"{flag} expects NAME=VALUE with NAME one of {', '.join(sorted(valid))}; got {pair!r}")
-        try:
-            overrides[name] = tomllib.loads(f"v = {text}")["v"]
-        except tomllib.TOMLDecodeError:
-            raise ValueError(f"{flag} {name}: expected a number or true/false, got {text!r}") from None
-    return overrides
+    names = {f.name for f in fields(settings_type)}
+    try:
+        return dict(parse_setting(pair, names) for pair in pairs)
+    except ValueError as error:
+        raise ValueError(f"{flag} {error}") from None
 
 
 def _run_reproduce(args: argparse.Namespace) -> int:
@@ -198,35 +187,12 @@ def _run_reproduce(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------ study and play
-def _scale(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {value}")
-    return value
-
-
 def _window(text: str) -> tuple[int, int]:
     try:
         width, height = (int(part) for part in text.lower().split("x"))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 1280x720, got {text!r}") from None
     return width, height
-
-
-def _learner_setting(text: str) -> tuple[str, object]:
-    import ast
-
-    key, sep, raw = text.partition("=")
-    if not sep or not key:
-        raise argparse.ArgumentTypeError(f"expected NAME=VALUE such as episode_update_steps=100, got {text!r}")
-    try:
-        value = ast.literal_eval(raw)
-    except (ValueError, SyntaxError):
-        value = raw
-    return key.strip(), value
 
 
 def _add_app_options(parser: argparse.ArgumentParser) -> None:
@@ -248,7 +214,7 @@ def _add_app_options(parser: argparse.ArgumentParser) -> None:
         help="wall: real time paced at --fps; stepped: each frame advances time-scale/fps "
         "seconds, unpaced (default: stepped with --script, else wall)",
     )
-    group.add_argument("--frame-limit", type=_positive_int, help="stop after N frames (as an interruption)")
+    group.add_argument("--frame-limit", type=positive_int, help="stop after N frames (as an interruption)")
     group = parser.add_argument_group("teaching")
     group.add_argument(
         "--evaluation-episodes",
@@ -256,14 +222,15 @@ def _add_app_options(parser: argparse.ArgumentParser) -> None:
         default=3,
         help="greedy episodes of the final policy after each session, off screen (default 3)",
     )
-    group.add_argument("--evaluation-max-steps", type=_positive_int, help="cap of an evaluation episode")
+    group.add_argument("--evaluation-max-steps", type=positive_int, help="cap of an evaluation episode")
     group.add_argument(
         "--learner",
         type=_learner_setting,
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="learner setting override for pilots and tests (recorded with each session); repeatable",
+        help=f"learner setting override for pilots and tests (recorded with each session); VALUE is {EXPECTED}; "
+        "repeatable",
     )
     group.add_argument("--no-observations", action="store_true", help="do not store each step's observation")
     group = parser.add_argument_group("scripted participant and screenshots")
@@ -274,7 +241,7 @@ def _add_app_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--screenshots", type=Path, help="save the first frame of every new screen as PNG here")
     group.add_argument(
         "--screenshot-after",
-        type=_positive_int,
+        type=positive_int,
         default=1,
         help="take a screen's picture after it has been shown for N frames (default 1)",
     )

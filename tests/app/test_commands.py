@@ -79,7 +79,8 @@ def test_play_teaches_any_task_with_the_same_screen_and_store(tmp_path):
     ("argv", "message"),
     [
         (["study", "--participant", "P1", "--resume", "P1"], "not allowed with argument"),
-        (["play", "--learner", "nonsense"], "expected NAME=VALUE"),
+        (["play", "--learner", "nonsense"], "argument --learner: expects NAME=VALUE"),
+        (["play", "--learner", "device=cuda"], "device: expected a number or true/false, none, a quoted"),
         (["play", "--window", "big"], "expected WIDTHxHEIGHT"),
     ],
 )
