@@ -5,9 +5,9 @@ from __future__ import annotations
 import pygame
 
 from app import theme
-from app.intents import ActionPressed, ActionReleased, InputContext, Intent
+from app.intents import InputContext, Intent
 from app.live.practice import PracticeSession, PracticeState
-from app.scenes.base import Outcome, SceneContext
+from app.scenes.base import SceneContext
 from app.scenes.breaks import clock_text
 from app.scenes.game_layout import draw_banner, draw_card, draw_game, draw_header
 from app.scenes.game_scene import GameScene
@@ -45,23 +45,11 @@ class PracticeScene(GameScene):
             return [self.layout.card_button("continue", "Continue", card)]
         return []
 
-    def on_button(self, key: str) -> None:
-        if key == "start":
-            self.view = "running"
-            self.focus = None
-        elif key == "continue":
-            self.finish(Outcome.DONE, **self.session.summary())
-
     def on_intent(self, intent: Intent) -> None:
         if self.view != "running":
             self.handle_buttons(intent)
             return
-        if isinstance(intent, ActionPressed):
-            self.session.press_action(intent.action)
-            self.held_keys.add(intent.control.split(":", 1)[1])
-        elif isinstance(intent, ActionReleased):
-            self.session.release_action(intent.action)
-            self.held_keys.discard(intent.control.split(":", 1)[1])
+        self.handle_action(intent)
 
     def on_update(self, dt: float) -> None:
         if self.view != "running":

@@ -22,6 +22,7 @@ from app import theme
 from app.forms import FormState, paginate
 from app.intents import Choose, Confirm, FocusNext, Intent, Navigate, PointerPressed, PointerReleased
 from app.scenes.base import ButtonScene, Outcome, SceneContext
+from app.theme import Colour, FontBook
 from app.widgets.button import Button, button_row
 from app.widgets.scales import BoxScale, TickScale
 from app.widgets.text import draw_line, draw_paragraph, fit, paragraph_height
@@ -51,6 +52,23 @@ def _kind(item: Item) -> str:
     if isinstance(item.response, TickScaleResponse):
         return "tick"
     return "matrix" if item.text else "bipolar"
+
+
+def _draw_anchors(
+    surface: pygame.Surface,
+    fonts: FontBook,
+    item: Item,
+    scale: pygame.Rect,
+    *,
+    gap: int,
+    size: int,
+    colour: Colour = theme.TEXT,
+    right: bool = True,
+) -> None:
+    """The item's left anchor ``gap`` pixels left of ``scale`` and (with ``right``) its right anchor right of it."""
+    draw_line(surface, fonts, item.left_anchor, (scale.left - gap, scale.centery), size, colour, anchor="midright")
+    if right:
+        draw_line(surface, fonts, item.right_anchor, (scale.right + gap, scale.centery), size, colour, anchor="midleft")
 
 
 class QuestionnaireScene(ButtonScene):
@@ -404,25 +422,7 @@ class QuestionnaireScene(ButtonScene):
                 spacing=1.0,
             )
             layout.scale.draw(surface, selected=answer, cursor=cursor, focused=focused)
-            line = layout.scale.rect
-            draw_line(
-                surface,
-                fonts,
-                item.left_anchor,
-                (line.left - 20, line.centery),
-                theme.SMALL,
-                theme.MUTED,
-                anchor="midright",
-            )
-            draw_line(
-                surface,
-                fonts,
-                item.right_anchor,
-                (line.right + 20, line.centery),
-                theme.SMALL,
-                theme.MUTED,
-                anchor="midleft",
-            )
+            _draw_anchors(surface, fonts, item, layout.scale.rect, gap=20, size=theme.SMALL, colour=theme.MUTED)
             return
         scale = layout.scale
         if kind == "matrix":
@@ -439,9 +439,7 @@ class QuestionnaireScene(ButtonScene):
             scale.draw(surface, fonts, selected=answer, cursor=cursor, focused=focused)
             return
         scale.draw(surface, fonts, selected=answer, cursor=cursor, focused=focused)
-        row = scale.rect
-        draw_line(surface, fonts, item.left_anchor, (row.left - 24, row.centery), theme.BODY, anchor="midright")
-        draw_line(surface, fonts, item.right_anchor, (row.right + 24, row.centery), theme.BODY, anchor="midleft")
+        _draw_anchors(surface, fonts, item, scale.rect, gap=24, size=theme.BODY)
 
     def _draw_review(self, surface: pygame.Surface) -> None:
         fonts = self.ctx.fonts
@@ -471,15 +469,7 @@ class QuestionnaireScene(ButtonScene):
                     surface, fonts, selected=answer, cursor=None, focused=False
                 )
             if isinstance(response, BipolarResponse):
-                draw_line(
-                    surface,
-                    fonts,
-                    item.left_anchor,
-                    (mini.left - 10, mini.centery),
-                    theme.TINY,
-                    theme.MUTED,
-                    anchor="midright",
-                )
+                _draw_anchors(surface, fonts, item, mini, gap=10, size=theme.TINY, colour=theme.MUTED, right=False)
             draw_line(
                 surface, fonts, "change", (rect.right - 16, rect.centery), theme.TINY, theme.ACCENT, anchor="midright"
             )

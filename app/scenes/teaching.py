@@ -17,7 +17,6 @@ import pygame
 from app import theme
 from app.intents import (
     ActionPressed,
-    ActionReleased,
     Cancel,
     HoldToggled,
     InputContext,
@@ -29,7 +28,7 @@ from app.intents import (
 )
 from app.live.feedback import Given, feedback_kind
 from app.live.teaching import SessionState, TeachingSession
-from app.scenes.base import Outcome, SceneContext
+from app.scenes.base import SceneContext
 from app.scenes.breaks import clock_text
 from app.scenes.game_layout import draw_banner, draw_card, draw_game, draw_header
 from app.scenes.game_scene import GameScene
@@ -98,18 +97,13 @@ class TeachingScene(GameScene):
         return []
 
     def on_button(self, key: str) -> None:
-        if key == "start":
-            self.view = "running"
-            self.focus = None
-        elif key == "continue":
-            self.finish(Outcome.DONE, **self.session.summary())
-        elif key == "keep":
-            self.view = "running"
-            self.focus = None
+        if key == "keep":
+            self.show_running()
         elif key == "stop":
             self.session.stop()
-            self.view = "running"
-            self.focus = None
+            self.show_running()
+        else:
+            super().on_button(key)
 
     # ------------------------------------------------------------------ intents
     def on_intent(self, intent: Intent) -> None:
@@ -119,13 +113,9 @@ class TeachingScene(GameScene):
             self.handle_buttons(intent)
             return
         session = self.session
-        if isinstance(intent, ActionPressed):
-            session.press_action(intent.action)
-            self.held_keys.add(intent.control.split(":", 1)[1])
-        elif isinstance(intent, ActionReleased):
-            session.release_action(intent.action)
-            self.held_keys.discard(intent.control.split(":", 1)[1])
-        elif isinstance(intent, RewardPressed):
+        if self.handle_action(intent):
+            return
+        if isinstance(intent, RewardPressed):
             session.reward()
         elif isinstance(intent, PunishPressed):
             session.punish()
