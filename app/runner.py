@@ -94,6 +94,16 @@ def _run(settings: AppSettings, task, make_flow: Callable, observer) -> tuple:
         pygame.quit()
 
 
+def _run_and_close(settings: AppSettings, task, store, make_flow: Callable, observer) -> AppRun:
+    """Run the app on ``store`` (closed afterwards, whatever happens) and say what the run did."""
+    try:
+        result, flow, script = _run(settings, task, make_flow, observer)
+    finally:
+        if not store.closed:
+            store.close()
+    return AppRun(result.reason, result.frames, flow.participant_id, store.path, script, flow)
+
+
 def run_study(
     settings: AppSettings,
     *,
@@ -119,18 +129,11 @@ def run_study(
     except ValueError as error:
         store.close()
         raise SetupError(f"the study's task {config.task!r} is not available: {error}") from None
-    holder: dict[str, StudyFlow] = {}
 
     def make_flow(ctx_parts):
-        holder["flow"] = StudyFlow(store, config, task, settings, ctx_parts, request, wall_time=wall_time)
-        return holder["flow"]
+        return StudyFlow(store, config, task, settings, ctx_parts, request, wall_time=wall_time)
 
-    try:
-        result, flow, script = _run(settings, task, make_flow, observer)
-    finally:
-        if not store.closed:
-            store.close()
-    return AppRun(result.reason, result.frames, flow.participant_id, store.path, script, flow)
+    return _run_and_close(settings, task, store, make_flow, observer)
 
 
 def run_play(
@@ -156,9 +159,4 @@ def run_play(
     def make_flow(ctx_parts):
         return PlayFlow(store, task, settings, ctx_parts, request, wall_time=wall_time)
 
-    try:
-        result, flow, script = _run(settings, task, make_flow, observer)
-    finally:
-        if not store.closed:
-            store.close()
-    return AppRun(result.reason, result.frames, flow.participant_id, store.path, script, flow)
+    return _run_and_close(settings, task, store, make_flow, observer)
