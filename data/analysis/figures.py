@@ -37,6 +37,21 @@ def _grid(n: int, columns: int) -> tuple[int, int]:
     return (n + columns - 1) // columns, columns
 
 
+def _panels(n: int, panel_width: float, extra_height: float, **subplots: bool) -> tuple[Figure, np.ndarray]:
+    """A figure of ``n`` panels (``panel_width`` x 3 inches each) in rows of at most five, flattened."""
+    rows, columns = _grid(n, 5)
+    figure = Figure(figsize=(panel_width * columns, 3.0 * rows + extra_height), layout="constrained")
+    return figure, figure.subplots(rows, columns, squeeze=False, **subplots).ravel()
+
+
+def _finish(figure: Figure, axes: np.ndarray, used: int, title: str, path: Path) -> Path:
+    """Hide the panels beyond the first ``used``, title the figure and write it to ``path``."""
+    for ax in axes[used:]:
+        ax.set_visible(False)
+    figure.suptitle(title)
+    return _save(figure, path)
+
+
 def _save(figure: Figure, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     FigureCanvasAgg(figure)
@@ -57,9 +72,7 @@ def plot_curves(
     if curves.empty:
         return None
     colors = condition_colors(conditions)
-    rows, columns = _grid(len(series), 5)
-    figure = Figure(figsize=(3.6 * columns, 3.0 * rows + 0.6), layout="constrained")
-    axes = figure.subplots(rows, columns, squeeze=False).ravel()
+    figure, axes = _panels(len(series), 3.6, 0.6)
     for ax, (name, panel_title) in zip(axes, series.items(), strict=False):
         panel = curves[curves["series"] == name]
         for condition in conditions:
@@ -75,13 +88,10 @@ def plot_curves(
         ax.set_xlabel("session time (min)")
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
-    for ax in axes[len(series) :]:
-        ax.set_visible(False)
     handles, labels = axes[0].get_legend_handles_labels()
     if handles:
         figure.legend(handles, labels, loc="outside lower center", ncols=len(labels))
-    figure.suptitle(title)
-    return _save(figure, path)
+    return _finish(figure, axes, len(series), title, path)
 
 
 def plot_learning_curves(
@@ -91,9 +101,7 @@ def plot_learning_curves(
     if episode_table.empty:
         return None
     colors = condition_colors(conditions)
-    rows, columns = _grid(len(conditions), 5)
-    figure = Figure(figsize=(3.4 * columns, 3.0 * rows + 0.4), layout="constrained")
-    axes = figure.subplots(rows, columns, squeeze=False, sharey=True).ravel()
+    figure, axes = _panels(len(conditions), 3.4, 0.4, sharey=True)
     for ax, condition in zip(axes, conditions, strict=False):
         mine = episode_table[episode_table["condition"] == condition]
         for _, session in mine.groupby("session_id"):
@@ -109,10 +117,7 @@ def plot_learning_curves(
         ax.set_xlabel("session time (min)")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("episode return")
-    for ax in axes[len(conditions) :]:
-        ax.set_visible(False)
-    figure.suptitle("Learning curves: teaching-episode returns over session time")
-    return _save(figure, path)
+    return _finish(figure, axes, len(conditions), "Learning curves: teaching-episode returns over session time", path)
 
 
 def plot_distributions(
@@ -123,9 +128,7 @@ def plot_distributions(
     if not panels:
         return None
     colors = condition_colors(conditions)
-    n_rows, columns = _grid(len(panels), 5)
-    figure = Figure(figsize=(3.2 * columns, 3.0 * n_rows + 0.4), layout="constrained")
-    axes = figure.subplots(n_rows, columns, squeeze=False).ravel()
+    figure, axes = _panels(len(panels), 3.2, 0.4)
     for ax, measure in zip(axes, panels, strict=False):
         groups = [
             pd.to_numeric(measures.loc[measures["condition"] == c, measure.column], errors="coerce").dropna()
@@ -146,7 +149,4 @@ def plot_distributions(
         ax.set_xlim(0.4, len(conditions) + 0.6)
         ax.set_title(measure.label)
         ax.grid(alpha=0.3, axis="y")
-    for ax in axes[len(panels) :]:
-        ax.set_visible(False)
-    figure.suptitle(title)
-    return _save(figure, path)
+    return _finish(figure, axes, len(panels), title, path)

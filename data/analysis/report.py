@@ -569,8 +569,6 @@ def render_markdown(analysis: Analysis, written: dict[str, Path | None]) -> str:
 def draw_figures(analysis: Analysis, directory: Path) -> dict[str, Path | None]:
     """Every figure of ``FIGURES`` into ``directory`` (None for those without data)."""
     conditions = analysis.data.conditions
-    subjective = [m for m in analysis.measure_rows if m.group == "subjective"]
-    objective = [m for m in analysis.measure_rows if m.group == "objective"]
     return {
         "uncertain_ratio": figures.plot_curves(
             analysis.uncertain_curves,
@@ -591,25 +589,21 @@ def draw_figures(analysis: Analysis, directory: Path) -> dict[str, Path | None]:
         "learning_curves": figures.plot_learning_curves(
             analysis.episode_times, analysis.learning_curves, conditions, path=directory / "learning_curves.png"
         ),
-        "questionnaires": figures.plot_distributions(
-            analysis.data.measures,
-            conditions,
-            subjective,
-            title="Questionnaire scores per condition",
-            path=directory / "questionnaires.png",
-        )
-        if subjective and conditions
-        else None,
-        "objective_measures": figures.plot_distributions(
-            analysis.data.measures,
-            conditions,
-            objective,
-            title="Objective measures per condition",
-            path=directory / "objective_measures.png",
-        )
-        if objective and conditions
-        else None,
+        "questionnaires": _distributions(
+            analysis, "subjective", "Questionnaire scores per condition", directory / "questionnaires.png"
+        ),
+        "objective_measures": _distributions(
+            analysis, "objective", "Objective measures per condition", directory / "objective_measures.png"
+        ),
     }
+
+
+def _distributions(analysis: Analysis, group: str, title: str, path: Path) -> Path | None:
+    """The distributions of the measures of ``group`` per condition (None without measures or conditions)."""
+    rows = [m for m in analysis.measure_rows if m.group == group]
+    if not (rows and analysis.data.conditions):
+        return None
+    return figures.plot_distributions(analysis.data.measures, analysis.data.conditions, rows, title=title, path=path)
 
 
 @dataclass(frozen=True)
