@@ -176,6 +176,29 @@ def reproduce_table(
     return path
 
 
+def _pyplot():
+    """matplotlib's pyplot on the Agg backend (files only, no display)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _write(plt, figure, path: Path) -> Path:
+    """Lay ``figure`` out, write it to ``path`` at 120 dpi and close it."""
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+    return path
+
+
+def _seeds(seeds: int) -> str:
+    """'1 seed', '3 seeds'."""
+    return f"{seeds} seed{'s' if seeds > 1 else ''}"
+
+
 def reproduce_fig6(
     out_dir: Path | str,
     *,
@@ -186,11 +209,7 @@ def reproduce_fig6(
     progress: bool = True,
 ) -> Path:
     """Fig. 6: uncertain-state ratios per episode, ICREATe on CartPole, with and without mistakes in AQ."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     rows = [r for r in TABLE1.rows if r.number in (15, 16)]
     specs = [row_spec(TABLE1, r, s, episodes=episodes, evaluation_episodes=5) for r in rows for s in range(seeds)]
     results = run_sweep(specs, out_dir, workers=workers, ray_address=ray_address, progress=progress)
@@ -207,12 +226,8 @@ def reproduce_fig6(
         axis.grid(alpha=0.3)
     axes[0].set_ylabel("uncertain states ratio")
     axes[0].legend()
-    figure.suptitle(f"ICREATe on CartPole, teacher wrong 40% of the time ({seeds} seed{'s' if seeds > 1 else ''})")
-    figure.tight_layout()
-    path = Path(out_dir) / "fig6.png"
-    figure.savefig(path, dpi=120)
-    plt.close(figure)
-    return path
+    figure.suptitle(f"ICREATe on CartPole, teacher wrong 40% of the time ({_seeds(seeds)})")
+    return _write(plt, figure, Path(out_dir) / "fig6.png")
 
 
 def normalised_objective(task: str, episode_return: float, steps: int, cap: int) -> float:
@@ -239,12 +254,9 @@ def reproduce_fig7(
     simulated teacher here gives corrections only and makes no mistakes
     (``mistake_rate`` 0); everything else is the task's default.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     from tasks import get_task
+
+    plt = _pyplot()
 
     overrides = {"correction_share": 1.0, "mistake_rate": 0.0}
     if episodes is not None:
@@ -275,9 +287,5 @@ def reproduce_fig7(
     axis.set_ylim(-0.05, 1.05)
     axis.grid(alpha=0.3)
     axis.legend()
-    axis.set_title(f"ICREATe on the MuJoCo robot tasks, expert simulated teacher ({seeds} seed{'s' if seeds > 1 else ''})")
-    figure.tight_layout()
-    path = Path(out_dir) / "fig7.png"
-    figure.savefig(path, dpi=120)
-    plt.close(figure)
-    return path
+    axis.set_title(f"ICREATe on the MuJoCo robot tasks, expert simulated teacher ({_seeds(seeds)})")
+    return _write(plt, figure, Path(out_dir) / "fig7.png")

@@ -81,18 +81,17 @@ TABLE1 = Table(
 )
 
 
+def _feedback_and_aq_rows(method: str) -> tuple[tuple[str, float, bool, float, str], ...]:
+    """The four rows of ``method`` in the paper's order: C+E, then C, each with and without "no mistakes in AQ"."""
+    return tuple((method, share, nm, 1.0, "") for share in (0.5, 1.0) for nm in (True, False))
+
+
 def _atari_rows(values: tuple[tuple[float, float], ...]) -> tuple[TableRow, ...]:
     layout = (
         ("D-TAMER", 0.0, False, 1.0, ""),
         ("HG-DAgger", 1.0, False, 1.0, ""),
-        ("ICREATe V.1", 0.5, True, 1.0, ""),
-        ("ICREATe V.1", 0.5, False, 1.0, ""),
-        ("ICREATe V.1", 1.0, True, 1.0, ""),
-        ("ICREATe V.1", 1.0, False, 1.0, ""),
-        ("ICREATe", 0.5, True, 1.0, ""),
-        ("ICREATe", 0.5, False, 1.0, ""),
-        ("ICREATe", 1.0, True, 1.0, ""),
-        ("ICREATe", 1.0, False, 1.0, ""),
+        *_feedback_and_aq_rows("ICREATe V.1"),
+        *_feedback_and_aq_rows("ICREATe"),
         ("CEILing", 0.5, False, 1.0, ""),
         ("CEILing", 0.5, False, 3.0, "CEILing 3x"),
     )
