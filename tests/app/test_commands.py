@@ -108,40 +108,9 @@ def test_user_errors_are_one_clear_line(tmp_path, capsys):
 
 def test_a_generated_participant_id_and_the_order_it_gets(tmp_path):
     store = tmp_path / "study.sqlite"
-    assert (
-        main(
-            [
-                "study",
-                "--store",
-                str(store),
-                "--new-participant",
-                "--headless",
-                "--script",
-                "--time-scale",
-                "6",
-                "--frame-limit",
-                "40",
-            ]
-        )
-        == 0
-    )
-    assert (
-        main(
-            [
-                "study",
-                "--store",
-                str(store),
-                "--new-participant",
-                "--headless",
-                "--script",
-                "--time-scale",
-                "6",
-                "--frame-limit",
-                "40",
-            ]
-        )
-        == 0
-    )
+    argv = ["study", "--store", str(store), "--new-participant", "--headless", "--script", "--time-scale", "6"]
+    for _ in range(2):  # two runs, two new participants
+        assert main([*argv, "--frame-limit", "40"]) == 0
     with StudyStore.open(store, read_only=True) as reader:
         assert [(p.participant_id, p.order_id) for p in reader.participants()] == [("P001", 0), ("P002", 1)]
         assert reader.schedule("P002").conditions == reader.allocation.order(1)
