@@ -30,12 +30,15 @@ class SessionFlow:
         task: Task,
         settings: AppSettings,
         ctx_parts: Mapping[str, Any],
+        request: Any,
         *,
         wall_time: WallTime,
     ) -> None:
         self.store = store
         self.task = task
         self.settings = settings
+        self.request = request
+        """Who and what the flow runs (a participant request, a free-play request)."""
         self.wall_time = wall_time
         self.ctx = SceneContext(journal=self.log, wall_time=wall_time, **ctx_parts)
         self.participant_id: str | None = None

@@ -9,19 +9,16 @@ Escape is confirmed; then a summary is shown.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from app.clock import WallTime
 from app.flow import SessionFlow
 from app.live.teaching import LiveSession
 from app.locations import PLAY_STORE, known_names
 from app.scenes.base import Scene
 from app.scenes.pages import MessageScene
 from app.scenes.teaching import TeachingScene
-from app.settings import AppSettings
 from common.vocabulary import SessionKind
 from data import SessionRecord, StudyLedger, StudyStore, UnknownRecordError
 from study_protocol import check_config, default_config
@@ -51,25 +48,19 @@ def open_play_store(path: Path, task: Task, *, app_metadata: dict[str, str]) -> 
 class PlayFlow(SessionFlow):
     """A single free teaching session, then its summary."""
 
-    def __init__(
-        self,
-        store: StudyStore,
-        task: Task,
-        settings: AppSettings,
-        ctx_parts: Mapping[str, Any],
-        request: PlayRequest,
-        *,
-        wall_time: WallTime,
-    ) -> None:
-        super().__init__(store, task, settings, ctx_parts, wall_time=wall_time)
-        self.request = request
+    request: PlayRequest
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        """As ``SessionFlow``; the request's participant is added to the store if it is new."""
+        super().__init__(*args, **kwargs)
         self.session: LiveSession | None = None
         """The teaching session, once started."""
         try:
-            self.participant_id = store.participant(request.participant_id).participant_id
+            self.participant_id = self.store.participant(self.request.participant_id).participant_id
         except UnknownRecordError:
-            ledger = StudyLedger(store)
-            self.participant_id = ledger.add_participant(request.participant_id, wall_time=wall_time()).participant_id
+            ledger = StudyLedger(self.store)
+            added = ledger.add_participant(self.request.participant_id, wall_time=self.wall_time())
+            self.participant_id = added.participant_id
 
     def first_scene(self) -> Scene:
         rate = self.settings.live.decision_rate_hz or self.task.decision_rate_hz

@@ -131,7 +131,7 @@ def run_study(
         raise SetupError(f"the study's task {config.task!r} is not available: {error}") from None
 
     def make_flow(ctx_parts):
-        return StudyFlow(store, config, task, settings, ctx_parts, request, wall_time=wall_time)
+        return StudyFlow(store, task, settings, ctx_parts, request, wall_time=wall_time, config=config)
 
     return _run_and_close(settings, task, store, make_flow, observer)
 

@@ -12,12 +12,10 @@ beginning if it had been started).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from app.clock import WallTime
 from app.errors import SetupError
 from app.flow import SessionFlow
 from app.live.practice import PracticePlan, PracticeSession
@@ -30,9 +28,8 @@ from app.scenes.practice import PracticeScene
 from app.scenes.questionnaire import QuestionnaireScene
 from app.scenes.setup import ParticipantLine, SetupScene
 from app.scenes.summary import ParticipantPreview, SummaryScene
-from app.settings import AppSettings
 from app.texts import DEFAULT_CONSENT
-from data import StudyLedger, StudyStore, UnknownRecordError
+from data import StudyLedger, UnknownRecordError
 from questionnaires import builtin_instrument
 from study_protocol import (
     Phase,
@@ -42,7 +39,6 @@ from study_protocol import (
     check_new_participant_id,
     phase_plan,
 )
-from tasks import Task
 
 
 @dataclass(frozen=True)
@@ -175,22 +171,14 @@ def preview_participant(
 class StudyFlow(SessionFlow):
     """Scenes of the user study, driven by the store's record of the participant's progress."""
 
-    def __init__(
-        self,
-        store: StudyStore,
-        config: StudyConfig,
-        task: Task,
-        settings: AppSettings,
-        ctx_parts: Mapping[str, Any],
-        request: ParticipantRequest,
-        *,
-        wall_time: WallTime,
-    ) -> None:
+    request: ParticipantRequest
+
+    def __init__(self, *args: Any, config: StudyConfig, **kwargs: Any) -> None:
+        """As ``SessionFlow``, with the study's configuration."""
         self.phase: Phase | None = None
-        super().__init__(store, task, settings, ctx_parts, wall_time=wall_time)
-        self.ledger = StudyLedger(store)
+        super().__init__(*args, **kwargs)
+        self.ledger = StudyLedger(self.store)
         self.config = config
-        self.request = request
         self._pending_new: str | None = None
         self._shown_setup = False
 

@@ -49,7 +49,7 @@ def main() -> None:
         ends: list[float] = []
         result = run_learning(spec, on_episode=lambda _, ends=ends: ends.append(time.perf_counter()))
         # time from the end of the first episode on, so that building the agent and env is not counted
-        steps = sum(e["steps"] for e in result.episodes[1:])
+        steps = sum(e["length"] for e in result.episodes[1:])
         seconds = ends[-1] - ends[0]
         print(f"{task:12} {steps:>7} {seconds:>8.1f} {steps / seconds:>8.0f}")
 

@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from app.live.game import GameEnvironment
+from app.live.paced import PacedSession
 from common.vocabulary import SessionStatus
-from session import DecisionTicker, SessionLength, StoreRecorder
+from session import StoreRecorder
 from tasks import Task
 
 
@@ -58,38 +58,18 @@ class PracticePlan:
         }
 
 
-class PracticeSession:
+class PracticeSession(PacedSession):
     """The participant's own play, driven by ``advance(dt)``."""
 
+    plan: PracticePlan
+
     def __init__(self, plan: PracticePlan, recorder: StoreRecorder) -> None:
-        self.plan = plan
-        self.recorder = recorder
-        self.game = GameEnvironment(plan.task, plan.env_seed)
-        self.ticker = DecisionTicker(plan.decision_rate_hz, plan.max_catch_up)
-        self.length = SessionLength(60.0 * plan.minutes)
+        super().__init__(plan, recorder, 60.0 * plan.minutes)
         self.state = PracticeState.RUNNING
         self._held: list[int] = []
         self._pressed: list[int] = []
         self.last_action: int = plan.task.noop_action if plan.task.noop_action is not None else 0
         self.returns: list[float] = []
-        self._between_since = 0.0
-        self.started = False
-
-    def start(self) -> None:
-        """Reset the environment for the first episode."""
-        self.game.reset()
-        self.started = True
-        self.recorder.event("session_start", self.plan.record(), now=0.0)
-
-    @property
-    def time(self) -> float:
-        """Practice time in seconds (pauses excluded)."""
-        return self.ticker.time
-
-    @property
-    def remaining_s(self) -> float:
-        """Seconds left."""
-        return self.length.remaining_s(self.time)
 
     @property
     def over(self) -> bool:

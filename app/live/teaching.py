@@ -29,17 +29,15 @@ from typing import Any
 
 import numpy as np
 
-from app.live.game import GameEnvironment
+from app.live.paced import PacedSession
 from common.vocabulary import SessionStatus
 from learner import Agent, EpisodeSummary, StepResult
 from session import (
-    DecisionTicker,
     EvaluationEpisode,
     FeedbackGate,
     Given,
     PolicyEvaluator,
     SessionCounts,
-    SessionLength,
     StoreRecorder,
     TeachingPlan,
     TeachingSession,
@@ -57,8 +55,10 @@ class SessionState(StrEnum):
     INTERRUPTED = "interrupted"
 
 
-class LiveSession:
+class LiveSession(PacedSession):
     """A ``TeachingSession`` with a person's gate, driven by ``advance(dt)`` from the frame loop."""
+
+    plan: TeachingPlan
 
     def __init__(
         self,
@@ -68,19 +68,15 @@ class LiveSession:
         perf_counter: Callable[[], float] = time.perf_counter,
         background_started: Callable[[], object] | None = None,
     ) -> None:
-        self.plan = plan
-        self._background_started = background_started
-        self.recorder = recorder
         task = plan.task
         self.agent = Agent(
             task.observation_shape, task.n_actions, plan.condition, seed=plan.seed, **plan.learner_settings
         )
-        self.game = GameEnvironment(task, plan.env_seed)
+        super().__init__(plan, recorder, plan.duration_s)
+        self._background_started = background_started
         self.gate = FeedbackGate()
         self.loop = TeachingSession(self.agent, self.gate, recorder, self.game)
         """The one teaching loop; this class only paces it."""
-        self.ticker = DecisionTicker(plan.decision_rate_hz, plan.max_catch_up)
-        self.length = SessionLength(plan.duration_s)
         self.state = SessionState.RUNNING
         self.last_given: tuple[float, Given] | None = None
         """Session time and value of the latest feedback a decision took (for the confirmation)."""
@@ -90,9 +86,7 @@ class LiveSession:
         self.decision_seconds: list[float] = []
         """Compute time of each decision (agent step, environment step, store append)."""
         self._perf = perf_counter
-        self._between_since = 0.0
         self._evaluator: PolicyEvaluator | None = None
-        self.started = False
 
     # ------------------------------------------------------------------ life cycle
     @property
@@ -115,21 +109,8 @@ class LiveSession:
         """The agent's own summaries of the episodes (cross-checked with the stored episodes in tests)."""
         return self.loop.summaries
 
-    def start(self) -> None:
-        """Reset the environment for the first episode."""
+    def _begin_episode(self) -> None:
         self.loop.begin_episode()
-        self.started = True
-        self.recorder.event("session_start", self.plan.record(), now=0.0)
-
-    @property
-    def time(self) -> float:
-        """Session time in seconds (pauses excluded)."""
-        return self.ticker.time
-
-    @property
-    def remaining_s(self) -> float | None:
-        """Seconds left, or None for an open-ended session."""
-        return self.length.remaining_s(self.time)
 
     @property
     def accepting_feedback(self) -> bool:
