@@ -51,7 +51,7 @@ from typing import Any
 
 import numpy as np
 
-from data import errors
+import data.errors as errors
 from data.provenance import git_commit, package_version, store_metadata
 from data.records import (
     AnswerRecord,

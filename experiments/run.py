@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from common.checks import require_int
 from learner import Agent, get_condition
 from session import (
     EPISODE_LOG_COLUMNS,
@@ -63,10 +64,8 @@ class RunSpec:
     def __post_init__(self) -> None:
         get_task(self.task)  # fail early with the list of valid tasks
         condition = get_condition(self.method)
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ValueError(f"seed must be an int >= 0, got {self.seed!r}")
-        if self.evaluation_episodes < 0:
-            raise ValueError(f"evaluation_episodes must be >= 0, got {self.evaluation_episodes}")
+        require_int(self.seed, "seed")
+        require_int(self.evaluation_episodes, "evaluation_episodes")
         share = self.teacher.correction_share
         if share == 1.0 and not condition.corrections:
             raise ValueError(

@@ -36,6 +36,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 import torch
 
+from common.checks import require_int
 from common.vocabulary import EpisodeCounts, QueryCause
 from learner.conditions import Condition, ModelKind, get_condition
 from learner.dataset import FeedbackDataset, SampleSource
@@ -176,10 +177,8 @@ class Agent:
         obs_shape = (obs_shape,) if isinstance(obs_shape, int) else tuple(int(d) for d in obs_shape)
         if not obs_shape or any(d < 1 for d in obs_shape):
             raise ObservationError(f"obs_shape must be positive dimensions, got {obs_shape}")
-        if isinstance(n_actions, bool) or not isinstance(n_actions, int) or n_actions < 2:
-            raise SettingsError(f"n_actions must be an int >= 2, got {n_actions!r}")
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise SettingsError(f"seed must be an int >= 0, got {seed!r}")
+        require_int(n_actions, "n_actions", minimum=2, error=SettingsError)
+        require_int(seed, "seed", error=SettingsError)
         self.obs_shape = obs_shape
         self.n_actions = n_actions
         self.condition = get_condition(condition)

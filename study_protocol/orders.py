@@ -18,6 +18,12 @@ from dataclasses import dataclass
 from study_protocol.errors import ProtocolError
 
 
+def check_participant_index(participant_index: int) -> None:
+    """A 0-based participant index: an int >= 0 (a ``ProtocolError`` otherwise)."""
+    if isinstance(participant_index, bool) or not isinstance(participant_index, int) or participant_index < 0:
+        raise ProtocolError(f"expected a participant index >= 0, got {participant_index!r}")
+
+
 def williams_first_row(n: int) -> tuple[int, ...]:
     """0-based first row 0, 1, n-1, 2, n-2, ... (the paper-style 1, 2, n, 3, n-1, ... minus one)."""
     if n < 1:
@@ -80,8 +86,7 @@ class AllocationTable:
 
     def order_id(self, participant_index: int) -> int:
         """The order assigned to the participant with 0-based ``participant_index``."""
-        if isinstance(participant_index, bool) or not isinstance(participant_index, int) or participant_index < 0:
-            raise ProtocolError(f"expected a participant index >= 0, got {participant_index!r}")
+        check_participant_index(participant_index)
         return participant_index % self.n_orders
 
     def order(self, participant_index: int) -> tuple[str, ...]:

@@ -22,7 +22,7 @@ import numpy as np
 
 from study_protocol.config import StudyConfig
 from study_protocol.errors import DuplicateParticipantError, ParticipantIdError, ProtocolError
-from study_protocol.orders import AllocationTable
+from study_protocol.orders import AllocationTable, check_participant_index
 
 PARTICIPANT_ID_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]{0,31}")
 PARTICIPANT_ID_RULE = "1-32 ASCII letters, digits, '-' or '_', starting with a letter or digit (e.g. P001)"
@@ -53,14 +53,9 @@ def _condition_key(condition: str) -> int:
     return int.from_bytes(hashlib.sha256(condition.encode("utf-8")).digest()[:4], "little")
 
 
-def _check_index(participant_index: int) -> None:
-    if isinstance(participant_index, bool) or not isinstance(participant_index, int) or participant_index < 0:
-        raise ProtocolError(f"expected a participant index >= 0, got {participant_index!r}")
-
-
 def session_seed(study_seed: int, participant_index: int, condition: str) -> int:
     """The seed (0 <= seed < 2**32) of a participant's teaching session with ``condition``."""
-    _check_index(participant_index)
+    check_participant_index(participant_index)
     spawn_key = (participant_index, _SESSION_KEY, _condition_key(condition))
     sequence = np.random.SeedSequence(entropy=study_seed, spawn_key=spawn_key)
     return int(sequence.generate_state(1, dtype=np.uint32)[0])
@@ -68,7 +63,7 @@ def session_seed(study_seed: int, participant_index: int, condition: str) -> int
 
 def practice_seed(study_seed: int, participant_index: int) -> int:
     """The seed (0 <= seed < 2**32) of a participant's practice phase."""
-    _check_index(participant_index)
+    check_participant_index(participant_index)
     sequence = np.random.SeedSequence(entropy=study_seed, spawn_key=(participant_index, _PRACTICE_KEY))
     return int(sequence.generate_state(1, dtype=np.uint32)[0])
 
