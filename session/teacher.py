@@ -19,58 +19,39 @@ simulated teacher answers is the one the agent raises at s_t, Sect. 4.1.1).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
 from learner import Agent, Feedback, Prediction
 
 
+@dataclass(slots=True)
 class TeachingView:
     """What a teacher sees at one decision; ``prediction`` is computed on first use only."""
 
-    __slots__ = (
-        "env",
-        "observation",
-        "episode",
-        "episode_step",
-        "previous_action",
-        "query_shown",
-        "_agent",
-        "_prediction",
-    )
-
-    def __init__(
-        self,
-        *,
-        env: Any,
-        observation: Any,
-        episode: int,
-        episode_step: int,
-        previous_action: int | None,
-        query_shown: bool,
-        agent: Agent | None = None,
-    ) -> None:
-        self.env = env
-        """The environment (oracles read its state: RAM, screen); never to be stepped by a teacher."""
-        self.observation = observation
-        """s_t, the observation the decision is taken at."""
-        self.episode = episode
-        """Episodes started in this session (1 during the first)."""
-        self.episode_step = episode_step
-        """t within the episode (0 at its first decision)."""
-        self.previous_action = previous_action
-        """a_{t-1}, the action executed at the previous decision, or None at t = 0."""
-        self.query_shown = query_shown
-        """The query window shows the smiley (the previous decision asked)."""
-        self._agent = agent
-        self._prediction: Prediction | None = None
+    env: Any
+    """The environment (oracles read its state: RAM, screen); never to be stepped by a teacher."""
+    observation: Any
+    """s_t, the observation the decision is taken at."""
+    episode: int
+    """Episodes started in this session (1 during the first)."""
+    episode_step: int
+    """t within the episode (0 at its first decision)."""
+    previous_action: int | None
+    """a_{t-1}, the action executed at the previous decision, or None at t = 0."""
+    query_shown: bool
+    """The query window shows the smiley (the previous decision asked)."""
+    agent: Agent | None = field(default=None, repr=False)
+    """The agent being taught, for ``prediction`` (simulated teachers only)."""
+    _prediction: Prediction | None = field(default=None, repr=False)
 
     @property
     def prediction(self) -> Prediction:
         """The agent's action, uncertainties and query at s_t (``Agent.predict``)."""
         if self._prediction is None:
-            if self._agent is None:
+            if self.agent is None:
                 raise RuntimeError("this view has no agent to predict with")
-            self._prediction = self._agent.predict(self.observation)
+            self._prediction = self.agent.predict(self.observation)
         return self._prediction
 
 

@@ -128,3 +128,58 @@ def test_a_simulated_run_stored_step_by_step_has_the_records_of_its_episode_log(
     for episode, row in zip(episodes, rows, strict=True):
         assert episode.episode_return == pytest.approx(row["return"])  # CartPole: no truncation penalty
         assert episode.counts == EpisodeCounts(**{k: row[k] for k in EpisodeCounts.__dataclass_fields__})
+
+
+class _ConstantOracle:
+    def __init__(self, action):
+        self.action, self.resets, self.observed = action, 0, []
+
+    def reset(self, env):
+        self.resets += 1
+
+    def act(self, env, observation):
+        return self.action
+
+    def observe(self, executed_action):
+        self.observed.append(executed_action)
+
+
+def _view(episode=1, step=0, previous=None, shown=False):
+    return TeachingView(
+        env="env", observation=None, episode=episode, episode_step=step, previous_action=previous, query_shown=shown
+    )
+
+
+def test_the_scripted_rules_hold_for_a_while_then_release():
+    class Holding(_Scripted):
+        hold_probability = 1.0
+
+    teacher = ScriptedTeacher(Holding(), _ConstantOracle(1), (0, 1), np.random.default_rng(0))
+    (on,) = teacher.feedback(_view(), 10.0)
+    assert on.active
+    assert teacher.feedback(_view(), 11.9) == ()  # on hold for at least 2 s
+    (off,) = teacher.feedback(_view(), 15.1)  # and at most 5 s
+    assert not off.active
+
+
+def test_the_scripted_rules_correct_with_the_expert_and_judge_the_last_action():
+    oracle = _ConstantOracle(1)
+    teacher = ScriptedTeacher(_Scripted(), oracle, (0, 1), np.random.default_rng(0))
+    assert teacher.feedback(_view(step=0), 0.0) == (Correction(1),)  # the first step is always a correction
+
+    class Judging(_Scripted):
+        correction_share = 0.0
+
+    judge = ScriptedTeacher(Judging(), oracle, (0, 1), np.random.default_rng(0))
+    assert judge.feedback(_view(step=3, previous=1), 0.3) == (REWARD,)
+    assert judge.feedback(_view(step=4, previous=0), 0.4)[0].h == -1
+    assert oracle.resets == 2 and oracle.observed == [1, 0]  # reset once per teacher's episode; a_{t-1} observed
+
+
+def test_the_scripted_rules_make_mistakes_at_their_rate():
+    class Wrong(_Scripted):
+        mistake_rate = 1.0
+
+    teacher = ScriptedTeacher(Wrong(), _ConstantOracle(1), (0, 1, 2), np.random.default_rng(0))
+    given = [teacher.feedback(_view(step=0), float(t))[0].action for t in range(200)]
+    assert set(given) == {0, 2}  # never the expert's action, only actions with keys
