@@ -57,6 +57,7 @@ def _add_simulate(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mistake-rate", type=_share, default=0.4, help="share of wrong feedback (default 0.4)")
     parser.add_argument("--no-mistakes-in-aq", action="store_true", help="no mistakes when the agent queries for A(s)")
     parser.add_argument("--feedback-rate", type=_share, help="share of steps with feedback (default: the task's)")
+    _add_teacher_model_and_profile(parser)
     parser.add_argument("--out", type=Path, default=Path("runs/simulate"), help="output folder (resumable)")
     parser.add_argument("--store", type=Path, help="study store to add the runs to (default: OUT/runs.sqlite)")
     parser.add_argument("--workers", type=positive_int, help="local worker processes (default: all cores)")
@@ -65,6 +66,25 @@ def _add_simulate(parser: argparse.ArgumentParser) -> None:
         "--store-steps",
         action="store_true",
         help="keep every step in the study store, as a person's session (one process; no episodes.csv)",
+    )
+
+
+def _add_teacher_model_and_profile(parser: argparse.ArgumentParser) -> None:
+    """``--teacher-model`` and ``--profile`` of simulated runs (defaults: the protocol's first)."""
+    from learner import LEARNER_PROFILES
+    from session import TEACHER_MODELS
+
+    parser.add_argument(
+        "--teacher-model",
+        choices=TEACHER_MODELS,
+        default="paper",
+        help="the simulated teacher (session.simulated; default: paper, Sect. 4.1.1's one budget of feedback)",
+    )
+    parser.add_argument(
+        "--profile",
+        choices=tuple(LEARNER_PROFILES),
+        default="expressive",
+        help="the learner profile (learner.LEARNER_PROFILES; default: expressive, as docs/results/protocol.md)",
     )
 
 
@@ -116,6 +136,7 @@ def _run_simulate(args: argparse.Namespace) -> int:
         "correction_share": share,
         "mistake_rate": args.mistake_rate,
         "no_mistakes_in_aq": args.no_mistakes_in_aq,
+        "model": args.teacher_model,
     }
     if args.episodes is not None:
         overrides["feedback_episodes"] = args.episodes
@@ -124,7 +145,13 @@ def _run_simulate(args: argparse.Namespace) -> int:
     teacher = task_teacher(args.task, **overrides)
     specs = [
         RunSpec(
-            args.task, condition.name, seed, teacher, args.evaluation_episodes, label=f"{args.task}-{condition.name}"
+            args.task,
+            condition.name,
+            seed,
+            teacher,
+            args.evaluation_episodes,
+            label=f"{args.task}-{condition.name}",
+            profile=args.profile,
         )
         for seed in range(args.seeds)
     ]
@@ -168,6 +195,7 @@ def _add_reproduce(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=VALUE",
         help=f"override a learner setting, e.g. aleatoric_threshold=0.5; VALUE is {EXPECTED} (repeatable)",
     )
+    _add_teacher_model_and_profile(parser)
     parser.add_argument("--out", type=Path, default=Path("runs/reproduce"), help="output folder (resumable)")
     parser.add_argument("--workers", type=positive_int, help="local worker processes (default: all cores)")
     parser.add_argument("--ray-address", help="run on a Ray cluster at this address ('local' starts one)")
@@ -198,19 +226,21 @@ def _run_reproduce(args: argparse.Namespace) -> int:
     from learner.settings import make_settings
     from session import TeacherConfig
 
-    teacher = _overrides(args.teacher, TeacherConfig, "--teacher")
+    teacher = {"model": args.teacher_model} | _overrides(args.teacher, TeacherConfig, "--teacher")
     learner_settings = dict(args.learner)
     make_settings(**learner_settings)  # an unknown or invalid setting fails here, with the valid names
     args.out.mkdir(parents=True, exist_ok=True)
     common = {"seeds": args.seeds, "episodes": args.episodes, "workers": args.workers, "ray_address": args.ray_address}
-    if args.target in ("fig6", "fig7"):
-        if teacher or learner_settings:
-            raise ValueError("--teacher and --learner apply to the tables only")
-        path = (reproduce_fig6 if args.target == "fig6" else reproduce_fig7)(args.out, **common)
+    if args.target == "fig7":
+        if args.teacher or learner_settings:
+            raise ValueError("--teacher and --learner apply to the tables and fig6 only")
+        path = reproduce_fig7(args.out, **common)
     else:
-        path = reproduce_table(
-            args.target, args.out, rows=rows, teacher=teacher, learner_settings=learner_settings, **common
-        )
+        chosen = {"teacher": teacher, "learner_settings": learner_settings, "profile": args.profile}
+        if args.target == "fig6":
+            path = reproduce_fig6(args.out, **common, **chosen)
+        else:
+            path = reproduce_table(args.target, args.out, rows=rows, **chosen, **common)
         print(path.read_text())
     print(f"written: {path}")
     return 0

@@ -11,12 +11,15 @@ normalised objective over teaching time of ICREATe on the MuJoCo robot tasks.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from experiments.claims import CLAIMS, evaluate_claims, fig6_shape
+from experiments.evidence import row_evidence
 from experiments.metrics import convergence_episode, final_return, trailing_mean
 from experiments.run import RunResult, RunSpec, task_teacher
 from experiments.sweep import run_sweep
@@ -37,10 +40,12 @@ def row_spec(
     evaluation_episodes: int,
     teacher: Mapping[str, object] | None = None,
     learner_settings: Mapping[str, object] | None = None,
+    profile: str = "regularised",
 ) -> RunSpec:
     """The run of ``row`` with ``seed``; ``episodes`` overrides the task's feedback episodes,
-    ``teacher`` any other ``TeacherConfig`` field the row does not fix, ``learner_settings``
-    fields of ``LearnerSettings``."""
+    ``teacher`` any other ``TeacherConfig`` field the row does not fix (``model`` included),
+    ``learner_settings`` fields of ``LearnerSettings`` on top of the learner ``profile`` and of the
+    table's th_a (``Table.aleatoric_threshold``)."""
     overrides = dict(teacher or {}) | {
         "correction_share": row.correction_share,
         "no_mistakes_in_aq": row.no_mistakes_in_aq,
@@ -54,8 +59,11 @@ def row_spec(
         seed=seed,
         teacher=task_teacher(table.task, **overrides),
         evaluation_episodes=evaluation_episodes,
-        learner_settings=tuple(sorted((learner_settings or {}).items())),
+        learner_settings=tuple(
+            sorted(({"aleatoric_threshold": table.aleatoric_threshold} | dict(learner_settings or {})).items())
+        ),
         label=f"{table.name}-{row.number}",
+        profile=profile,
     )
 
 
@@ -66,6 +74,8 @@ class RowSummary:
     row: TableRow
     returns: tuple[float, ...]
     episodes: tuple[int, ...]
+    evidence: Mapping[str, float]
+    """``experiments.evidence.row_evidence``: feedback and query shares, label accuracies, the CI."""
 
     @property
     def return_mean(self) -> float:
@@ -81,33 +91,89 @@ class RowSummary:
 
 
 def summarize(row: TableRow, results: Sequence[RunResult]) -> RowSummary:
-    """Return and Episodes of every seed's run of ``row``."""
+    """Return, Episodes and evidence of every seed's run of ``row``."""
+    returns = tuple(final_return(r.teaching_returns, r.evaluation_returns) for r in results)
     return RowSummary(
-        row,
-        tuple(final_return(r.teaching_returns, r.evaluation_returns) for r in results),
-        tuple(convergence_episode(r.teaching_returns) for r in results),
+        row, returns, tuple(convergence_episode(r.teaching_returns) for r in results), row_evidence(results, returns)
     )
 
 
-def markdown_table(table: Table, summaries: Sequence[RowSummary], seeds: int, episodes: int) -> str:
-    """The table with our Return and Episodes beside the paper's."""
+def _percent(value: float) -> str:
+    return "n/a" if math.isnan(value) else f"{100 * value:.0f}%"
+
+
+def _passive(s: RowSummary) -> str:
+    labels = s.evidence["passive_labels"]
+    return f"{labels:.0f} ({_percent(s.evidence['passive_label_accuracy'])})" if labels else "0"
+
+
+def markdown_table(
+    table: Table, summaries: Sequence[RowSummary], seeds: int, episodes: int, setting: RunSpec | None = None
+) -> str:
+    """The table with our Return and Episodes beside the paper's, and the evidence of each row."""
+    how = ""
+    if setting is not None:
+        t = setting.teacher
+        how = (
+            f" Teacher model '{t.model}', feedback on {100 * t.feedback_rate:.0f}% of the steps, "
+            f"wrong {100 * t.mistake_rate:.0f}% of the time; learner profile '{setting.profile}'"
+            + (f", settings {dict(setting.learner_settings)}" if setting.learner_settings else "")
+            + "."
+        )
     lines = [
-        f"{table.name} ({table.task}): {seeds} seed(s), {episodes} teaching episodes per run, teacher wrong 40% of the time.",
+        f"{table.name} ({table.task}): {seeds} seed(s), {episodes} teaching episodes per run.{how}",
         "",
-        "| # | Method | Feedback | No mistakes in AQ | Return (ours) | Episodes (ours) | Return (paper) | Episodes (paper) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| # | Method | Feedback | No mistakes in AQ | Return (ours) | 95% CI | Episodes (ours) | Return (paper) "
+        "| Episodes (paper) | feedback / step | queries / step | teacher labels right | passive labels (right) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for s in summaries:
-        r = s.row
+        r, e = s.row, s.evidence
         lines.append(
             f"| {r.number} | {r.name} | {r.feedback} | {'x' if r.no_mistakes_in_aq else ''} | "
-            f"{s.return_mean:.1f} ± {s.return_std:.1f} | {s.episodes_mean:.0f} | {r.paper_return:g} | {r.paper_episodes:g} |"
+            f"{s.return_mean:.1f} ± {s.return_std:.1f} | {e['return_ci_low']:.1f} to {e['return_ci_high']:.1f} | "
+            f"{s.episodes_mean:.0f} | {r.paper_return:g} | {r.paper_episodes:g} | "
+            f"{e['feedback_share']:.3f} | {e['query_share']:.2f} | {_percent(e['teacher_label_accuracy'])} | "
+            f"{_passive(s)} |"
         )
     lines += [
         "",
-        "Return: mean over seeds of the mean return of 5 episodes of the greedy policy after teaching, without feedback.",
+        "Return: mean over seeds (± std) of the mean return of 5 episodes of the greedy policy after teaching, "
+        "without feedback; 95% CI: percentile bootstrap of that mean over seeds.",
         "Episodes: mean over seeds of the first teaching episode at which the 5-episode trailing mean return covered "
         "90% of the way from the first episode's return to the run's best trailing mean.",
+        "feedback / step, queries / step: teacher labels and queried steps per teaching step; teacher labels right: "
+        "the share that agrees with the oracle where it lands; passive labels: per run, with the share whose action "
+        "is the oracle's (`experiments.evidence`).",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def claims_markdown(name: str, comparisons: Sequence[dict], verdicts: Sequence[dict]) -> str:
+    """The claims file: each claim's verdict, then every paired comparison (``experiments.claims``)."""
+    lines = [
+        f"Claims of the paper tested on {name} (`experiments.claims`).",
+        "",
+        "| claim | verdict | comparisons holding |",
+    ]
+    lines.append("|---|---|---|")
+    for v in verdicts:
+        extra = f", {v['reversed']} reversed" if v["reversed"] else ""
+        lines.append(f"| ({v['claim']}) {v['text']} | {v['verdict']} | {v['hold']} of {v['comparisons']}{extra} |")
+    lines += [
+        "",
+        "| claim | row A > row B | pairs | mean A | mean B | rank-biserial r | p | p (Holm) | outcome |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for c in comparisons:
+        lines.append(
+            f"| ({c['claim']}) | {c['better_row']} > {c['worse_row']} | {c['pairs']} | {c['mean_better']:.1f} | "
+            f"{c['mean_worse']:.1f} | {c['rank_biserial']:+.2f} | {c['p_value']:.3g} | {c['p_holm']:.3g} | {c['outcome']} |"
+        )
+    lines += [
+        "",
+        "Wilcoxon signed-rank, two-sided, exact, on the Returns of runs with the same seed; Holm over the table's "
+        "comparisons; holds = A better at Holm p < 0.05.",
     ]
     return "\n".join(lines) + "\n"
 
@@ -124,9 +190,11 @@ def reproduce_table(
     rows: Sequence[int] | None = None,
     teacher: Mapping[str, object] | None = None,
     learner_settings: Mapping[str, object] | None = None,
+    profile: str = "regularised",
     progress: bool = True,
 ) -> Path:
-    """Run and write one table; returns the Markdown file's path."""
+    """Run and write one table (``<name>.md``, ``.csv``) and its claims (``<name>-claims.md``, ``.csv``);
+    returns the table's Markdown path."""
     if name not in TABLES:
         raise ValueError(f"unknown table {name!r}; expected one of: {', '.join(TARGETS)}")
     if seeds < 1:
@@ -144,6 +212,7 @@ def reproduce_table(
             evaluation_episodes=evaluation_episodes,
             teacher=teacher,
             learner_settings=learner_settings,
+            profile=profile,
         )
         for r in chosen
         for s in range(seeds)
@@ -153,9 +222,12 @@ def reproduce_table(
     teaching = specs[0].teacher.feedback_episodes
     out_dir = Path(out_dir)
     path = out_dir / f"{name}.md"
-    path.write_text(markdown_table(table, by_row, seeds, teaching))
+    path.write_text(markdown_table(table, by_row, seeds, teaching, specs[0]))
     import pandas as pd
 
+    comparisons, verdicts = evaluate_claims(CLAIMS.get(name, ()), {s.row.number: s.returns for s in by_row})
+    (out_dir / f"{name}-claims.md").write_text(claims_markdown(name, comparisons, verdicts))
+    pd.DataFrame(comparisons).to_csv(out_dir / f"{name}-claims.csv", index=False)
     pd.DataFrame(
         [
             {
@@ -168,7 +240,7 @@ def reproduce_table(
                 "episodes_mean": s.episodes_mean,
                 "paper_return": s.row.paper_return,
                 "paper_episodes": s.row.paper_episodes,
-                "seeds": seeds,
+                **s.evidence,
             }
             for s in by_row
         ]
@@ -206,27 +278,59 @@ def reproduce_fig6(
     episodes: int | None = None,
     workers: int | None = None,
     ray_address: str | None = None,
+    teacher: Mapping[str, object] | None = None,
+    learner_settings: Mapping[str, object] | None = None,
+    profile: str = "regularised",
     progress: bool = True,
 ) -> Path:
-    """Fig. 6: uncertain-state ratios per episode, ICREATe on CartPole, with and without mistakes in AQ."""
+    """Fig. 6: uncertain-state ratios per episode, ICREATe on CartPole, with and without mistakes in AQ.
+
+    Besides the PNG, ``fig6-shape.csv`` holds claim (e) per panel (``experiments.claims.fig6_shape``).
+    """
     plt = _pyplot()
     rows = [r for r in TABLE1.rows if r.number in (15, 16)]
-    specs = [row_spec(TABLE1, r, s, episodes=episodes, evaluation_episodes=5) for r in rows for s in range(seeds)]
+    specs = [
+        row_spec(
+            TABLE1,
+            r,
+            s,
+            episodes=episodes,
+            evaluation_episodes=5,
+            teacher=teacher,
+            learner_settings=learner_settings,
+            profile=profile,
+        )
+        for r in rows
+        for s in range(seeds)
+    ]
     results = run_sweep(specs, out_dir, workers=workers, ray_address=ray_address, progress=progress)
     figure, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+    shapes = []
     for axis, row, chunk in zip(axes, rows, (results[:seeds], results[seeds:]), strict=True):
+        means = {}
         for column, label in (("uncertain_ratio_epistemic", "epistemic"), ("uncertain_ratio_aleatoric", "aleatoric")):
             curves = np.array([[e[column] for e in r.episodes if e["teaching"]] for r in chunk])
             mean, std = curves.mean(0), curves.std(0)
+            means[label] = mean
             x = np.arange(1, len(mean) + 1)
             axis.plot(x, mean, label=label)
-            axis.fill_between(x, mean - std, mean + std, alpha=0.2)
+            axis.fill_between(x, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), alpha=0.2)
+        if len(means["aleatoric"]) >= 15:
+            shapes.append({"row": row.number, "no_mistakes_in_aq": row.no_mistakes_in_aq, **fig6_shape(**means)})
         axis.set_title("no mistakes in AQ" if row.no_mistakes_in_aq else "mistakes in AQ")
         axis.set_xlabel("episode")
         axis.grid(alpha=0.3)
     axes[0].set_ylabel("uncertain states ratio")
     axes[0].legend()
-    figure.suptitle(f"ICREATe on CartPole, teacher wrong 40% of the time ({_seeds(seeds)})")
+    t = specs[0].teacher
+    figure.suptitle(
+        f"ICREATe on CartPole, teacher '{t.model}' wrong {100 * t.mistake_rate:.0f}% of the time, "
+        f"learner '{profile}' ({_seeds(seeds)})"
+    )
+    if shapes:
+        import pandas as pd
+
+        pd.DataFrame(shapes).to_csv(Path(out_dir) / "fig6-shape.csv", index=False)
     return _write(plt, figure, Path(out_dir) / "fig6.png")
 
 

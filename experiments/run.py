@@ -17,7 +17,9 @@ the agent learns and updates at every episode end), then
 learning (``session.evaluate_policy``), whose mean return is the run's final
 performance. By default the run keeps its episodes only (``session.EpisodeLog``);
 ``recorder`` lets a run keep every step in the study store instead
-(``experiments.records.run_into_store``).
+(``experiments.records.run_into_store``). Every run passes its steps through a
+``session.LabelAudit``, so its result says how many teacher and passive labels
+agreed with the oracle (the evidence columns of the tables).
 """
 
 from __future__ import annotations
@@ -28,11 +30,12 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from common.checks import require_int
-from learner import Agent, get_condition
+from learner import LEARNER_PROFILES, Agent, SettingsError, get_condition, profile_settings
 from session import (
     EPISODE_LOG_COLUMNS,
     EpisodeEnvironment,
     EpisodeLog,
+    LabelAudit,
     Recorder,
     SimulatedClock,
     SimulatedTeacher,
@@ -57,12 +60,18 @@ class RunSpec:
     evaluation_episodes: int = 5
     """Episodes without feedback after teaching, to measure the final policy."""
     learner_settings: tuple[tuple[str, object], ...] = ()
-    """Overrides of ``learner.LearnerSettings`` as (name, value) pairs."""
+    """Overrides of ``learner.LearnerSettings`` as (name, value) pairs, on top of the profile's."""
     label: str = ""
     """A name for the run's row (e.g. 'table1-15')."""
+    profile: str = "regularised"
+    """The learner profile (``learner.LEARNER_PROFILES``): 'regularised' (the defaults) or 'expressive'."""
 
     def __post_init__(self) -> None:
         get_task(self.task)  # fail early with the list of valid tasks
+        if self.profile not in LEARNER_PROFILES:
+            raise SettingsError(
+                f"unknown learner profile {self.profile!r}; expected one of: {', '.join(LEARNER_PROFILES)}"
+            )
         condition = get_condition(self.method)
         require_int(self.seed, "seed")
         require_int(self.evaluation_episodes, "evaluation_episodes")
@@ -100,10 +109,13 @@ _RENAMED_COLUMNS = {
 
 @dataclass(frozen=True)
 class RunResult:
-    """Per-episode records of a run (dicts with ``EPISODE_COLUMNS``) and its spec."""
+    """Per-episode records of a run (dicts with ``EPISODE_COLUMNS``), its spec and its label audit."""
 
     spec: RunSpec
     episodes: tuple[dict, ...]
+    audit: dict | None = None
+    """``session.LabelTally`` and ``session.TeacherTally`` of the teaching episodes (teacher_* keys);
+    None for results written before the audit existed."""
 
     @property
     def teaching_returns(self) -> np.ndarray:
@@ -116,15 +128,16 @@ class RunResult:
     def to_dict(self) -> dict:
         spec = asdict(self.spec)
         spec["learner_settings"] = [list(p) for p in self.spec.learner_settings]
-        return {"spec": spec, "episodes": list(self.episodes)}
+        return {"spec": spec, "episodes": list(self.episodes), "audit": self.audit}
 
     @classmethod
     def from_dict(cls, data: dict) -> RunResult:
         spec = dict(data["spec"])
-        spec["teacher"] = TeacherConfig(**spec["teacher"])
+        # results written before TeacherConfig.model existed came from the stretch teacher
+        spec["teacher"] = TeacherConfig(**{"model": "stretches"} | spec["teacher"])
         spec["learner_settings"] = tuple(tuple(p) for p in spec["learner_settings"])
         episodes = tuple({_RENAMED_COLUMNS.get(k, k): v for k, v in e.items()} for e in data["episodes"])
-        return cls(RunSpec(**spec), episodes)
+        return cls(RunSpec(**spec), episodes, data.get("audit"))
 
 
 def task_teacher(task_name: str, **overrides) -> TeacherConfig:
@@ -155,13 +168,15 @@ def run_learning(
     teacher_config = spec.teacher
     env_seed, agent_seed, teacher_seed = derived_seeds(spec.seed)
     environment = EpisodeEnvironment(task.make_env(seed=env_seed))
-    agent = Agent(task.observation_shape, task.n_actions, spec.method, seed=agent_seed, **dict(spec.learner_settings))
+    settings = profile_settings(spec.profile, **dict(spec.learner_settings))
+    agent = Agent(task.observation_shape, task.n_actions, spec.method, seed=agent_seed, **settings)
     teacher = SimulatedTeacher(
         teacher_config, task.n_actions, np.random.default_rng(teacher_seed), oracle=task.make_oracle()
     )
     identity = {"run": spec.key, "task": spec.task, "method": spec.method, "seed": spec.seed}
     log = EpisodeLog(identity, dataset_size=lambda: agent.dataset_size, on_episode=on_episode)
-    session = TeachingSession(agent, teacher, log if recorder is None else recorder(agent), environment)
+    audit = LabelAudit(log if recorder is None else recorder(agent), lambda: teacher.last_oracle_action)
+    session = TeachingSession(agent, teacher, audit, environment)
     clock = SimulatedClock(task.step_seconds)
     try:
         for _ in range(teacher_config.feedback_episodes):
@@ -171,4 +186,5 @@ def run_learning(
     finally:
         environment.close()
         agent.close()
-    return RunResult(spec, tuple(log.rows))
+    tally = audit.tally.as_dict() | {f"teacher_{k}": v for k, v in asdict(teacher.tally).items()}
+    return RunResult(spec, tuple(log.rows), tally)

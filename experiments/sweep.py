@@ -1,7 +1,8 @@
 """Fan runs out over seeds and rows: local worker processes by default, a Ray cluster on request.
 
-Every finished run is written to ``<out>/runs/<key>.json`` (atomically, via a
-temporary file and a rename) as soon as it ends, so an interrupted sweep resumes
+Every finished run is written to ``<out>/runs/<key>.json.gz`` (gzip-compressed JSON,
+atomically, via a temporary file and a rename; a plain ``.json`` of an earlier version
+is read too) as soon as it ends, so an interrupted sweep resumes
 where it stopped: runs whose file exists are read back, not rerun. Each run is
 deterministic given its ``RunSpec``, so results are identical whichever backend
 (or how many workers) ran them.
@@ -9,6 +10,7 @@ deterministic given its ``RunSpec``, so results are identical whichever backend
 
 from __future__ import annotations
 
+import gzip
 import json
 import os
 import tempfile
@@ -31,25 +33,35 @@ def _run_in_worker(spec: RunSpec) -> dict:
 
 def result_path(out_dir: Path, spec: RunSpec) -> Path:
     """Where the result of ``spec`` is kept."""
-    return Path(out_dir) / "runs" / f"{spec.key}.json"
+    return Path(out_dir) / "runs" / f"{spec.key}.json.gz"
 
 
 def _save(out_dir: Path, result: dict, spec: RunSpec) -> None:
     path = result_path(out_dir, spec)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.NamedTemporaryFile("w", dir=path.parent, suffix=".tmp", delete=False) as handle:
-        json.dump(result, handle)
+    with tempfile.NamedTemporaryFile("wb", dir=path.parent, suffix=".tmp", delete=False) as handle:
+        # mtime 0: the same result gives the same bytes, so a rerun does not show as a change
+        with gzip.GzipFile(filename="", fileobj=handle, mode="wb", mtime=0) as packed:
+            packed.write(json.dumps(result).encode())
         handle.flush()
         os.fsync(handle.fileno())
     os.replace(handle.name, path)
+
+
+def read_result(path: Path) -> RunResult:
+    """A stored run (``.json.gz``, or plain ``.json`` of an earlier version)."""
+    raw = gzip.decompress(path.read_bytes()) if path.suffix == ".gz" else path.read_bytes()
+    return RunResult.from_dict(json.loads(raw))
 
 
 def load_finished(out_dir: Path, spec: RunSpec) -> RunResult | None:
     """The stored result of ``spec``, or None if it has not finished (or was for another spec)."""
     path = result_path(out_dir, spec)
     if not path.exists():
-        return None
-    result = RunResult.from_dict(json.loads(path.read_text()))
+        path = path.with_suffix("")  # <key>.json, written before results were compressed
+        if not path.exists():
+            return None
+    result = read_result(path)
     return result if result.spec == spec else None
 
 

@@ -47,6 +47,9 @@ class Table:
     name: str
     task: str
     rows: tuple[TableRow, ...]
+    aleatoric_threshold: float
+    """th_a of the table's runs: the authors' configuration (CartPole 0.3, Skiing 0.4; Pong and Enduro,
+    which they did not publish, take their Atari (Skiing) value). Fixed in ``docs/results/protocol.md``."""
 
 
 def _r(n, method, share, nm, ret, eps, mult=1.0, display=""):
@@ -78,6 +81,7 @@ TABLE1 = Table(
         _r(19, "CEILing", 0.5, False, 17.85, 25),
         _r(20, "CEILing", 0.5, False, 19.7, 15, mult=3.0, display="CEILing 3x"),
     ),
+    0.3,
 )
 
 
@@ -120,6 +124,7 @@ TABLE2 = Table(
             (-27172.5, 40),
         )
     ),
+    0.4,
 )
 TABLE3 = Table(
     "table3",
@@ -140,6 +145,7 @@ TABLE3 = Table(
             (-13.25, 115),
         )
     ),
+    0.4,
 )
 TABLE4 = Table(
     "table4",
@@ -160,6 +166,7 @@ TABLE4 = Table(
             (36.9, 80),
         )
     ),
+    0.4,
 )
 
 TABLES: MappingProxyType[str, Table] = MappingProxyType({t.name: t for t in (TABLE1, TABLE2, TABLE3, TABLE4)})

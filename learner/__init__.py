@@ -27,7 +27,7 @@ from learner.feedback import (
 )
 from learner.grace import ResponseTimeModel, grace_period
 from learner.queries import QueryThresholds
-from learner.settings import Architecture, LearnerSettings
+from learner.settings import LEARNER_PROFILES, Architecture, LearnerSettings, profile_settings
 from learner.training import UpdateReport
 
 __all__ = [
@@ -45,7 +45,9 @@ __all__ = [
     "HOLD_ON",
     "Hold",
     "LearnerError",
+    "LEARNER_PROFILES",
     "LearnerSettings",
+    "profile_settings",
     "ModelKind",
     "ObservationError",
     "PUNISHMENT",

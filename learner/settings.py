@@ -3,7 +3,9 @@ published settings where they exist (see ``reference-facts.md``) and from measur
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
+from types import MappingProxyType
 
 from common.checks import require_at_least, require_in, require_int, require_positive
 from learner.errors import SettingsError
@@ -152,3 +154,28 @@ def make_settings(**overrides) -> LearnerSettings:
     if unknown:
         raise SettingsError(f"unknown learner settings {unknown}; valid settings are: {', '.join(sorted(valid))}")
     return LearnerSettings(**overrides)
+
+
+LEARNER_PROFILES: Mapping[str, Mapping[str, object]] = MappingProxyType(
+    {
+        "regularised": MappingProxyType({}),
+        "expressive": MappingProxyType({"weight_decay": 0.0}),
+    }
+)
+"""Named learner profiles of the reproduction (``docs/results/protocol.md``), as overrides of the defaults.
+
+* ``regularised``: the defaults (tanh heads, L2 1e-2). Robust to 40% wrong labels, but a policy that
+  cannot fit contradictory labels leaves A(s) (Eq. 6-7) near the noise rate wherever noise is.
+* ``expressive``: the same network without the L2 penalty, closer to Sect. 3.2.2's heads "expressive
+  enough to imitate all the demonstrated actions" (the authors' code had none), so that the policy
+  follows consistent labels closely and A(s) is high where the feedback contradicts itself.
+
+Only the regularisation differs, so the two profiles compare that one choice.
+"""
+
+
+def profile_settings(profile: str, **overrides) -> dict[str, object]:
+    """The learner settings of ``profile`` with ``overrides`` on top, naming the valid profiles if unknown."""
+    if profile not in LEARNER_PROFILES:
+        raise SettingsError(f"unknown learner profile {profile!r}; expected one of: {', '.join(LEARNER_PROFILES)}")
+    return dict(LEARNER_PROFILES[profile]) | overrides

@@ -10,6 +10,7 @@
 - ``session.plan``: a teaching session's plan; ``session.clock``: simulated time and decision ticks.
 """
 
+from session.audit import LabelAudit, LabelTally
 from session.clock import DecisionTicker, SessionLength, SimulatedClock
 from session.environment import EpisodeEnvironment
 from session.errors import SessionError
@@ -19,17 +20,20 @@ from session.loop import SessionCounts, TeachingSession
 from session.plan import TeachingPlan
 from session.recorders import EPISODE_LOG_COLUMNS, EpisodeLog, Recorder, StoreRecorder, WallTime
 from session.scripted import ScriptedTeacher
-from session.simulated import SimulatedTeacher, TeacherConfig, TeacherObservation
+from session.simulated import TEACHER_MODELS, SimulatedTeacher, TeacherConfig, TeacherObservation, TeacherTally
 from session.teacher import Teacher, TeachingView
 
 __all__ = [
     "EPISODE_LOG_COLUMNS",
+    "TEACHER_MODELS",
     "DecisionTicker",
     "EpisodeEnvironment",
     "EpisodeLog",
     "EvaluationEpisode",
     "FeedbackGate",
     "Given",
+    "LabelAudit",
+    "LabelTally",
     "PolicyEvaluator",
     "Recorder",
     "ScriptedTeacher",
@@ -41,6 +45,7 @@ __all__ = [
     "StoreRecorder",
     "TeacherConfig",
     "TeacherObservation",
+    "TeacherTally",
     "Teacher",
     "TeachingPlan",
     "TeachingSession",

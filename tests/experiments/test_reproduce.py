@@ -1,5 +1,6 @@
 """``reproduce``: a table's Markdown and CSV agree with the stored runs; fig6 is drawn."""
 
+import gzip
 import json
 
 import numpy as np
@@ -20,7 +21,9 @@ def test_table_rows_report_our_numbers_beside_the_papers(tmp_path):
     for number in (15, 19):
         returns, episodes = [], []
         for seed in range(2):
-            run = json.loads((tmp_path / "runs" / f"table1-{number}-seed{seed}.json").read_text())["episodes"]
+            run = json.loads(gzip.decompress((tmp_path / "runs" / f"table1-{number}-seed{seed}.json.gz").read_bytes()))[
+                "episodes"
+            ]
             teaching = np.array([e["return"] for e in run if e["teaching"]])
             evaluation = np.array([e["return"] for e in run if not e["teaching"]])
             returns.append(final_return(teaching, evaluation))
@@ -52,4 +55,4 @@ def test_fig7_plots_every_robot_task(tmp_path):
     path = reproduce_fig7(tmp_path, seeds=1, episodes=2, workers=1, progress=False)
     with Image.open(path) as image:
         assert image.format == "PNG"
-    assert len(list((tmp_path / "runs").glob("fig7-*.json"))) == 4
+    assert len(list((tmp_path / "runs").glob("fig7-*.json.gz"))) == 4

@@ -1,5 +1,6 @@
 """Simulated-teacher runs: determinism, resumable sweeps, clear errors."""
 
+import gzip
 import json
 
 import pytest
@@ -162,6 +163,38 @@ def test_reproduce_passes_learner_and_teacher_overrides(tmp_path):
         )
         == 0
     )
-    run = json.loads((tmp_path / "runs" / "table1-15-seed0.json").read_text())
-    assert run["spec"]["learner_settings"] == [["episode_update_steps", 5]]
+    run = json.loads(gzip.decompress((tmp_path / "runs" / "table1-15-seed0.json.gz").read_bytes()))
+    # the table's th_a (the authors' CartPole value) with the override on top
+    assert run["spec"]["learner_settings"] == [["aleatoric_threshold", 0.3], ["episode_update_steps", 5]]
     assert run["spec"]["teacher"]["attention_span_steps"] == 20
+    assert run["spec"]["teacher"]["model"] == "paper"
+    assert run["spec"]["profile"] == "expressive"
+    assert set(run["audit"]) >= {"teacher_labels", "teacher_labels_right", "passive_labels", "teacher_dropped"}
+    claims = (tmp_path / "table1-claims.md").read_text()
+    assert "Claims of the paper tested on table1" in claims
+
+
+def test_results_of_earlier_versions_are_read_and_not_mistaken_for_the_paper_teacher(tmp_path):
+    from dataclasses import replace
+
+    from experiments.sweep import load_finished
+
+    stretches = _spec(episodes=1, model="stretches")
+    data = run_learning(stretches).to_dict()
+    del data["spec"]["teacher"]["model"], data["spec"]["profile"], data["audit"]
+    old = result_path(tmp_path, stretches).with_suffix("")  # <key>.json, uncompressed
+    old.parent.mkdir(parents=True)
+    old.write_text(json.dumps(data))
+    loaded = load_finished(tmp_path, stretches)
+    assert loaded is not None and loaded.audit is None and loaded.spec == stretches
+    # a file without a teacher model came from the stretch teacher: no reuse for the paper's
+    assert load_finished(tmp_path, replace(stretches, teacher=replace(stretches.teacher, model="paper"))) is None
+
+
+def test_stored_results_are_compressed_and_byte_stable(tmp_path):
+    spec = _spec(episodes=1)
+    run_sweep([spec], tmp_path / "a", workers=1, progress=False)
+    run_sweep([spec], tmp_path / "b", workers=1, progress=False)
+    first, second = result_path(tmp_path / "a", spec), result_path(tmp_path / "b", spec)
+    assert first.suffix == ".gz" and first.read_bytes() == second.read_bytes()
+    assert json.loads(gzip.decompress(first.read_bytes()))["spec"]["teacher"]["model"] == "paper"

@@ -1,0 +1,250 @@
+"""The paper's claims about its simulated-teacher tables, as paired tests over seeds.
+
+Each claim is a set of row comparisons "row A returns more than row B" (Sect. 4.2; the rows as in
+``experiments.tables``), fixed in ``docs/results/protocol.md`` before any run:
+
+* (a) passive learners fail: the learners without active queries stay below full ICREATe with the
+  same feedback and mistakes;
+* (b) ICREATe >= ICREATe V.1 >= ICREATe V.2 (passive rewarding helps; per-step updates do not);
+* (c) ICREATe beats HG-DAgger and the Deep TAMER variants with queries;
+* (d) "no mistakes in AQ" helps: each method with it beats its twin without it.
+
+Two rows are compared on the Returns of runs with the same seed (the same environment, agent and
+teacher seeds), by the Wilcoxon signed-rank test, two-sided, with its exact null distribution (every
+sign assignment of the non-zero differences, ties by mid-ranks; zero differences dropped). The
+effect size is the matched-pairs rank-biserial correlation r = (W+ - W-) / (W+ + W-), in [-1, 1],
+positive when A is better. p-values are Holm-adjusted over every comparison of one table file.
+A comparison "holds" when A is better with adjusted p < 0.05, is "reversed" when B is better with
+adjusted p < 0.05, and shows "no difference" otherwise. A claim is "reproduced" when all its
+comparisons hold, "not reproduced" when none does, "partly" otherwise.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+ALPHA = 0.05
+
+CLAIM_TEXTS = {
+    "a": "passive learners fail",
+    "b": "ICREATe >= ICREATe V.1 >= ICREATe V.2",
+    "c": "ICREATe beats HG-DAgger and D-TAMER",
+    "d": "no mistakes in AQ helps",
+}
+
+TABLE1_CLAIMS: tuple[tuple[str, int, int], ...] = (
+    ("a", 16, 1),
+    ("a", 16, 2),
+    ("a", 16, 19),
+    ("a", 16, 20),
+    ("b", 15, 9),
+    ("b", 16, 10),
+    ("b", 17, 11),
+    ("b", 18, 12),
+    ("b", 9, 13),
+    ("b", 10, 14),
+    ("c", 18, 7),
+    ("c", 18, 8),
+    ("c", 16, 3),
+    ("c", 15, 4),
+    ("c", 16, 5),
+    ("c", 15, 6),
+    ("d", 4, 5),
+    ("d", 9, 10),
+    ("d", 11, 12),
+    ("d", 13, 14),
+    ("d", 15, 16),
+    ("d", 17, 18),
+)
+"""(claim, better row, worse row) of Table 1 (CartPole)."""
+
+ATARI_CLAIMS: tuple[tuple[str, int, int], ...] = (
+    ("a", 8, 1),
+    ("a", 8, 11),
+    ("a", 8, 12),
+    ("b", 7, 3),
+    ("b", 8, 4),
+    ("b", 9, 5),
+    ("b", 10, 6),
+    ("c", 10, 2),
+    ("c", 8, 1),
+    ("d", 3, 4),
+    ("d", 5, 6),
+    ("d", 7, 8),
+    ("d", 9, 10),
+)
+"""(claim, better row, worse row) of Tables 2-4 (their rows: 1 D-TAMER, 2 HG-DAgger, 3-6 ICREATe V.1,
+7-10 ICREATe, 11-12 CEILing; the ICREATe rows C+E with and without "no mistakes in AQ", then C)."""
+
+CLAIMS: Mapping[str, tuple[tuple[str, int, int], ...]] = {
+    "table1": TABLE1_CLAIMS,
+    "table2": ATARI_CLAIMS,
+    "table3": ATARI_CLAIMS,
+    "table4": ATARI_CLAIMS,
+}
+
+
+def _ranks(values: np.ndarray) -> np.ndarray:
+    """Ranks from 1, ties given their mid-rank."""
+    order = np.argsort(values, kind="stable")
+    ranks = np.empty(len(values), dtype=float)
+    sorted_values = values[order]
+    start = 0
+    for end in range(1, len(values) + 1):
+        if end == len(values) or sorted_values[end] != sorted_values[start]:
+            ranks[order[start:end]] = (start + end + 1) / 2.0
+            start = end
+    return ranks
+
+
+@dataclass(frozen=True)
+class PairedTest:
+    """A two-sided exact Wilcoxon signed-rank test of paired differences a - b."""
+
+    pairs: int
+    nonzero: int
+    mean_difference: float
+    w_plus: float
+    w_minus: float
+    p_value: float
+
+    @property
+    def rank_biserial(self) -> float:
+        total = self.w_plus + self.w_minus
+        return (self.w_plus - self.w_minus) / total if total else 0.0
+
+
+def wilcoxon_signed_rank(a: Sequence[float], b: Sequence[float]) -> PairedTest:
+    """The exact two-sided test (module docstring); all-zero differences give p = 1."""
+    a_values, b_values = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a_values.shape != b_values.shape or a_values.ndim != 1 or not len(a_values):
+        raise ValueError(f"paired samples need the same non-zero length, got {len(a_values)} and {len(b_values)}")
+    if len(a_values) > 20:
+        raise ValueError(f"the exact test enumerates 2^n sign assignments; at most 20 pairs, got {len(a_values)}")
+    differences = a_values - b_values
+    nonzero = differences[differences != 0]
+    mean_difference = float(differences.mean())
+    if not len(nonzero):
+        return PairedTest(len(differences), 0, mean_difference, 0.0, 0.0, 1.0)
+    ranks = _ranks(np.abs(nonzero))
+    w_plus = float(ranks[nonzero > 0].sum())
+    total = float(ranks.sum())
+    observed = abs(w_plus - total / 2.0)
+    signs = np.array(list(itertools.product((0.0, 1.0), repeat=len(ranks))))
+    null = signs @ ranks
+    p_value = float(np.mean(np.abs(null - total / 2.0) >= observed - 1e-9))
+    return PairedTest(len(differences), len(nonzero), mean_difference, w_plus, total - w_plus, p_value)
+
+
+def holm(p_values: Sequence[float]) -> list[float]:
+    """Holm's step-down adjustment, monotone and capped at 1, in the order given."""
+    p = np.asarray(p_values, dtype=float)
+    order = np.argsort(p, kind="stable")
+    adjusted = np.empty(len(p))
+    running = 0.0
+    for position, index in enumerate(order):
+        running = max(running, min(1.0, (len(p) - position) * p[index]))
+        adjusted[index] = running
+    return adjusted.tolist()
+
+
+def outcome(mean_difference: float, adjusted_p: float) -> str:
+    """'holds', 'reversed' or 'no difference' (module docstring)."""
+    if adjusted_p < ALPHA:
+        return "holds" if mean_difference > 0 else "reversed"
+    return "no difference"
+
+
+def verdict(outcomes: Sequence[str]) -> str:
+    """'reproduced', 'partly' or 'not reproduced' (module docstring)."""
+    held = sum(o == "holds" for o in outcomes)
+    if held == len(outcomes):
+        return "reproduced"
+    return "partly" if held else "not reproduced"
+
+
+def evaluate_claims(
+    comparisons: Sequence[tuple[str, int, int]], returns: Mapping[int, Sequence[float]]
+) -> tuple[list[dict], list[dict]]:
+    """Every comparison whose two rows were run (rows -> Returns by seed), and each claim's verdict.
+
+    Returns (comparison rows, claim rows) for the claims CSV and its Markdown.
+    """
+    chosen = [(c, a, b) for c, a, b in comparisons if a in returns and b in returns]
+    tests = []
+    for _, a, b in chosen:
+        n = min(len(returns[a]), len(returns[b]))
+        tests.append(wilcoxon_signed_rank(returns[a][:n], returns[b][:n]))
+    adjusted = holm([t.p_value for t in tests]) if tests else []
+    rows = []
+    for (claim, a, b), t, p_holm in zip(chosen, tests, adjusted, strict=True):
+        rows.append(
+            {
+                "claim": claim,
+                "better_row": a,
+                "worse_row": b,
+                "pairs": t.pairs,
+                "mean_better": float(np.mean(returns[a][: t.pairs])),
+                "mean_worse": float(np.mean(returns[b][: t.pairs])),
+                "mean_difference": t.mean_difference,
+                "rank_biserial": t.rank_biserial,
+                "p_value": t.p_value,
+                "p_holm": p_holm,
+                "outcome": outcome(t.mean_difference, p_holm),
+            }
+        )
+    verdicts = []
+    for claim, text in CLAIM_TEXTS.items():
+        outcomes = [r["outcome"] for r in rows if r["claim"] == claim]
+        if outcomes:
+            verdicts.append(
+                {
+                    "claim": claim,
+                    "text": text,
+                    "comparisons": len(outcomes),
+                    "hold": sum(o == "holds" for o in outcomes),
+                    "reversed": sum(o == "reversed" for o in outcomes),
+                    "verdict": verdict(outcomes),
+                }
+            )
+    return rows, verdicts
+
+
+def fig6_shape(epistemic: np.ndarray, aleatoric: np.ndarray) -> dict[str, object]:
+    """Fig. 6's shape (claim e) from the mean uncertain-state ratios per teaching episode.
+
+    The epistemic ratio *falls* when the mean of its last 10 episodes is at most half the mean of its
+    first 5. The aleatoric ratio *rises and then falls* when its 5-episode trailing mean peaks
+    before the last fifth of the episodes, at least 0.1 above its first episode, and the mean of
+    the last 10 episodes is at most 0.8 times that peak; it *saturates* when it rises but does not
+    fall so.
+    """
+    epistemic, aleatoric = np.asarray(epistemic, dtype=float), np.asarray(aleatoric, dtype=float)
+    n = len(aleatoric)
+    if n < 15 or len(epistemic) != n:
+        raise ValueError(f"Fig. 6's shape needs at least 15 episodes of both ratios, got {len(epistemic)} and {n}")
+    smooth = np.convolve(aleatoric, np.ones(5) / 5.0, mode="valid")
+    peak_at = int(np.argmax(smooth)) + 4
+    peak = float(smooth.max())
+    rises = peak >= aleatoric[0] + 0.1
+    falls = peak_at < 0.8 * n and float(aleatoric[-10:].mean()) <= 0.8 * peak
+    if rises and falls:
+        aleatoric_shape = "rises then falls"
+    elif rises:
+        aleatoric_shape = "rises and saturates"
+    else:
+        aleatoric_shape = "does not rise"
+    return {
+        "epistemic_first5": float(epistemic[:5].mean()),
+        "epistemic_last10": float(epistemic[-10:].mean()),
+        "epistemic_falls": bool(epistemic[-10:].mean() <= 0.5 * epistemic[:5].mean()),
+        "aleatoric_first": float(aleatoric[0]),
+        "aleatoric_peak": peak,
+        "aleatoric_peak_episode": peak_at + 1,
+        "aleatoric_last10": float(aleatoric[-10:].mean()),
+        "aleatoric_shape": aleatoric_shape,
+    }

@@ -1,0 +1,91 @@
+"""The evidence columns of a results row: what the teacher gave, what the agent asked, how good D was.
+
+Per run (from its episode records and its label audit, ``session.LabelAudit``), over the teaching
+episodes only:
+
+* ``feedback_share``: teacher labels delivered per teaching step;
+* ``query_share``: steps with a query per teaching step;
+* ``passive_labels``: (s_t, a_t, +1) aggregated by passive rewarding;
+* ``passive_label_accuracy``: the share of those whose a_t is the oracle's action in s_t;
+* ``teacher_label_accuracy``: the share of the teacher's labels that agree with the oracle at the
+  state where they land (about 60% with 40% mistakes; more with "no mistakes in AQ").
+
+A row's value is the mean over its seeds' runs (accuracies: pooled over the runs' labels, NaN if
+there were none). The row's Return gets a 95% percentile bootstrap interval of the mean over seeds
+(``bootstrap_interval``, 10,000 resamples, a fixed seed so a table is reproducible).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from experiments.run import RunResult
+
+EVIDENCE_COLUMNS = (
+    "seeds",
+    "feedback_share",
+    "query_share",
+    "passive_labels",
+    "passive_label_accuracy",
+    "teacher_label_accuracy",
+    "return_ci_low",
+    "return_ci_high",
+)
+
+
+def bootstrap_interval(
+    values: Sequence[float], *, level: float = 0.95, resamples: int = 10_000, seed: int = 0
+) -> tuple[float, float]:
+    """The percentile bootstrap interval of the mean of ``values`` (one value: that value twice)."""
+    data = np.asarray(values, dtype=float)
+    if data.size == 0:
+        raise ValueError("a bootstrap interval needs at least one value")
+    if data.size == 1:
+        return float(data[0]), float(data[0])
+    rng = np.random.default_rng(seed)
+    means = data[rng.integers(0, data.size, (resamples, data.size))].mean(axis=1)
+    tail = (1.0 - level) / 2.0
+    low, high = np.quantile(means, [tail, 1.0 - tail])
+    return float(low), float(high)
+
+
+def _ratio(numerator: float, denominator: float) -> float:
+    return numerator / denominator if denominator else math.nan
+
+
+def run_evidence(result: RunResult) -> dict[str, float]:
+    """The evidence of one run (module docstring); accuracies NaN without an audit."""
+    teaching = [e for e in result.episodes if e["teaching"]]
+    steps = sum(e["length"] for e in teaching)
+    given = sum(e["corrections"] + e["rewards"] + e["punishments"] for e in teaching)
+    audit = result.audit or {}
+    return {
+        "feedback_share": _ratio(given, steps),
+        "query_share": _ratio(sum(e["queries_total"] for e in teaching), steps),
+        "passive_labels": float(sum(e["passive_rewards"] for e in teaching)),
+        "passive_labels_right": float(audit.get("passive_labels_right", math.nan)),
+        "teacher_labels": float(audit.get("teacher_labels", math.nan)),
+        "teacher_labels_right": float(audit.get("teacher_labels_right", math.nan)),
+    }
+
+
+def row_evidence(results: Sequence[RunResult], returns: Sequence[float]) -> dict[str, float]:
+    """The evidence columns of a row from its runs and their Returns (one per run, same order)."""
+    if not results or len(results) != len(returns):
+        raise ValueError(f"a row needs one Return per run, got {len(results)} runs and {len(returns)} returns")
+    runs = [run_evidence(r) for r in results]
+    total = {key: sum(run[key] for run in runs) for key in runs[0]}
+    low, high = bootstrap_interval(returns)
+    return {
+        "seeds": len(results),
+        "feedback_share": float(np.mean([run["feedback_share"] for run in runs])),
+        "query_share": float(np.mean([run["query_share"] for run in runs])),
+        "passive_labels": total["passive_labels"] / len(runs),
+        "passive_label_accuracy": _ratio(total["passive_labels_right"], total["passive_labels"]),
+        "teacher_label_accuracy": _ratio(total["teacher_labels_right"], total["teacher_labels"]),
+        "return_ci_low": low,
+        "return_ci_high": high,
+    }
