@@ -176,7 +176,9 @@ def _run_simulate(args: argparse.Namespace) -> int:
 
 # ---------------------------------------------------------------- reproduce
 def _add_reproduce(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("target", help="table1, table2, table3, table4, fig6 or fig7")
+    parser.add_argument(
+        "target", help="table1, table2, table3, table4, fig6, fig7, or claims (summarise the folders under --out)"
+    )
     parser.add_argument("--seeds", type=positive_int, default=5, help="seeds per row (default 5)")
     parser.add_argument("--episodes", type=positive_int, help="teaching episodes per run (default: the task's)")
     parser.add_argument("--rows", help="comma-separated row numbers (default: all)")
@@ -229,6 +231,15 @@ def _run_reproduce(args: argparse.Namespace) -> int:
     teacher = {"model": args.teacher_model} | _overrides(args.teacher, TeacherConfig, "--teacher")
     learner_settings = dict(args.learner)
     make_settings(**learner_settings)  # an unknown or invalid setting fails here, with the valid names
+    if args.target == "claims":
+        from experiments.summary import claims_summary
+
+        if not args.out.is_dir():
+            raise ValueError(f"--out must be a results folder with one sub-folder per setting, got {str(args.out)!r}")
+        path = claims_summary(args.out)
+        print(path.read_text())
+        print(f"written: {path}")
+        return 0
     args.out.mkdir(parents=True, exist_ok=True)
     common = {"seeds": args.seeds, "episodes": args.episodes, "workers": args.workers, "ray_address": args.ray_address}
     if args.target == "fig7":

@@ -25,7 +25,7 @@ from experiments.run import RunResult, RunSpec, task_teacher
 from experiments.sweep import run_sweep
 from experiments.tables import TABLE1, TABLES, Table, TableRow
 
-TARGETS = (*TABLES, "fig6", "fig7")
+TARGETS = (*TABLES, "fig6", "fig7", "claims")
 
 ROBOT_TASKS = ("box_pushing", "goalkeeper", "pendulum_1d", "pendulum_2d")
 """The MuJoCo versions of the paper's robot tasks (Sect. 4.1.3, Fig. 7)."""

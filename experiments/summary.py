@@ -1,0 +1,88 @@
+"""``icreate reproduce claims``: one table of the paper's claims over every setting of a results folder.
+
+A results folder (``docs/results/v1``) holds one sub-folder per teacher and learner profile
+(``paper-expressive``, ``error_driven-expressive``, ...), each with the tables that
+``reproduce_table`` wrote (``table1.csv`` and ``table1-claims.csv``, ...) and Fig. 6's
+``fig6-shape.csv``. ``claims_summary`` reads them all and writes ``claims.md`` beside them:
+per claim, setting and table, the seeds behind it, the verdict (``experiments.claims.verdict``)
+and every comparison with its means and Holm-adjusted p; then Fig. 6's shape per panel.
+Nothing is rerun: the summary is only as complete as the folders are.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from experiments.claims import CLAIM_TEXTS, verdict
+
+
+def _setting_tables(folder: Path) -> list[tuple[str, pd.DataFrame, pd.DataFrame]]:
+    """(table name, its rows, its comparisons) of one setting folder, by table name."""
+    found = []
+    for claims_file in sorted(folder.glob("*-claims.csv")):
+        name = claims_file.name.removesuffix("-claims.csv")
+        table_file = folder / f"{name}.csv"
+        if not table_file.exists() or claims_file.stat().st_size == 0:
+            continue
+        try:
+            comparisons = pd.read_csv(claims_file)
+        except pd.errors.EmptyDataError:
+            continue
+        found.append((name, pd.read_csv(table_file), comparisons))
+    return found
+
+
+def claims_summary(root: Path | str) -> Path:
+    """Write ``<root>/claims.md`` from every setting folder under ``root``; returns its path."""
+    root = Path(root)
+    settings = sorted(p for p in root.iterdir() if p.is_dir()) if root.is_dir() else []
+    lines = [
+        f"# The paper's claims in `{root}`",
+        "",
+        "One row per claim, setting (teacher model - learner profile) and table; `experiments.claims` defines the "
+        "tests (paired Wilcoxon over seeds, Holm over a table's comparisons). Seeds: the fewest and most seeds "
+        "behind the table's rows.",
+        "",
+        "| claim | setting | table | seeds | verdict | comparisons (mean A vs mean B, Holm p) |",
+        "|---|---|---|---|---|---|",
+    ]
+    shapes = []
+    for folder in settings:
+        for name, table, comparisons in _setting_tables(folder):
+            low, high = int(table["seeds"].min()), int(table["seeds"].max())
+            seeds = str(low) if low == high else f"{low}-{high}"
+            for claim, text in CLAIM_TEXTS.items():
+                chosen = comparisons[comparisons["claim"] == claim]
+                if chosen.empty:
+                    continue
+                detail = "; ".join(
+                    f"{r.better_row} > {r.worse_row}: {r.mean_better:.1f} vs {r.mean_worse:.1f} (p {r.p_holm:.2g}, {r.outcome})"
+                    for r in chosen.itertuples()
+                )
+                lines.append(
+                    f"| ({claim}) {text} | {folder.name} | {name} | {seeds} | {verdict(list(chosen['outcome']))} | {detail} |"
+                )
+        shape_file = folder / "fig6-shape.csv"
+        if shape_file.exists():
+            for r in pd.read_csv(shape_file).itertuples():
+                shapes.append(
+                    f"| {folder.name} | {r.row} ({'no ' if r.no_mistakes_in_aq else ''}mistakes in AQ) | "
+                    f"{r.epistemic_first5:.2f} -> {r.epistemic_last10:.2f} ({'falls' if r.epistemic_falls else 'does not fall'}) | "
+                    f"{r.aleatoric_first:.2f} -> peak {r.aleatoric_peak:.2f} at episode {r.aleatoric_peak_episode} -> "
+                    f"{r.aleatoric_last10:.2f} | {r.aleatoric_shape} |"
+                )
+    if shapes:
+        lines += [
+            "",
+            "(e) Fig. 6's shape (`experiments.claims.fig6_shape`; mean ratios over seeds, first 5 -> last 10 episodes):",
+            "",
+            "| setting | panel | epistemic ratio | aleatoric ratio | aleatoric shape |",
+            "|---|---|---|---|---|",
+            *shapes,
+        ]
+    path = root / "claims.md"
+    root.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n")
+    return path

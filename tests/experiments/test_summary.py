@@ -1,0 +1,38 @@
+"""``icreate reproduce claims``: the claims of every setting folder in one table."""
+
+import numpy as np
+import pandas as pd
+
+from app.cli import main
+from experiments.claims import TABLE1_CLAIMS, evaluate_claims, fig6_shape
+from experiments.summary import claims_summary
+
+
+def _setting(folder, returns, seeds):
+    folder.mkdir(parents=True)
+    comparisons, _ = evaluate_claims(TABLE1_CLAIMS, returns)
+    pd.DataFrame(comparisons).to_csv(folder / "table1-claims.csv", index=False)
+    pd.DataFrame([{"number": n, "seeds": seeds} for n in returns]).to_csv(folder / "table1.csv", index=False)
+
+
+def test_the_summary_gives_each_claim_its_verdict_per_setting(tmp_path):
+    better = {15: [200.0] * 10, 16: [150.0 + i for i in range(10)]}
+    _setting(tmp_path / "paper-expressive", better, 10)
+    _setting(tmp_path / "error_driven-expressive", {15: [100.0] * 5, 16: [100.0] * 5}, 5)
+    n = 30
+    shape = fig6_shape(np.linspace(1, 0, n), np.concatenate([np.linspace(0, 0.8, 10), np.linspace(0.8, 0.1, n - 10)]))
+    pd.DataFrame([{"row": 16, "no_mistakes_in_aq": False, **shape}]).to_csv(
+        tmp_path / "paper-expressive" / "fig6-shape.csv", index=False
+    )
+    text = claims_summary(tmp_path).read_text()
+    lines = [line for line in text.splitlines() if line.startswith("| (d)")]
+    assert len(lines) == 2
+    assert "| error_driven-expressive | table1 | 5 | not reproduced | 15 > 16: 100.0 vs 100.0" in lines[0]
+    assert "| paper-expressive | table1 | 10 | reproduced | 15 > 16: 200.0 vs 154.5" in lines[1]
+    assert "| paper-expressive | 16 (mistakes in AQ) | 0.93 -> 0.16 (falls) | 0.00 -> peak 0.76 at episode 13" in text
+    assert "rises then falls" in text
+
+
+def test_claims_needs_a_results_folder(tmp_path, capsys):
+    assert main(["reproduce", "claims", "--out", str(tmp_path / "missing")]) == 2
+    assert "--out must be a results folder" in capsys.readouterr().err
