@@ -13,6 +13,7 @@ Friedman test's complete-block rule can be applied explicitly). Columns:
 - feedback counts of the session's steps by kind: corrections, rewards,
   punishments, holds, unsure, feedback_instances (corrections + rewards +
   punishments, Table 5), passive_rewards, queries, queries_epistemic, queries_aleatoric, steps;
+  every count is 0 when the session has no such step (or no step at all), <NA> only without a session;
 - performance: the mean return of the session's evaluation episodes if it has
   any, else of its last ``last_episodes`` (default 3) episodes; performance_source
   says which ('evaluation' or 'last_episodes') and episodes counts them all.
@@ -83,20 +84,26 @@ def _chosen_sessions(store: StudyStore) -> pd.DataFrame:
     return chosen.merge(attempts.reset_index(), on=["participant_id", "condition"])
 
 
+def _count(condition: str) -> str:
+    """SQL for the number of a session's steps where ``condition`` holds: 0 (never NULL) when none does."""
+    return f"COUNT(CASE WHEN {condition} THEN 1 END)"
+
+
 def _feedback_counts(store: StudyStore) -> pd.DataFrame:
+    # SUM over a session whose steps all have NULL there (no feedback, no query cause) would be NULL, not 0
     counts = _read(
         store,
-        """
+        f"""
         SELECT session_id,
-               SUM(feedback_kind = 'correction') AS corrections,
-               SUM(feedback_kind = 'reward') AS rewards,
-               SUM(feedback_kind = 'punishment') AS punishments,
-               SUM(feedback_kind = 'hold') AS holds,
-               SUM(feedback_kind = 'unsure') AS unsure,
-               SUM(passive) AS passive_rewards,
-               SUM(query) AS queries,
-               SUM(query_cause IN ('epistemic', 'both')) AS queries_epistemic,
-               SUM(query_cause IN ('aleatoric', 'both')) AS queries_aleatoric,
+               {_count("feedback_kind = 'correction'")} AS corrections,
+               {_count("feedback_kind = 'reward'")} AS rewards,
+               {_count("feedback_kind = 'punishment'")} AS punishments,
+               {_count("feedback_kind = 'hold'")} AS holds,
+               {_count("feedback_kind = 'unsure'")} AS unsure,
+               {_count("passive")} AS passive_rewards,
+               {_count("query")} AS queries,
+               {_count("query_cause IN ('epistemic', 'both')")} AS queries_epistemic,
+               {_count("query_cause IN ('aleatoric', 'both')")} AS queries_aleatoric,
                COUNT(*) AS steps
         FROM steps GROUP BY session_id""",
     )
@@ -208,6 +215,10 @@ def scores_table(store: StudyStore, *, last_episodes: int = DEFAULT_LAST_EPISODE
     table = table.merge(_performance(store, last_episodes), on="session_id", how="left")
     for column in ("session_id", "session_attempts", *COUNT_COLUMNS, "episodes", "evaluation_episodes"):
         table[column] = table[column].astype("Int64")
+    # a session without steps or episodes counts 0 of them; only a condition without a session stays <NA>
+    held = table["session_id"].notna()
+    for column in (*COUNT_COLUMNS, "episodes", "evaluation_episodes"):
+        table.loc[held, column] = table.loc[held, column].fillna(0)
     names = _score_names(store, scored)
     for column in (*names, "performance"):
         table[column] = table[column].astype(float) if column in table else float("nan")

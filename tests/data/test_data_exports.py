@@ -236,3 +236,29 @@ def test_a_study_without_answers_yet_has_every_score_column_empty(store, ledger)
     for column in ("sus_score", "tlx_mean", "tlx_performance", "acceptance_satisfying", "performance"):
         assert table[column].dtype == float and table[column].isna().all()
     assert table["corrections"].isna().all()
+
+
+COUNTS = ("corrections", "rewards", "punishments", "holds", "unsure", "feedback_instances", "passive_rewards")
+QUERY_COUNTS = ("queries", "queries_epistemic", "queries_aleatoric")
+
+
+def test_a_count_without_events_is_zero_not_missing(study, ledger, make_step):
+    ledger.add_participant("P003")  # order 2; its first session stores no step and no episode
+    run_until(ledger, "P003", PhaseKind.SESSION)
+    run_phase(ledger, "P003", make_step=make_step)
+    table = scores_table(study)
+    eq = row(table, "P001", "EQ")  # four steps without feedback or queries (every query_cause NULL)
+    assert {c: eq[c] for c in (*COUNTS, *QUERY_COUNTS, "steps")} == {
+        **dict.fromkeys((*COUNTS, *QUERY_COUNTS), 0),
+        "steps": 4,
+    }
+    reward_only = row(table, "P002", "EQ")
+    assert (reward_only["rewards"], reward_only["queries_epistemic"], reward_only["queries_aleatoric"]) == (1, 0, 0)
+    first = table[(table["participant_id"] == "P003") & (table["position"] == 1)].iloc[0]
+    assert not pd.isna(first["session_id"])
+    assert all(first[c] == 0 for c in (*COUNTS, *QUERY_COUNTS, "steps", "episodes", "evaluation_episodes"))
+    assert math.isnan(first["performance"]) and pd.isna(first["performance_source"])
+    for column in (*COUNTS, *QUERY_COUNTS, "steps", "episodes", "evaluation_episodes"):
+        assert table[column].dtype == "Int64"
+        assert table.loc[table["session_id"].notna(), column].notna().all(), column
+        assert table.loc[table["session_id"].isna(), column].isna().all(), column  # no session: still missing
