@@ -3,8 +3,8 @@
 ``PacedSession`` is the common part of the participant's practice
 (``app.live.practice``) and of a teaching session (``app.live.teaching``): the game
 environment seeded from the plan, the ``DecisionTicker`` that turns the frame
-loop's ``dt`` into decisions, the ``SessionLength`` that says how much is left,
-and ``start``, which begins the first episode and stores the plan.
+loop's ``dt`` into decisions up to (not at) the session's end, the ``SessionLength``
+that says how much is left, and ``start``, which begins the first episode and stores the plan.
 """
 
 from __future__ import annotations
@@ -36,7 +36,8 @@ class PacedSession:
         self.plan = plan
         self.recorder = recorder
         self.game = GameEnvironment(plan.task, plan.env_seed)
-        self.ticker = DecisionTicker(plan.decision_rate_hz, plan.max_catch_up)
+        self.ticker = DecisionTicker(plan.decision_rate_hz, plan.max_catch_up, end_s=duration_s)
+        """Hands out no decision due at or after the end: a 60 s session at 10 Hz has 600 decisions."""
         self.length = SessionLength(duration_s)
         self.started = False
         self._between_since = 0.0

@@ -9,8 +9,10 @@ previous background update has finished, starts the next update in the
 background (``update(background=True)``) and the next episode, so training never
 runs in the frame loop.
 
-When the session time is up (``TeachingPlan.minutes``) the last presses are
-taken by one more decision, the unfinished episode is stored, the last update is
+The ticker hands out the decisions of the rate before the session's end (600 for
+a minute at 10 Hz, none at exactly t = 60 s). When the session time is up
+(``TeachingPlan.minutes``) presses still waiting (made after the last decision) are
+taken by one more decision each, the unfinished episode is stored, the last update is
 started, and a ``PolicyEvaluator`` plays the final policy off screen; its
 episodes are stored as evaluation episodes, then the session is closed as
 completed. ``interrupt`` closes it as interrupted at any moment; nothing that

@@ -188,8 +188,8 @@ def make_session(line_store, wall_clock, fast_learner):
 
     def build(condition="EAQPR", *, minutes=0.5, episode_steps=None, evaluation_episodes=1, **plan):
         task = LINE_TASK
-        if episode_steps is not None:
-            task = replace(LINE_TASK, max_episode_steps=episode_steps)
+        if episode_steps is not None:  # the cap and the line's own episode length
+            task = replace(LINE_TASK, max_episode_steps=episode_steps, env_kwargs={"episode_steps": episode_steps})
         teaching = TeachingPlan(
             task=task,
             condition=condition,

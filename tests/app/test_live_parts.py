@@ -80,6 +80,33 @@ def test_decisions_come_at_the_rate_and_a_stall_runs_at_most_the_catch_up():
         ticker.advance(-1)
 
 
+@pytest.mark.parametrize(("fps", "time_scale", "catch_up"), [(60.0, 1.0, 3), (60.0, 6.0, 3), (50.0, 25.0, 5)])
+def test_a_session_at_its_rate_ends_with_the_decisions_before_its_end(fps, time_scale, catch_up):
+    # 60 s at 10 Hz: 600 decisions at 0.0 .. 59.9 s; the one due at exactly 60.0 s is not part of it
+    clock = SteppedClock(fps, time_scale=time_scale)
+    ticker = DecisionTicker(10.0, max_catch_up=catch_up, end_s=60.0)
+    previous = clock.begin_frame()
+    due = ticker.advance(0.0)  # the first frame, as the app's loop gives it (dt 0)
+    for _ in range(int(70 * fps / time_scale)):  # ten seconds past the end
+        now = clock.begin_frame()
+        due += ticker.advance(now - previous)
+        previous = now
+    assert len(due) == ticker.decisions == 600 and ticker.dropped == 0
+    assert due == pytest.approx([i / 10 for i in range(600)], abs=1e-9)
+    assert max(due) < 60.0 - 0.05
+
+
+def test_due_times_are_counted_not_summed_and_an_end_is_exclusive():
+    ticker = DecisionTicker(10.0, max_catch_up=1, end_s=0.3)
+    assert [len(ticker.advance(dt)) for dt in (0.0, 0.1, 0.1, 0.1, 0.1)] == [1, 1, 1, 0, 0]
+    assert ticker.next_due == 0.3  # 3 / 10 exactly (0.1 + 0.1 + 0.1 is 0.30000000000000004)
+    assert ticker.decisions == 3 and ticker.dropped == 0  # 0.0, 0.1, 0.2; not 0.3
+    ticker = DecisionTicker(10.0, max_catch_up=1000)
+    assert len(ticker.advance(60.0)) == 601  # without an end the ticker runs on: 60.0 is due
+    ticker = DecisionTicker(10.0, max_catch_up=1000, end_s=60.0)
+    assert len(ticker.advance(59.999_999_9)) == 600  # within a microsecond of the end is the end
+
+
 def test_a_stepped_clock_advances_time_scale_over_fps_per_frame():
     clock = SteppedClock(60.0, time_scale=6.0)
     times = [clock.begin_frame() for _ in range(4)]

@@ -118,3 +118,43 @@ def test_passive_rewards_come_only_with_the_passive_condition(make_session, line
     assert with_passive.counts.queries > 0 and with_passive.counts.passive_rewards > 0
     assert without.counts.queries > 0 and without.counts.passive_rewards == 0
     assert sum(s.passive for s in stored(line_store, with_passive)) == with_passive.counts.passive_rewards
+
+
+@pytest.mark.parametrize("time_scale", [1.0, 6.0])
+def test_a_one_minute_session_at_10_hz_stores_600_decisions(make_session, line_store, time_scale):
+    from app.clock import SteppedClock
+
+    # one episode the whole minute: no pauses between episodes shift the decision grid
+    session = make_session("PL", minutes=1.0, episode_steps=1000, blocking_waits=True)
+    clock = SteppedClock(60.0, time_scale=time_scale)
+    previous = clock.begin_frame()
+    session.advance(0.0)
+    while not session.over:
+        now = clock.begin_frame()
+        session.advance(now - previous)
+        previous = now
+    steps = stored(line_store, session)
+    assert len(steps) == session.counts.decisions == 600 and session.ticker.dropped == 0
+    assert [s.monotonic_time for s in steps] == pytest.approx([i / 10 for i in range(600)], abs=1e-9)
+    end = line_store.events(kind="session_end")[-1].payload
+    assert end["decisions"] == 600 and end["session_seconds"] == pytest.approx(60.0, abs=0.1)
+
+
+def test_practice_ends_with_the_decisions_before_its_end(line_store, line_task, wall_clock):
+    from dataclasses import replace
+
+    from app.live.practice import PracticePlan, PracticeSession
+    from data import SessionRecord, StudyLedger
+    from session import StoreRecorder
+
+    StudyLedger(line_store).add_participant("P1")
+    task = replace(line_task, max_episode_steps=1000, env_kwargs={"episode_steps": 1000})
+    session_id = line_store.start_session(SessionRecord("P1", "practice", "line", wall_clock()))
+    practice = PracticeSession(
+        PracticePlan(task, 1, 10.0, 0.1), StoreRecorder(line_store, session_id, "P1", wall_clock)
+    )
+    practice.start()
+    for _ in range(70):  # 7 s in steps of 0.1 s: 6 s of practice
+        practice.advance(0.1)
+    assert practice.over and practice.summary()["decisions"] == 60
+    assert [s.monotonic_time for s in line_store.steps(session_id)] == pytest.approx([i / 10 for i in range(60)])
