@@ -1,8 +1,9 @@
 """The report's figures as PNG files, drawn with matplotlib's Agg canvas (no pyplot, no display, no global state).
 
 - ``plot_curves``: one panel per series, one line per condition over session
-  time, with a band of +-1 SD across sessions (uncertain-state ratio as in the
-  paper's Fig. 6/7; feedback per minute by kind);
+  time, with the curve's band (+-1 SD across sessions clipped to the values the
+  measure can take: ``band_low`` / ``band_high`` of ``timeseries.condition_curves``;
+  uncertain-state ratio as in the paper's Fig. 6/7; feedback per minute by kind);
 - ``plot_learning_curves``: one panel per condition, each session's episode
   returns over session time (thin) and the condition's binned mean (thick);
 - ``plot_distributions``: one panel per measure, a box plot per condition with
@@ -59,16 +60,10 @@ def _save(figure: Figure, path: Path) -> Path:
     return path
 
 
-def plot_curves(
-    curves: pd.DataFrame,
-    conditions: Sequence[str],
-    series: Mapping[str, str],
-    *,
-    ylabel: str,
-    title: str,
-    path: Path,
-) -> Path | None:
-    """Lines of ``mean`` over bin centres (minutes), one panel per ``series`` key (titled by its value)."""
+def curves_figure(
+    curves: pd.DataFrame, conditions: Sequence[str], series: Mapping[str, str], *, ylabel: str, title: str
+) -> Figure | None:
+    """The figure of ``plot_curves`` (None without data), not yet written."""
     if curves.empty:
         return None
     colors = condition_colors(conditions)
@@ -81,9 +76,9 @@ def plot_curves(
                 continue
             x = (line["start_min"] + line["end_min"]).to_numpy(dtype=float) / 2
             mean = line["mean"].to_numpy(dtype=float)
-            sd = np.nan_to_num(line["sd"].to_numpy(dtype=float))
+            low, high = line["band_low"].to_numpy(dtype=float), line["band_high"].to_numpy(dtype=float)
             ax.plot(x, mean, marker="o", markersize=3, color=colors[condition], label=condition)
-            ax.fill_between(x, mean - sd, mean + sd, color=colors[condition], alpha=0.12, linewidth=0)
+            ax.fill_between(x, low, high, color=colors[condition], alpha=0.12, linewidth=0)
         ax.set_title(panel_title)
         ax.set_xlabel("session time (min)")
         ax.set_ylabel(ylabel)
@@ -91,7 +86,27 @@ def plot_curves(
     handles, labels = axes[0].get_legend_handles_labels()
     if handles:
         figure.legend(handles, labels, loc="outside lower center", ncols=len(labels))
-    return _finish(figure, axes, len(series), title, path)
+    for ax in axes[len(series) :]:
+        ax.set_visible(False)
+    figure.suptitle(title)
+    return figure
+
+
+def plot_curves(
+    curves: pd.DataFrame,
+    conditions: Sequence[str],
+    series: Mapping[str, str],
+    *,
+    ylabel: str,
+    title: str,
+    path: Path,
+) -> Path | None:
+    """Lines of ``mean`` over bin centres (minutes) with their band, one panel per ``series`` key (titled by its value).
+
+    ``curves`` is a ``timeseries.condition_curves`` frame; the band drawn is its ``band_low`` .. ``band_high``.
+    """
+    figure = curves_figure(curves, conditions, series, ylabel=ylabel, title=title)
+    return None if figure is None else _save(figure, path)
 
 
 def plot_learning_curves(

@@ -28,6 +28,8 @@ from data.analysis.study import StudyData, load_study
 from data.analysis.table5 import Table5, table5
 from data.analysis.timeseries import (
     FEEDBACK_SERIES,
+    RATE_LIMITS,
+    SHARE_LIMITS,
     check_bin_seconds,
     condition_curves,
     episode_times,
@@ -160,10 +162,11 @@ def analyze(data: StudyData, *, bin_seconds: float = DEFAULT_BIN_SECONDS) -> Ana
     rows = available_measures(data.measures.columns)
     expected = tuple(people["participant_id"])
     sessions = data.analysed_sessions
-    uncertain = uncertain_ratio_by_session(data.steps, data.episodes, sessions, bin_seconds)
-    feedback = feedback_rate_by_session(data.steps, sessions, bin_seconds)
+    length = None if data.session_minutes is None else 60.0 * data.session_minutes  # no bins past the end
+    uncertain = uncertain_ratio_by_session(data.steps, data.episodes, sessions, bin_seconds, length)
+    feedback = feedback_rate_by_session(data.steps, sessions, bin_seconds, length)
     episodes = episode_times(data.steps, data.episodes, sessions)
-    learning = learning_curve_by_session(episodes, sessions, bin_seconds)
+    learning = learning_curve_by_session(episodes, sessions, bin_seconds, length)
     return Analysis(
         data=data,
         bin_seconds=bin_seconds,
@@ -175,9 +178,9 @@ def analyze(data: StudyData, *, bin_seconds: float = DEFAULT_BIN_SECONDS) -> Ana
         position_tests=position_tests(data.measures, len(conditions), rows, expected) if conditions else (),
         position_means=position_means(data.measures, len(conditions), rows),
         uncertain_sessions=uncertain,
-        uncertain_curves=condition_curves(uncertain, conditions),
+        uncertain_curves=condition_curves(uncertain, conditions, SHARE_LIMITS),
         feedback_sessions=feedback,
-        feedback_curves=condition_curves(feedback, conditions),
+        feedback_curves=condition_curves(feedback, conditions, RATE_LIMITS),
         episode_times=episodes,
         learning_sessions=learning,
         learning_curves=condition_curves(learning, conditions),
@@ -476,7 +479,8 @@ def _figures(analysis: Analysis, written: dict[str, Path | None]) -> list[str]:
         "## 5. Figures",
         "",
         f"Time bins of {duration(analysis.bin_seconds)} of session time; lines are means over the "
-        "sessions of a condition with data in the bin, bands ± 1 SD.",
+        "sessions of a condition with data in the bin, bands ± 1 SD clipped to the values a measure can take "
+        "(a share between 0 and 1, a rate from 0).",
         "",
     ]
     lines += ["### Uncertain-state ratio over session time", ""]

@@ -4,7 +4,16 @@ Session time is a step's ``monotonic_time`` minus the session's first step's;
 bins are ``bin_seconds`` wide, a step at t falls in bin floor(t / width). Each
 curve is first made per session (``*_by_session``: long frames with one value per
 session x bin x series) and then averaged over the sessions of a condition that
-have that bin (``condition_curves``: mean, SD and the number of sessions).
+have that bin (``condition_curves``: mean, SD, the number of sessions and the band
+mean +- SD clipped to the range the values can take, e.g. [0, 1] for a share).
+
+With the planned session length (``session_seconds``, the study's session minutes)
+a session has the bins of that length and no more: a step at or after the end (a
+press taken after the last decision, or the decision at exactly t = length that the
+app stored before that was fixed: 601 decisions in a 60 s session at 10 Hz) counts
+in the last bin instead of opening a bin of its own, whose rate would be
+extrapolated from a fraction of a second. Bin counts compare with a tolerance (``TIME_TOLERANCE_S``),
+since 600 steps 0.1 s apart do not add up to exactly 60 s in floating point.
 
 - Uncertain-state ratio: every step carries the uncertain ratios of its episode
   (the share of the episode's steps with u_e > th_e, u_a > th_a, or either, as the
@@ -15,7 +24,8 @@ have that bin (``condition_curves``: mean, SD and the number of sessions).
 - Feedback per minute by kind: a bin's count of corrections, rewards,
   punishments, passive rewards and queries divided by the minutes of the bin the
   session covers (the session lasts from its first step to its last step plus
-  the median interval between steps, so a partial last bin is not under-counted).
+  the median interval between steps, so a partial last bin is not under-counted;
+  at most the planned session length when it is given).
 - Learning curve: the teaching episodes' returns, each at the session time of its
   last step; a bin's value is the mean return of the episodes ending in it.
 """
@@ -37,7 +47,24 @@ UNCERTAINTY_SERIES = {
 }
 FEEDBACK_SERIES = ("corrections", "rewards", "punishments", "passive_rewards", "queries")
 SESSION_COLUMNS = ["session_id", "participant_id", "condition", "bin", "start_min", "end_min", "series", "value"]
-CURVE_COLUMNS = ["condition", "bin", "start_min", "end_min", "series", "n_sessions", "mean", "sd"]
+CURVE_COLUMNS = [
+    "condition",
+    "bin",
+    "start_min",
+    "end_min",
+    "series",
+    "n_sessions",
+    "mean",
+    "sd",
+    "band_low",
+    "band_high",
+]
+SHARE_LIMITS = (0.0, 1.0)
+"""The range of a share such as the uncertain-state ratio: its band never leaves [0, 1]."""
+RATE_LIMITS = (0.0, None)
+"""The range of a rate (feedback per minute): never below 0."""
+TIME_TOLERANCE_S = 1e-6
+"""Times closer than this are the same moment (sums of 0.1 s steps are not exact)."""
 EPISODE_TIME_COLUMNS = ["session_id", "participant_id", "condition", "episode_index", "end_s", "episode_return"]
 
 
@@ -55,21 +82,57 @@ def session_time(steps: pd.DataFrame) -> pd.Series:
     return steps["monotonic_time"] - steps.groupby("session_id")["monotonic_time"].transform("min")
 
 
-def session_durations(steps: pd.DataFrame) -> pd.Series:
-    """Per session: last step time - first step time + the median positive interval between steps."""
+def check_session_seconds(session_seconds: float | None) -> float | None:
+    """The planned session length as a float (None: unknown), checked finite and positive."""
+    if session_seconds is None:
+        return None
+    if (
+        isinstance(session_seconds, bool)
+        or not isinstance(session_seconds, int | float)
+        or not math.isfinite(session_seconds)
+        or session_seconds <= 0
+    ):
+        raise AnalysisError(f"session length: expected a number of seconds > 0 or None, got {session_seconds!r}")
+    return float(session_seconds)
+
+
+def session_durations(steps: pd.DataFrame, session_seconds: float | None = None) -> pd.Series:
+    """Per session: last step time - first step time + the median positive interval between steps.
+
+    With ``session_seconds`` a duration is at most the planned length.
+    """
+    limit = check_session_seconds(session_seconds)
 
     def duration(times: pd.Series) -> float:
         values = np.sort(times.to_numpy(dtype=float))
         gaps = np.diff(values)
         gaps = gaps[gaps > 0]
-        return float(values[-1] - values[0] + (np.median(gaps) if gaps.size else 0.0))
+        length = float(values[-1] - values[0] + (np.median(gaps) if gaps.size else 0.0))
+        return length if limit is None else min(length, limit)
 
     return steps.groupby("session_id")["monotonic_time"].agg(duration)
 
 
-def time_bins(seconds: pd.Series | np.ndarray, bin_seconds: float) -> np.ndarray:
-    """The bin index floor(t / width) of each time."""
-    return np.floor(np.asarray(seconds, dtype=float) / check_bin_seconds(bin_seconds)).astype(int)
+def bin_count(duration: float, bin_seconds: float) -> int:
+    """The bins a span of ``duration`` seconds touches: ceil(duration / width), with the time tolerance.
+
+    60.000000000001 s in bins of 10 s are 6 bins, not 7 (a last bin of a picosecond).
+    """
+    width = check_bin_seconds(bin_seconds)
+    return max(0, math.ceil((duration - TIME_TOLERANCE_S) / width))
+
+
+def time_bins(seconds: pd.Series | np.ndarray, bin_seconds: float, session_seconds: float | None = None) -> np.ndarray:
+    """The bin index floor(t / width) of each time; with ``session_seconds`` at most the session's last bin.
+
+    A time within the tolerance below a bin's start is in that bin (10 steps of 0.1 s end at 9.99999999999998).
+    """
+    width = check_bin_seconds(bin_seconds)
+    bins = np.floor((np.asarray(seconds, dtype=float) + TIME_TOLERANCE_S) / width).astype(int)
+    limit = check_session_seconds(session_seconds)
+    if limit is None:
+        return bins
+    return np.minimum(bins, max(bin_count(limit, width) - 1, 0))
 
 
 def _finish(frame: pd.DataFrame, sessions: pd.DataFrame, bin_seconds: float) -> pd.DataFrame:
@@ -81,15 +144,19 @@ def _finish(frame: pd.DataFrame, sessions: pd.DataFrame, bin_seconds: float) -> 
     return frame[SESSION_COLUMNS].sort_values(["session_id", "series", "bin"]).reset_index(drop=True)
 
 
-def _timed_steps(steps: pd.DataFrame, bin_seconds: float) -> pd.DataFrame:
+def _timed_steps(steps: pd.DataFrame, bin_seconds: float, session_seconds: float | None) -> pd.DataFrame:
     timed = steps.copy()
     timed["t"] = session_time(timed)
-    timed["bin"] = time_bins(timed["t"], bin_seconds)
+    timed["bin"] = time_bins(timed["t"], bin_seconds, session_seconds)
     return timed
 
 
 def uncertain_ratio_by_session(
-    steps: pd.DataFrame, episodes: pd.DataFrame, sessions: pd.DataFrame, bin_seconds: float
+    steps: pd.DataFrame,
+    episodes: pd.DataFrame,
+    sessions: pd.DataFrame,
+    bin_seconds: float,
+    session_seconds: float | None = None,
 ) -> pd.DataFrame:
     """Per session x bin, the step-weighted uncertain ratios (series 'epistemic', 'aleatoric', 'any')."""
     bin_seconds = check_bin_seconds(bin_seconds)
@@ -97,7 +164,9 @@ def uncertain_ratio_by_session(
         return pd.DataFrame(columns=SESSION_COLUMNS)
     teaching = episodes[~episodes["evaluation"].astype(bool)]
     ratios = teaching[["session_id", "episode_index", *UNCERTAINTY_SERIES.values()]]
-    timed = _timed_steps(steps, bin_seconds).merge(ratios, on=["session_id", "episode_index"], how="inner")
+    timed = _timed_steps(steps, bin_seconds, session_seconds).merge(
+        ratios, on=["session_id", "episode_index"], how="inner"
+    )
     if timed.empty:
         return pd.DataFrame(columns=SESSION_COLUMNS)
     means = timed.groupby(["session_id", "bin"])[list(UNCERTAINTY_SERIES.values())].mean().reset_index()
@@ -106,12 +175,14 @@ def uncertain_ratio_by_session(
     return _finish(long, sessions, bin_seconds)
 
 
-def feedback_rate_by_session(steps: pd.DataFrame, sessions: pd.DataFrame, bin_seconds: float) -> pd.DataFrame:
+def feedback_rate_by_session(
+    steps: pd.DataFrame, sessions: pd.DataFrame, bin_seconds: float, session_seconds: float | None = None
+) -> pd.DataFrame:
     """Per session x bin, feedback per minute of each kind (series ``FEEDBACK_SERIES``); empty bins are 0."""
     bin_seconds = check_bin_seconds(bin_seconds)
     if steps.empty:
         return pd.DataFrame(columns=SESSION_COLUMNS)
-    timed = _timed_steps(steps, bin_seconds)
+    timed = _timed_steps(steps, bin_seconds, session_seconds)
     timed["corrections"] = timed["feedback_kind"] == FeedbackKind.CORRECTION
     timed["rewards"] = timed["feedback_kind"] == FeedbackKind.REWARD
     timed["punishments"] = timed["feedback_kind"] == FeedbackKind.PUNISHMENT
@@ -119,11 +190,9 @@ def feedback_rate_by_session(steps: pd.DataFrame, sessions: pd.DataFrame, bin_se
     timed["queries"] = timed["query"].astype(bool)
     counts = timed.groupby(["session_id", "bin"])[list(FEEDBACK_SERIES)].sum()
     rows = []
-    for session_id, duration in session_durations(steps).items():
-        for b in range(math.ceil(duration / bin_seconds)):
+    for session_id, duration in session_durations(steps, session_seconds).items():
+        for b in range(bin_count(duration, bin_seconds)):
             covered = min(bin_seconds, duration - b * bin_seconds)
-            if covered <= 0:
-                continue
             key = (session_id, b)
             for series in FEEDBACK_SERIES:
                 count = float(counts.loc[key, series]) if key in counts.index else 0.0
@@ -144,25 +213,54 @@ def episode_times(steps: pd.DataFrame, episodes: pd.DataFrame, sessions: pd.Data
     return table[EPISODE_TIME_COLUMNS].sort_values(["session_id", "episode_index"]).reset_index(drop=True)
 
 
-def learning_curve_by_session(episode_table: pd.DataFrame, sessions: pd.DataFrame, bin_seconds: float) -> pd.DataFrame:
+def learning_curve_by_session(
+    episode_table: pd.DataFrame, sessions: pd.DataFrame, bin_seconds: float, session_seconds: float | None = None
+) -> pd.DataFrame:
     """Per session x bin, the mean return of the teaching episodes ending in the bin (series 'return')."""
     bin_seconds = check_bin_seconds(bin_seconds)
     if episode_table.empty:
         return pd.DataFrame(columns=SESSION_COLUMNS)
     table = episode_table.copy()
-    table["bin"] = time_bins(table["end_s"], bin_seconds)
+    table["bin"] = time_bins(table["end_s"], bin_seconds, session_seconds)
     means = table.groupby(["session_id", "bin"])["episode_return"].mean().rename("value").reset_index()
     means["series"] = "return"
     return _finish(means, sessions, bin_seconds)
 
 
-def condition_curves(per_session: pd.DataFrame, conditions: list[str] | tuple[str, ...]) -> pd.DataFrame:
-    """Mean, SD (ddof 1) and number of sessions per condition x series x bin, conditions in the given order."""
+def curve_band(
+    mean: np.ndarray | pd.Series, sd: np.ndarray | pd.Series, limits: tuple[float | None, float | None] = (None, None)
+) -> tuple[np.ndarray, np.ndarray]:
+    """The band mean -+ SD, clipped to ``limits`` (low, high; None: open); a missing SD (one session) is 0.
+
+    A share of 0.05 +- 0.2 has the band [0, 0.25], not [-0.15, 0.25]: no value of a share lies below 0.
+    """
+    low_limit, high_limit = limits
+    mean = np.asarray(mean, dtype=float)
+    sd = np.nan_to_num(np.asarray(sd, dtype=float))
+    low, high = mean - sd, mean + sd
+    if low_limit is not None:
+        low, high = np.maximum(low, low_limit), np.maximum(high, low_limit)
+    if high_limit is not None:
+        low, high = np.minimum(low, high_limit), np.minimum(high, high_limit)
+    return low, high
+
+
+def condition_curves(
+    per_session: pd.DataFrame,
+    conditions: list[str] | tuple[str, ...],
+    limits: tuple[float | None, float | None] = (None, None),
+) -> pd.DataFrame:
+    """Mean, SD (ddof 1), number of sessions and band per condition x series x bin, conditions in the given order.
+
+    ``band_low`` / ``band_high`` are ``curve_band`` of the mean and SD within ``limits``
+    (``SHARE_LIMITS`` for a share, ``RATE_LIMITS`` for a rate): what the figure shades.
+    """
     if per_session.empty:
         return pd.DataFrame(columns=CURVE_COLUMNS)
     grouped = per_session.groupby(["condition", "series", "bin", "start_min", "end_min"])["value"]
     table = grouped.agg(n_sessions="count", mean="mean", sd=lambda v: v.std(ddof=1) if len(v) > 1 else np.nan)
     table = table.reset_index()
+    table["band_low"], table["band_high"] = curve_band(table["mean"], table["sd"], limits)
     order = {c: i for i, c in enumerate(conditions)}
     table["_order"] = table["condition"].map(order)
     table = table.sort_values(["_order", "series", "bin"]).drop(columns="_order")

@@ -1,11 +1,18 @@
 """Curves over session time on small hand-made steps and episodes: bins, rates of partial bins, weighting."""
 
+import numpy as np
 import pandas as pd
 import pytest
 
 from data.analysis.errors import AnalysisError
+from data.analysis.figures import curves_figure
 from data.analysis.timeseries import (
+    RATE_LIMITS,
+    SESSION_COLUMNS,
+    SHARE_LIMITS,
+    bin_count,
     condition_curves,
+    curve_band,
     episode_times,
     feedback_rate_by_session,
     learning_curve_by_session,
@@ -116,3 +123,75 @@ def test_learning_curve_places_episodes_at_their_last_step():
     assert means[["bin", "n_sessions", "mean"]].values.tolist() == [[0, 1, -10.0], [1, 2, -5.5]]
     assert means.loc[1, "sd"] == pytest.approx(pd.Series([-4.0, -7.0]).std())
     assert means.loc[1, ["start_min", "end_min"]].tolist() == [1.0, 2.0]
+
+
+def minute_of_corrections(times):
+    """One session whose steps at ``times`` are all corrections."""
+    n = len(times)
+    return pd.DataFrame(
+        {
+            "session_id": [1] * n,
+            "step_index": range(n),
+            "episode_index": [0] * n,
+            "monotonic_time": times,
+            "feedback_kind": ["correction"] * n,
+            "passive": [0] * n,
+            "query": [0] * n,
+            "query_cause": [None] * n,
+        }
+    )
+
+
+def corrections_per_bin(rates):
+    return rates[rates["series"] == "corrections"].set_index("bin")["value"]
+
+
+def test_600_decisions_of_a_minute_make_six_full_bins_despite_float_sums():
+    times = np.cumsum([0.0] + [0.1] * 599)  # 59.90000000000058: the sum is not exact
+    assert bin_count(times[-1] + 0.1, 10.0) == 6 and bin_count(60.00001, 10.0) == 7
+    per_bin = corrections_per_bin(feedback_rate_by_session(minute_of_corrections(times), SESSIONS, 10.0))
+    assert per_bin.to_dict() == pytest.approx(dict.fromkeys(range(6), 600.0))  # 100 in each 10 s bin
+
+
+def test_steps_at_or_after_the_planned_end_count_in_the_last_bin():
+    times = [i / 10 for i in range(601)]  # a store of the old app: a decision at exactly t = 60 s
+    steps = minute_of_corrections(times)
+    unplanned = corrections_per_bin(feedback_rate_by_session(steps, SESSIONS, 10.0))
+    assert unplanned[6] == pytest.approx(600.0)  # one step over 0.1 s: the extrapolated bin of the finding
+    planned = corrections_per_bin(feedback_rate_by_session(steps, SESSIONS, 10.0, session_seconds=60.0))
+    assert planned.to_dict() == pytest.approx({**dict.fromkeys(range(5), 600.0), 5: 101 / 10 * 60})
+    assert time_bins([0.0, 59.9, 60.0, 61.0], 10.0, 60.0).tolist() == [0, 5, 5, 5]
+    with pytest.raises(AnalysisError, match="session length: expected a number of seconds > 0 or None, got 0"):
+        time_bins([1.0], 10.0, 0)
+
+
+def test_bands_stay_within_the_values_a_measure_can_take():
+    low, high = curve_band([0.05, 0.9, 0.5], [0.2, 0.3, float("nan")], SHARE_LIMITS)
+    assert low.tolist() == pytest.approx([0.0, 0.6, 0.5]) and high.tolist() == pytest.approx([0.25, 1.0, 0.5])
+    low, high = curve_band([1.0], [3.0], RATE_LIMITS)
+    assert (low.tolist(), high.tolist()) == ([0.0], [4.0])
+
+
+def test_the_plotted_uncertain_ratio_band_stays_between_0_and_1():
+    ratios = [0.0, 0.0, 0.0, 0.3, 1.0, 1.0, 1.0, 0.7]  # per session: two bins, four sessions
+    per_session = pd.DataFrame(
+        {
+            "session_id": [1, 2, 3, 4] * 2,
+            "participant_id": ["A", "B", "C", "D"] * 2,
+            "condition": ["X"] * 8,
+            "bin": [0] * 4 + [1] * 4,
+            "start_min": [0.0] * 4 + [1.0] * 4,
+            "end_min": [1.0] * 4 + [2.0] * 4,
+            "series": ["any"] * 8,
+            "value": ratios,
+        }
+    )[SESSION_COLUMNS]
+    unclipped = condition_curves(per_session, ["X"])
+    assert (unclipped["mean"] - unclipped["sd"]).min() < 0 and (unclipped["mean"] + unclipped["sd"]).max() > 1
+    curves = condition_curves(per_session, ["X"], SHARE_LIMITS)
+    assert curves["band_low"].tolist() == pytest.approx([0.0, 0.775]) and curves["band_high"].max() == 1.0
+    figure = curves_figure(curves, ["X"], {"any": "either"}, ylabel="ratio", title="t")
+    (ax,) = [a for a in figure.axes if a.get_visible() and a.collections]
+    band = np.concatenate([path.vertices[:, 1] for c in ax.collections for path in c.get_paths()])
+    assert band.size and band.min() == pytest.approx(0.0) and band.max() == pytest.approx(1.0)
+    assert ((band >= 0.0) & (band <= 1.0)).all()
