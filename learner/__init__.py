@@ -12,7 +12,14 @@ The public surface that other packages use::
 
 from learner.agent import Agent, EpisodeSummary, Prediction, StepResult
 from learner.conditions import CONDITIONS, Condition, ModelKind, get_condition
-from learner.errors import ConditionError, FeedbackError, LearnerError, ObservationError, SettingsError
+from learner.errors import (
+    AgentStateError,
+    ConditionError,
+    FeedbackError,
+    LearnerError,
+    ObservationError,
+    SettingsError,
+)
 from learner.feedback import (
     HOLD_OFF,
     HOLD_ON,
@@ -32,6 +39,7 @@ from learner.training import UpdateReport
 
 __all__ = [
     "Agent",
+    "AgentStateError",
     "Architecture",
     "CONDITIONS",
     "Condition",

@@ -22,12 +22,21 @@ first ``step`` after the update finished (per-step updates pause meanwhile).
 
 The agent never reads the wall clock or touches files: ``now`` is the caller's
 clock in seconds, and ``to_bytes`` / ``from_bytes`` leave storage to the caller.
+
+A saved agent (``state_dict``, ``to_bytes``) is plain data only: tensors, numbers,
+strings, None, lists, tuples and dicts. numpy arrays are stored as tensors with their
+dtype, the numpy random state as its bit generator's state dict, the settings and
+the condition as dicts of their fields. So ``from_bytes`` loads with
+``torch.load(weights_only=True)``, which builds nothing else: a file carrying code (a
+pickle with a malicious ``__reduce__``) is refused before anything in it runs.
 """
 
 from __future__ import annotations
 
 import copy
 import io
+import pickle
+import re
 from collections import deque
 from collections.abc import Iterable
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -40,20 +49,77 @@ from common.checks import require_int
 from common.vocabulary import EpisodeCounts, QueryCause
 from learner.conditions import Condition, ModelKind, get_condition
 from learner.dataset import FeedbackDataset, SampleSource
-from learner.errors import FeedbackError, ObservationError, SettingsError
+from learner.errors import AgentStateError, FeedbackError, ObservationError, SettingsError
 from learner.feedback import Correction, Evaluation, Feedback, Hold, Unsure, as_feedback_tuple
 from learner.grace import grace_period
 from learner.network import EnsembleNetwork, InferenceSnapshot
 from learner.optim import StackedAdam
 from learner.passive import PassiveRewardTimer, passive_reward_step
 from learner.queries import QueryDecision, QueryThresholds, decide_query, target_rate_threshold
-from learner.settings import LearnerSettings, default_architecture, make_settings
+from learner.settings import (
+    LearnerSettings,
+    default_architecture,
+    make_settings,
+    settings_from_plain,
+    settings_to_plain,
+)
 from learner.threads import torch_threads
 from learner.training import UpdateReport, mistake_update, policy_update
 from learner.uncertainty import ensemble_mean, epistemic_uncertainty, normalised_head_weights
 
-FORMAT_VERSION = 2
-"""2: heads stored stacked per fused group (learner.network); frames stored in D as their fixed encoding."""
+FORMAT_VERSION = 3
+"""3: plain data only, loaded with ``weights_only=True`` (numpy arrays as tensors, settings as dicts).
+2: heads stored stacked per fused group (learner.network); frames stored in D as their fixed encoding."""
+EARLIER_FORMATS = {
+    1: "saved by an earlier version, whose network stored each head separately; "
+    "finish or restart that session with the version that saved it",
+    2: "saved by an earlier version, which pickled Python objects (settings, numpy arrays) that cannot be "
+    "loaded without running code from the file; finish or restart that session with the version that saved it",
+}
+STATE_KEYS = (
+    "format_version",
+    "obs_shape",
+    "n_actions",
+    "condition",
+    "settings",
+    "seed",
+    "network",
+    "policy_optimizer",
+    "mistake_optimizer",
+    "dataset",
+    "rng",
+    "thresholds",
+    "episode",
+    "t",
+    "total_steps",
+    "updates",
+    "previous",
+    "on_hold",
+    "timer",
+    "last_now",
+    "counts",
+    "recent_epistemic",
+    "recent_aleatoric",
+)
+"""The parts of a saved agent (``Agent.state_dict``)."""
+
+
+def array_state(array: np.ndarray) -> dict:
+    """A numpy array as plain data: its dtype string and its values as a tensor (a copy, native byte order)."""
+    array = np.asarray(array)
+    native = np.array(array, dtype=array.dtype.newbyteorder("="), order="C", copy=True)
+    return {"dtype": array.dtype.str, "values": torch.from_numpy(native)}
+
+
+def array_from_state(state: object, name: str) -> np.ndarray:
+    """The numpy array ``array_state`` saved, with its dtype (byte order included); ``name`` is for errors."""
+    if not (isinstance(state, dict) and isinstance(state.get("values"), torch.Tensor) and "dtype" in state):
+        raise AgentStateError(f"agent state {name}: expected {{'dtype', 'values' (a tensor)}}, got {state!r:.200}")
+    return state["values"].numpy().astype(np.dtype(state["dtype"]), copy=True)
+
+
+def _optional_float(value: float | None) -> float | None:
+    return None if value is None else float(value)
 
 
 @dataclass(frozen=True)
@@ -535,61 +601,83 @@ class Agent:
 
     # ------------------------------------------------------------ persistence
     def state_dict(self) -> dict:
-        """Everything needed to resume: weights, optimisers, D, random state, timers, counters."""
+        """Everything needed to resume, as plain data: weights, optimisers, D, random state, timers, counters."""
         self.wait()
+        dataset = None
+        if self.dataset is not None:
+            saved = self.dataset.state_dict()
+            dataset = {
+                "obs_shape": tuple(int(d) for d in saved["obs_shape"]),
+                "obs_dtype": str(saved["obs_dtype"]),
+                **{name: array_state(saved[name]) for name in ("observations", "actions", "h", "source")},
+            }
+        previous = None
+        if self._previous is not None:
+            stored, action = self._previous
+            previous = {"observation": array_state(stored), "action": int(action)}
         return {
             "format_version": FORMAT_VERSION,
-            "obs_shape": self.obs_shape,
-            "n_actions": self.n_actions,
+            "obs_shape": tuple(int(d) for d in self.obs_shape),
+            "n_actions": int(self.n_actions),
             "condition": asdict(self.condition) | {"model": self.condition.model.value},
-            "settings": self.settings,
-            "seed": self.seed,
+            "settings": settings_to_plain(self.settings),
+            "seed": int(self.seed),
             "network": self._net.state_dict(),
             "policy_optimizer": self._policy_optimizer.state_dict(),
             "mistake_optimizer": self._mistake_optimizer.state_dict(),
-            "dataset": None if self.dataset is None else self.dataset.state_dict(),
-            "rng": self._rng.bit_generator.state,
-            "thresholds": (self.thresholds.epistemic, self.thresholds.aleatoric),
-            "episode": self.episode,
-            "t": self.t,
-            "total_steps": self.total_steps,
-            "updates": self.updates,
-            "previous": self._previous,
-            "on_hold": self._on_hold,
-            "timer": self._timer.silent_since,
-            "last_now": self._last_now,
-            "counts": asdict(self._counts),
-            "recent_epistemic": list(self._recent_epistemic),
-            "recent_aleatoric": list(self._recent_aleatoric),
+            "dataset": dataset,
+            "rng": self._rng.bit_generator.state,  # a dict of str and int (PCG64's 128-bit state as Python ints)
+            "thresholds": (float(self.thresholds.epistemic), float(self.thresholds.aleatoric)),
+            "episode": int(self.episode),
+            "t": int(self.t),
+            "total_steps": int(self.total_steps),
+            "updates": int(self.updates),
+            "previous": previous,
+            "on_hold": bool(self._on_hold),
+            "timer": _optional_float(self._timer.silent_since),
+            "last_now": _optional_float(self._last_now),
+            "counts": {name: int(value) for name, value in asdict(self._counts).items()},
+            "recent_epistemic": [float(u) for u in self._recent_epistemic],
+            "recent_aleatoric": [float(u) for u in self._recent_aleatoric],
         }
 
     @classmethod
     def from_state_dict(cls, state: dict) -> Agent:
         """Rebuild an agent saved with ``state_dict``; it decides exactly as the saved one would."""
-        if state.get("format_version") != FORMAT_VERSION:
-            raise SettingsError(
-                f"expected an agent state of format {FORMAT_VERSION}, got {state.get('format_version')!r}"
-                + (
-                    " (saved by an earlier version, whose network stored each head separately; "
-                    "finish or restart that session with the version that saved it)"
-                    if state.get("format_version") == 1
-                    else ""
-                )
+        if not isinstance(state, dict):
+            raise AgentStateError(f"expected an agent state (a dict from Agent.state_dict), got {type(state).__name__}")
+        version = state.get("format_version")
+        if version != FORMAT_VERSION:
+            earlier = EARLIER_FORMATS.get(version) if isinstance(version, int) else None
+            raise AgentStateError(
+                f"expected an agent state of format {FORMAT_VERSION}, got {version!r}"
+                + (f" ({earlier})" if earlier else "")
             )
-        settings: LearnerSettings = state["settings"]
+        missing = [key for key in STATE_KEYS if key not in state]
+        if missing:
+            raise AgentStateError(f"agent state of format {FORMAT_VERSION}: expected the parts {missing}, missing")
+        settings = settings_from_plain(state["settings"])
         condition = Condition(**state["condition"])
-        agent = cls(state["obs_shape"], state["n_actions"], condition, state["seed"], **_settings_kwargs(settings))
+        agent = cls(
+            tuple(state["obs_shape"]), state["n_actions"], condition, state["seed"], **_settings_kwargs(settings)
+        )
         agent._net.load_state_dict(state["network"])
         agent._policy_optimizer.load_state_dict(state["policy_optimizer"])
         agent._mistake_optimizer.load_state_dict(state["mistake_optimizer"])
         agent._snapshot = InferenceSnapshot(agent._net)
         if state["dataset"] is not None:
-            agent.dataset = FeedbackDataset.from_state_dict(state["dataset"])
+            saved = state["dataset"]
+            arrays = {name: array_from_state(saved[name], name) for name in ("observations", "actions", "h", "source")}
+            agent.dataset = FeedbackDataset.from_state_dict(
+                {"obs_shape": tuple(saved["obs_shape"]), "obs_dtype": saved["obs_dtype"], **arrays}
+            )
         agent._rng.bit_generator.state = state["rng"]
         agent.thresholds = QueryThresholds(*state["thresholds"])
         agent.episode, agent.t = state["episode"], state["t"]
         agent.total_steps, agent.updates = state["total_steps"], state["updates"]
-        agent._previous = state["previous"]
+        previous = state["previous"]
+        if previous is not None:
+            agent._previous = (array_from_state(previous["observation"], "previous"), int(previous["action"]))
         agent._on_hold = state["on_hold"]
         agent._timer = replace(agent._timer, silent_since=state["timer"])
         agent._last_now = state["last_now"]
@@ -599,15 +687,24 @@ class Agent:
         return agent
 
     def to_bytes(self) -> bytes:
-        """The whole agent as bytes (torch's pickle format: load only files you trust)."""
+        """The whole agent as bytes (torch's format holding plain data only; see ``from_bytes``)."""
         buffer = io.BytesIO()
         torch.save(self.state_dict(), buffer)
         return buffer.getvalue()
 
     @classmethod
     def from_bytes(cls, data: bytes) -> Agent:
-        """The agent saved with ``to_bytes``."""
-        return cls.from_state_dict(torch.load(io.BytesIO(data), weights_only=False))
+        """The agent saved with ``to_bytes``, loaded with ``torch.load(weights_only=True)``.
+
+        Only tensors and plain data are built: a file holding any other Python object
+        (code, an earlier format's pickled settings) is refused with an ``AgentStateError``
+        before anything in it runs.
+        """
+        try:
+            state = torch.load(io.BytesIO(data), weights_only=True)
+        except (pickle.UnpicklingError, EOFError, RuntimeError) as error:
+            raise AgentStateError(_refusal(data, error)) from error
+        return cls.from_state_dict(state)
 
     def close(self) -> None:
         """Finish a background update and stop the worker thread."""
@@ -619,3 +716,34 @@ class Agent:
 
 def _settings_kwargs(settings: LearnerSettings) -> dict:
     return {name: getattr(settings, name) for name in settings.__dataclass_fields__}
+
+
+def _refusal(data: bytes, error: Exception) -> str:
+    """Why ``torch.load(weights_only=True)`` refused ``data``: the Python objects it names, or torch's reason."""
+    try:
+        names = torch.serialization.get_unsafe_globals_in_checkpoint(io.BytesIO(data))
+    except (ValueError, RuntimeError, pickle.UnpicklingError):  # not torch's zip format: read torch's message
+        names = re.findall(r"GLOBAL ([\w.]+)", str(error))
+    names = sorted(set(names))
+    if any(name.startswith("learner.") for name in names):
+        return (
+            f"expected an agent state of format {FORMAT_VERSION} (plain data), got one that pickles the Python "
+            f"objects {names} (format 2 or earlier: {EARLIER_FORMATS[2]})"
+        )
+    if names:
+        return (
+            "refused to load an agent: expected plain data (tensors, numbers, strings, lists, dicts), got a file "
+            f"that builds the Python objects {names}; nothing in it was run"
+        )
+    text = str(error).strip()
+    found = re.search(r"WeightsUnpickler error:\s*(\S[^\n]*)", text)
+    if found:
+        reason = found.group(1).strip()
+    elif text and not text.startswith("Weights only load failed"):  # not torch's advice to load it unsafely
+        reason = f"{type(error).__name__}: {text.splitlines()[0]}"
+    else:
+        reason = type(error).__name__
+    return (
+        "refused to load an agent: expected bytes from Agent.to_bytes (torch's format, plain data only), "
+        f"got {len(data)} bytes that a weights-only load rejects ({reason}); nothing in them was run"
+    )

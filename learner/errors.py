@@ -19,3 +19,7 @@ class ObservationError(LearnerError, ValueError):
 
 class SettingsError(LearnerError, ValueError):
     """An invalid learner setting (a negative learning rate, an unknown model kind...)."""
+
+
+class AgentStateError(SettingsError):
+    """A saved agent that cannot be loaded: another format, missing parts, or Python objects a weights-only load refuses."""

@@ -4,7 +4,7 @@ published settings where they exist (see ``reference-facts.md``) and from measur
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields
 from types import MappingProxyType
 
 from common.checks import require_at_least, require_in, require_int, require_positive
@@ -145,6 +145,55 @@ class LearnerSettings:
             raise SettingsError(
                 f"head_weights needs {self.ensemble_size} values (one per head), got {len(self.head_weights)}"
             )
+
+
+def _plain(value: object) -> object:
+    """``value`` as plain data: numpy numbers become Python numbers, arrays and lists lists, tuples stay tuples."""
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, tuple):
+        return tuple(_plain(v) for v in value)
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    if hasattr(value, "tolist") and hasattr(value, "dtype"):  # a numpy array or number
+        return _plain(value.tolist())
+    return value
+
+
+def _tuples(value: object) -> object:
+    """Lists (and tuples) as tuples, nested: the form of the settings' sequence fields."""
+    return tuple(_tuples(v) for v in value) if isinstance(value, list | tuple) else value
+
+
+def settings_to_plain(settings: LearnerSettings) -> dict[str, object]:
+    """The settings as plain data (dicts, tuples, numbers, strings, None) for a weights-only save.
+
+    ``settings_from_plain`` rebuilds them exactly, nested dataclasses (architecture, response time) included.
+    """
+    return {name: _plain(value) for name, value in asdict(settings).items()}
+
+
+def settings_from_plain(plain: Mapping[str, object]) -> LearnerSettings:
+    """The settings that ``settings_to_plain`` gave ``plain``; an unknown or malformed field is named."""
+    if not isinstance(plain, Mapping):
+        raise SettingsError(f"expected learner settings as a mapping of field names, got {type(plain).__name__}")
+    values = dict(plain)
+    nested = {"architecture": Architecture, "response_time": ResponseTimeModel}
+    for name, kind in nested.items():
+        value = values.get(name)
+        if value is None or isinstance(value, kind):
+            continue
+        if not isinstance(value, Mapping):
+            raise SettingsError(f"learner setting {name}: expected a mapping of {kind.__name__} fields, got {value!r}")
+        known = {f.name for f in fields(kind)}
+        if set(value) - known:
+            raise SettingsError(
+                f"learner setting {name}: unknown fields {sorted(set(value) - known)}; expected {sorted(known)}"
+            )
+        values[name] = kind(**{k: _tuples(v) for k, v in value.items()})
+    if values.get("head_weights") is not None:
+        values["head_weights"] = _tuples(values["head_weights"])
+    return make_settings(**values)
 
 
 def make_settings(**overrides) -> LearnerSettings:

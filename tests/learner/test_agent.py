@@ -1,7 +1,12 @@
 """The agent's pass of Algorithm 3, known answers on tiny problems."""
 
+import io
+import pickle
+import warnings
+
 import numpy as np
 import pytest
+import torch
 
 from learner import (
     CONDITIONS,
@@ -11,11 +16,15 @@ from learner import (
     REWARD,
     UNSURE,
     Agent,
+    AgentStateError,
+    Architecture,
     ConditionError,
     Correction,
     Evaluation,
     FeedbackError,
+    LearnerSettings,
     ObservationError,
+    ResponseTimeModel,
     SettingsError,
 )
 from learner.dataset import SampleSource
@@ -401,7 +410,7 @@ def test_torch_threads_must_be_a_positive_int():
 
 def test_an_agent_saved_by_the_per_head_format_gets_a_clear_error():
     state = Agent((4,), 2, "PL").state_dict() | {"format_version": 1}
-    with pytest.raises(SettingsError, match="expected an agent state of format 2, got 1 .saved by an earlier version"):
+    with pytest.raises(SettingsError, match="expected an agent state of format 3, got 1 .saved by an earlier version"):
         Agent.from_state_dict(state)
 
 
@@ -429,3 +438,100 @@ def test_a_frame_agent_saved_and_loaded_decides_and_stores_as_before():
     agent.step(frames[0], Correction(2))
     clone.step(frames[0], Correction(2))
     assert np.array_equal(agent.dataset.view().observations[3], clone.dataset.view().observations[3])
+
+
+PLAIN_TYPES = (dict, list, tuple, str, int, float, bool, type(None), torch.Tensor)
+
+
+def _plain_paths(value, path="state"):
+    """The paths of every value in ``value`` that is not plain data (empty when it all is)."""
+    if isinstance(value, dict):
+        return [p for k, v in value.items() for p in _plain_paths(v, f"{path}[{k!r}]")]
+    if isinstance(value, list | tuple):
+        return [p for i, v in enumerate(value) for p in _plain_paths(v, f"{path}[{i}]")]
+    return [] if type(value) in PLAIN_TYPES else [f"{path}: {type(value).__name__}"]
+
+
+def test_a_saved_agent_is_plain_data_and_round_trips_exactly():
+    settings = {
+        "episode_update_steps": 5,
+        "target_query_rate": 0.2,  # thresholds recomputed by np.quantile: numpy floats
+        "head_weights": tuple(np.array([1.0, 2.0, 1.0, 1.0, 3.0])),  # numpy floats
+        "response_time": ResponseTimeModel(3.0, 0.2),
+        "architecture": Architecture(16, ((8,), (8,), (8, 4), (16,), (4,)), (8,)),
+    }
+    agent = Agent((128,), 3, "EAQPR", seed=5, **settings)
+    rng = np.random.default_rng(0)
+    ram = rng.integers(0, 256, size=(12, 128), dtype=np.uint8)
+    for i, obs in enumerate(ram[:8]):
+        agent.step(obs, Correction(i % 3) if i % 2 else None, now=0.5 * i)
+    agent.end_episode()
+    agent.step(ram[8], REWARD, now=9.0)
+    state = agent.state_dict()
+    assert _plain_paths(state) == []
+    clone = Agent.from_bytes(agent.to_bytes())
+    assert clone.settings == agent.settings and clone.condition == agent.condition
+    assert clone._rng.bit_generator.state == agent._rng.bit_generator.state
+    assert clone.thresholds == agent.thresholds and clone._previous[1] == agent._previous[1]
+    for mine, theirs in ((agent.dataset.view(), clone.dataset.view()),):
+        assert theirs.observations.dtype == mine.observations.dtype == np.uint8
+        assert np.array_equal(theirs.observations[: mine.size], mine.observations[: mine.size])
+        assert np.array_equal(theirs.h[: mine.size], mine.h[: mine.size]) and theirs.h.dtype == np.int8
+    assert clone._previous[0].dtype == agent._previous[0].dtype and np.array_equal(
+        clone._previous[0], agent._previous[0]
+    )
+    for i, obs in enumerate(ram[9:]):
+        a, b = agent.step(obs, Correction(1), now=10 + i), clone.step(obs, Correction(1), now=10 + i)
+        assert _same_result(a, b)
+    assert agent.end_episode().thresholds == clone.end_episode().thresholds
+
+
+class _CreatesAFile:
+    """A pickle payload that would create a file when unpickled."""
+
+    def __init__(self, path):
+        self.path = str(path)
+
+    def __reduce__(self):
+        return (open, (self.path, "w"))
+
+
+@pytest.mark.parametrize("packing", ["torch", "pickle protocol 2", "pickle default protocol"])
+def test_a_pickle_with_code_is_refused_and_does_not_run(tmp_path, packing):
+    target = tmp_path / "created-by-the-pickle"
+    payload = {"format_version": 3, "settings": _CreatesAFile(target)}
+    if packing == "torch":
+        buffer = io.BytesIO()
+        torch.save(payload, buffer)
+        data = buffer.getvalue()
+    else:
+        data = pickle.dumps(payload, protocol=2 if packing.endswith("2") else None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # torch notes a pickle protocol other than its own
+        with pytest.raises(AgentStateError, match="refused to load an agent: expected .*nothing in (it|them) was run"):
+            Agent.from_bytes(data)
+    assert not target.exists()
+
+
+def test_an_agent_of_the_pickled_format_2_gets_a_clear_error():
+    old = {
+        "format_version": 2,
+        "settings": LearnerSettings(),
+        "dataset": {"observations": np.zeros((2, 4), np.float32)},
+    }
+    buffer = io.BytesIO()
+    torch.save(old, buffer)
+    with pytest.raises(AgentStateError, match="expected an agent state of format 3 .plain data., got one that pickles"):
+        Agent.from_bytes(buffer.getvalue())
+    in_memory = Agent((4,), 2, "PL").state_dict() | {"format_version": 2}
+    with pytest.raises(SettingsError, match="format 3, got 2 .saved by an earlier version, which pickled"):
+        Agent.from_state_dict(in_memory)
+
+
+def test_a_state_with_parts_missing_names_them():
+    state = Agent((4,), 2, "PL").state_dict()
+    del state["rng"], state["counts"]
+    with pytest.raises(AgentStateError, match=r"expected the parts \['rng', 'counts'\], missing"):
+        Agent.from_state_dict(state)
+    with pytest.raises(AgentStateError, match="expected bytes from Agent.to_bytes"):
+        Agent.from_bytes(b"")
