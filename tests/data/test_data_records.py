@@ -1,11 +1,15 @@
 """Record types: field checks, observation packing and the episode summary."""
 
+import tracemalloc
+import zlib
+
 import numpy as np
 import pytest
 
 from data import (
     EpisodeRecord,
     EventRecord,
+    ObservationBlob,
     RecordError,
     SessionRecord,
     decode_observation,
@@ -29,6 +33,48 @@ def test_observations_round_trip_raw_and_compressed():
     assert encode_observation(None) is None
     with pytest.raises(RecordError, match="expected a numeric array"):
         encode_observation(np.array([object()]))
+
+
+def test_a_zip_bomb_blob_is_refused_without_being_expanded():
+    packer, zeros = zlib.compressobj(9), bytes(2**20)
+    bomb = b"".join(packer.compress(zeros) for _ in range(64)) + packer.flush()  # 64 MiB of zeros in 64 KiB
+    assert len(bomb) < 2**17
+    blob = ObservationBlob(bomb, "|u1", (4, 84, 84), "zlib")  # its shape needs 28224 bytes
+    tracemalloc.start()
+    try:
+        with pytest.raises(
+            RecordError, match=r"zlib data of 28224 bytes for shape \(4, 84, 84\) of '\|u1', got data that"
+        ):
+            decode_observation(blob)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 2**20  # the 28 KiB the shape needs, not the 64 MiB the data would expand to
+
+
+@pytest.mark.parametrize(
+    ("blob", "message"),
+    [
+        (ObservationBlob(zlib.compress(bytes(100)), "<f4", (5,), "zlib"), "expected zlib data of 20 bytes .* to more"),
+        (ObservationBlob(zlib.compress(bytes(8)), "<f4", (5,), "zlib"), "expected zlib data of 20 bytes .*got 8 bytes"),
+        (ObservationBlob(zlib.compress(bytes(20))[:-6], "<f4", (5,), "zlib"), "a stream that ends early"),
+        (ObservationBlob(zlib.compress(bytes(20)) + b"xx", "<f4", (5,), "zlib"), "got 2 bytes after it"),
+        (ObservationBlob(b"not zlib", "<f4", (5,), "zlib"), "got data zlib cannot read"),
+        (ObservationBlob(bytes(12), "<f4", (5,), "raw"), "expected 20 raw bytes for shape \\(5,\\) of '<f4', got 12"),
+        (ObservationBlob(zlib.compress(b""), "<f4", (0,), "zlib"), None),
+        (ObservationBlob(zlib.compress(b"x"), "<f4", (0,), "zlib"), "expected zlib data of 0 bytes .* to more"),
+        (ObservationBlob(b"", "|u1", (2**20, 2**20), "zlib"), "expected at most 67108864 bytes, got a shape"),
+        (ObservationBlob(b"", "|O", (1,), "raw"), "expected a numeric dtype, got '|O'"),
+        (ObservationBlob(b"", "nonsense", (1,), "raw"), "expected a numpy dtype string"),
+        (ObservationBlob(b"", "|u1", (-1,), "raw"), "expected a shape of sizes >= 0, got \\(-1,\\)"),
+    ],
+)
+def test_a_blob_holds_exactly_what_its_shape_and_dtype_need(blob, message):
+    if message is None:
+        assert decode_observation(blob).shape == (0,)
+        return
+    with pytest.raises(RecordError, match=message):
+        decode_observation(blob)
 
 
 @pytest.mark.parametrize(
