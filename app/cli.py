@@ -382,7 +382,7 @@ def _run_study(args: argparse.Namespace) -> int:
     run = run_study(settings, store_path=args.store, config_path=args.config, request=request)
     _finish_app_run(run, args)
     print(describe_exit(run.store_path, run.participant_id, run.reason))
-    return 0
+    return run.exit_status
 
 
 def _add_play(parser: argparse.ArgumentParser) -> None:
@@ -407,7 +407,7 @@ def _run_play(args: argparse.Namespace) -> int:
     run = run_play(settings, request, args.task)
     _finish_app_run(run, args)
     print(f"icreate play: {run.reason}; session stored in {run.store_path}")
-    return 0
+    return run.exit_status
 
 
 COMMANDS: list[Command] = [

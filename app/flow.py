@@ -3,12 +3,13 @@
 Both flows turn the app's settings into a ``session.TeachingPlan`` the same way
 (the decision rate, the catch-up, the evaluation, the learner settings, stepped
 clocks waiting for background work) and a teaching screen around a
-``LiveSession`` whose steps go to the store through a ``session.StoreRecorder``.
+``LiveSession`` whose steps go to the store through a ``session.StoreRecorder``;
+its waits and its interruption heed ``stop_requested`` (a signal, ``app.signals``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from app.live.teaching import LiveSession
@@ -33,6 +34,7 @@ class SessionFlow:
         request: Any,
         *,
         wall_time: WallTime,
+        stop_requested: Callable[[], bool] | None = None,
     ) -> None:
         self.store = store
         self.task = task
@@ -40,6 +42,8 @@ class SessionFlow:
         self.request = request
         """Who and what the flow runs (a participant request, a free-play request)."""
         self.wall_time = wall_time
+        self.stop_requested = stop_requested or (lambda: False)
+        """True once a stop signal came (``app.signals.StopRequest.requested``): leave at once."""
         self.ctx = SceneContext(journal=self.log, wall_time=wall_time, **ctx_parts)
         self.participant_id: str | None = None
         self.session_id: int | None = None
@@ -99,7 +103,12 @@ class SessionFlow:
         self, plan: TeachingPlan, session_id: int, title: str, *, free_play: bool = False
     ) -> TeachingScene:
         """The teaching screen of a stored session run by ``plan``."""
-        session = LiveSession(plan, self.recorder(session_id), background_started=lower_background_threads)
+        session = LiveSession(
+            plan,
+            self.recorder(session_id),
+            background_started=lower_background_threads,
+            stop_requested=self.stop_requested,
+        )
         return TeachingScene(
             self.ctx, session, title=title, free_play=free_play, feedback_flash_s=self.settings.live.feedback_flash_s
         )

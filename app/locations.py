@@ -8,15 +8,22 @@ one command opens the study app.
 A store keeps the configuration it was created with; a configuration file given
 for an existing store must be the same study (same configuration hash), so that
 every participant of a study runs the same protocol.
+
+Nothing is written before a start is accepted: an existing store is first opened
+read-only, for the configuration and the caller's ``check`` (the participant
+asked for, the task); only then is it opened for writing, which records
+``store_opened`` and marks the sessions a crash left running as interrupted. A new
+study's store and default configuration file are created after the check.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 from app.errors import SetupError
-from data import StudyStore
+from data import ParticipantRecord, StudyStore
 from learner import CONDITIONS
 from study_protocol import StudyConfig, check_config, config_hash, default_config, load_config, write_config
 from tasks import TASKS
@@ -37,13 +44,28 @@ def read_config(path: Path) -> StudyConfig:
     return load_config(path, **known_names())
 
 
-def ensure_default_config(path: Path = DEFAULT_CONFIG) -> tuple[StudyConfig, bool]:
-    """The configuration at ``path``, written from the paper's defaults first if missing; (config, created)."""
+def _config_or_default(path: Path) -> tuple[StudyConfig, bool]:
+    """The configuration at ``path``, or the paper's defaults (checked) when the file is missing; (config, missing)."""
     if path.exists():
         return read_config(path), False
+    return check_config(default_config(), str(path), **known_names()), True
+
+
+def _write_default_config(config: StudyConfig, path: Path) -> StudyConfig:
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_config(check_config(default_config(), str(path), **known_names()), path)
-    return read_config(path), True
+    write_config(config, path)
+    return read_config(path)
+
+
+def ensure_default_config(path: Path = DEFAULT_CONFIG) -> tuple[StudyConfig, bool]:
+    """The configuration at ``path``, written from the paper's defaults first if missing; (config, created)."""
+    config, missing = _config_or_default(path)
+    return (_write_default_config(config, path) if missing else config), missing
+
+
+StartCheck = Callable[[Path, StudyConfig, tuple[ParticipantRecord, ...]], None]
+"""Refuses a start by raising, given the store's path, the study's configuration and its participants (none
+for a new study); it runs before anything is written."""
 
 
 @dataclass(frozen=True)
@@ -58,37 +80,56 @@ class OpenedStudy:
     created_config: bool
 
 
-def open_study(store_path: Path | None, config_path: Path | None, *, app_metadata: dict[str, str]) -> OpenedStudy:
-    """Open the study's store, creating it (and the default configuration) when missing.
+def _stored_study_config(reader: StudyStore, config: StudyConfig | None, config_path: Path | None) -> StudyConfig:
+    """The configuration of the store open in ``reader``, which ``config`` (if given) must equal."""
+    stored = reader.config
+    if stored is None:
+        raise SetupError(
+            f"{reader.path} is a store of simulated-teacher runs, not of a user study; give another --store"
+        )
+    if config is not None and config_hash(config) != config_hash(stored):
+        raise SetupError(
+            f"the configuration {config_path} differs from the one {reader.path} was created with "
+            f"(stored: task {stored.task}, conditions {list(stored.conditions)}, {stored.session_minutes} min "
+            f"sessions); a study keeps its configuration: use a new --store for a new configuration"
+        )
+    return stored
+
+
+def open_study(
+    store_path: Path | None,
+    config_path: Path | None,
+    *,
+    app_metadata: dict[str, str],
+    check: StartCheck | None = None,
+) -> OpenedStudy:
+    """Open the study's store for writing, creating it (and the default configuration) when missing.
 
     - existing store, no configuration file: the store's own configuration;
     - existing store and a configuration file: they must be the same study;
     - new store: the configuration file given, else the default one (created if missing).
+
+    These rules and ``check`` are applied before anything is written (on a
+    read-only open of an existing store), so a refused start changes no file.
     """
     store_path = Path(store_path) if store_path is not None else DEFAULT_STORE
-    created_config = False
     config = None
     if config_path is not None:
         config = read_config(Path(config_path))
     if store_path.exists():
-        store = StudyStore.open(store_path)
-        stored = store.config
-        if stored is None:
-            store.close()
-            raise SetupError(
-                f"{store_path} is a store of simulated-teacher runs, not of a user study; give another --store"
-            )
-        if config is not None and config_hash(config) != config_hash(stored):
-            store.close()
-            raise SetupError(
-                f"the configuration {config_path} differs from the one {store_path} was created with "
-                f"(stored: task {stored.task}, conditions {list(stored.conditions)}, {stored.session_minutes} min "
-                f"sessions); a study keeps its configuration: use a new --store for a new configuration"
-            )
-        return OpenedStudy(store, stored, False, config_path, False)
+        with StudyStore.open(store_path, read_only=True) as reader:
+            stored = _stored_study_config(reader, config, config_path)
+            if check is not None:
+                check(store_path, stored, reader.participants())
+        return OpenedStudy(StudyStore.open(store_path), stored, False, config_path, False)
+    missing = False
     if config is None:
         config_path = DEFAULT_CONFIG if store_path == DEFAULT_STORE else store_path.with_suffix(".toml")
-        config, created_config = ensure_default_config(config_path)
+        config, missing = _config_or_default(config_path)
+    if check is not None:
+        check(store_path, config, ())
+    if missing:
+        config = _write_default_config(config, config_path)
     store_path.parent.mkdir(parents=True, exist_ok=True)
     store = StudyStore.create(store_path, config, metadata=app_metadata)
-    return OpenedStudy(store, config, True, config_path, created_config)
+    return OpenedStudy(store, config, True, config_path, missing)

@@ -14,9 +14,13 @@ One frame:
    when something new is on screen, the frame reported to an observer;
 6. the clock paces the frame.
 
+A stop signal (SIGTERM, SIGINT: ``app.signals``) is checked at the start of every
+frame and after the scene's update: it ends the loop at once, without the close
+confirmation that the window's close button gets.
+
 A ``Flow`` (``app.study.StudyFlow``, ``app.play.PlayFlow``) decides which scene
 comes next and records what the loop reports (pause, resume, window close). On
-leaving, for whatever reason (finished, closed, frame limit, an error), the flow
+leaving, for whatever reason (finished, closed, frame limit, a signal, an error), the flow
 shuts down: the current scene is exited (a running session is closed as
 interrupted) and the store is closed, so nothing recorded is lost.
 """
@@ -36,6 +40,7 @@ from app.intents import CloseRequested, PauseToggled
 from app.scenes.base import Outcome, Scene, SceneContext
 from app.scenes.overlays import ConfirmCloseOverlay, PauseOverlay
 from app.screenshots import ScreenshotTaker
+from app.signals import StopRequest
 
 
 class Flow(Protocol):
@@ -91,9 +96,11 @@ class RunResult:
     """How the loop ended."""
 
     reason: str
-    """'finished', 'closed', 'frame limit'."""
+    """'finished', 'closed', 'frame limit', or 'signal SIGTERM' / 'signal SIGINT'."""
     frames: int
     last_scene: str
+    signal_number: int | None = None
+    """The stop signal that ended the loop, if one did."""
 
 
 class AppLoop:
@@ -111,6 +118,7 @@ class AppLoop:
         frame_limit: int | None = None,
         observer: Callable[[FrameInfo], None] | None = None,
         perf_counter: Callable[[], float] = time.perf_counter,
+        stop: StopRequest | None = None,
     ) -> None:
         self.flow = flow
         self.input = input_layer
@@ -121,56 +129,65 @@ class AppLoop:
         self.frame_limit = frame_limit
         self.observer = observer
         self._perf = perf_counter
+        self.stop = stop or StopRequest()
+        """Set by a signal handler (``StopRequest.installed``); never set when nobody installed it."""
         self.scene: Scene | None = None
         self.overlay: Scene | None = None
         self.frames = 0
 
     def run(self) -> RunResult:
-        """Loop until the flow ends, the window is closed (and confirmed) or the frame limit is reached."""
-        reason = "finished"
-        previous: float | None = None
+        """Loop until the flow ends, the window is closed (and confirmed), the frame limit or a stop signal comes."""
         try:
-            self.scene = self.flow.first_scene()
-            self.scene.enter()
-            while True:
-                now = self.clock.begin_frame()
-                start = self._perf()
-                dt = 0.0 if previous is None else max(0.0, now - previous)
-                previous = now
-                if self.script is not None:
-                    for event in self.script.events(self.scene, self.overlay, now):
-                        pygame.event.post(event)
-                if self._dispatch_events():
-                    reason = "closed"
-                    break
-                if self.overlay is None:
-                    self.scene.update(dt)
-                if self.scene.done and not self._next_scene():
-                    reason = "finished"
-                    break
-                self.scene.draw(self.surface)
-                if self.overlay is not None:
-                    self.overlay.draw(self.surface)
-                pygame.display.flip()
-                if self.screenshots is not None:
-                    tags = self.scene.screenshot_tags() + (self.overlay.screenshot_tags() if self.overlay else ())
-                    self.screenshots.capture(self.surface, tags)
-                self.frames += 1
-                if self.observer is not None:
-                    self.observer(
-                        FrameInfo(
-                            self.frames, now, start, self._perf() - start, self.scene.name, self.scene.training_active
-                        )
-                    )
-                if self.frame_limit is not None and self.frames >= self.frame_limit:
-                    reason = "frame limit"
-                    break
-                self.clock.end_frame()
+            reason = self._frames()
         except BaseException as error:
             self.flow.shutdown(self.scene, f"error: {type(error).__name__}: {error}")
             raise
         self.flow.shutdown(self.scene, reason)
-        return RunResult(reason, self.frames, self.scene.name if self.scene else "")
+        signalled = self.stop.signal_number if reason.startswith("signal ") else None
+        return RunResult(reason, self.frames, self.scene.name if self.scene else "", signalled)
+
+    def _frames(self) -> str:
+        """Run frames until the loop must end; why it ended."""
+        if self.stop.requested():
+            return self.stop.reason
+        self.scene = self.flow.first_scene()
+        self.scene.enter()
+        previous: float | None = None
+        while True:
+            if self.stop.requested():
+                return self.stop.reason
+            now = self.clock.begin_frame()
+            start = self._perf()
+            dt = 0.0 if previous is None else max(0.0, now - previous)
+            previous = now
+            if self.script is not None:
+                for event in self.script.events(self.scene, self.overlay, now):
+                    pygame.event.post(event)
+            if self._dispatch_events():
+                return "closed"
+            if self.overlay is None:
+                self.scene.update(dt)
+            if self.stop.requested():  # e.g. it came during a wait of the update: no next scene is begun
+                return self.stop.reason
+            if self.scene.done and not self._next_scene():
+                return "finished"
+            self.scene.draw(self.surface)
+            if self.overlay is not None:
+                self.overlay.draw(self.surface)
+            pygame.display.flip()
+            if self.screenshots is not None:
+                tags = self.scene.screenshot_tags() + (self.overlay.screenshot_tags() if self.overlay else ())
+                self.screenshots.capture(self.surface, tags)
+            self.frames += 1
+            if self.observer is not None:
+                self.observer(
+                    FrameInfo(
+                        self.frames, now, start, self._perf() - start, self.scene.name, self.scene.training_active
+                    )
+                )
+            if self.frame_limit is not None and self.frames >= self.frame_limit:
+                return "frame limit"
+            self.clock.end_frame()
 
     # ------------------------------------------------------------------ events
     def _dispatch_events(self) -> bool:

@@ -4,6 +4,12 @@
 call; tests and the frame-pacing benchmark call them too, so all run the real
 application code. With ``RunSettings.headless`` SDL's dummy video and audio
 drivers are selected before pygame starts (no window, same code).
+
+Both note SIGTERM and SIGINT from their start to their end (``app.signals``): the
+loop then ends at once, the session is closed as interrupted, the store is closed
+and ``AppRun.exit_status`` is 128 + the signal number. Everything that can refuse
+a start (the participant asked for, the study's configuration and task) is
+checked before the store is opened for writing.
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ from pathlib import Path
 
 from app.errors import SetupError
 from app.settings import AppSettings
+from app.signals import StopRequest, exit_status
 
 
 def use_dummy_drivers() -> None:
@@ -30,7 +37,7 @@ class AppRun:
     """What a run of the app did."""
 
     reason: str
-    """'finished', 'closed' or 'frame limit'."""
+    """'finished', 'closed', 'frame limit', or 'signal SIGTERM' / 'signal SIGINT'."""
     frames: int
     participant_id: str | None
     store_path: Path
@@ -38,13 +45,20 @@ class AppRun:
     """The ``ScriptedParticipant`` of a scripted run (its ``record`` says what it pressed and answered)."""
     flow: object
     """The flow that ran (``StudyFlow`` or ``PlayFlow``), for inspection by tests and benchmarks."""
+    signal_number: int | None = None
+    """The stop signal that ended the run, if one did."""
+
+    @property
+    def exit_status(self) -> int:
+        """The command's exit status: 0, or 128 + the signal number (143 for SIGTERM, 130 for SIGINT)."""
+        return exit_status(self.signal_number)
 
 
 def _app_metadata(command: str) -> dict[str, str]:
     return {"app_command": command, "app_argv": " ".join(sys.argv[1:])[:2000]}
 
 
-def _run(settings: AppSettings, task, make_flow: Callable, observer) -> tuple:
+def _run(settings: AppSettings, task, make_flow: Callable, observer, stop: StopRequest) -> tuple:
     if settings.run.headless:
         use_dummy_drivers()
     import pygame
@@ -86,6 +100,7 @@ def _run(settings: AppSettings, task, make_flow: Callable, observer) -> tuple:
             screenshots=screenshots,
             frame_limit=settings.run.frame_limit,
             observer=observer,
+            stop=stop,
         )
         with favour_frame_loop():
             result = loop.run()
@@ -94,14 +109,23 @@ def _run(settings: AppSettings, task, make_flow: Callable, observer) -> tuple:
         pygame.quit()
 
 
-def _run_and_close(settings: AppSettings, task, store, make_flow: Callable, observer) -> AppRun:
+def _run_and_close(settings: AppSettings, task, store, make_flow: Callable, observer, stop: StopRequest) -> AppRun:
     """Run the app on ``store`` (closed afterwards, whatever happens) and say what the run did."""
     try:
-        result, flow, script = _run(settings, task, make_flow, observer)
+        result, flow, script = _run(settings, task, make_flow, observer, stop)
     finally:
         if not store.closed:
             store.close()
-    return AppRun(result.reason, result.frames, flow.participant_id, store.path, script, flow)
+    return AppRun(result.reason, result.frames, flow.participant_id, store.path, script, flow, result.signal_number)
+
+
+def _study_task(config):
+    from tasks import get_task
+
+    try:
+        return get_task(config.task)
+    except ValueError as error:
+        raise SetupError(f"the study's task {config.task!r} is not available: {error}") from None
 
 
 def run_study(
@@ -117,23 +141,34 @@ def run_study(
     import torch
 
     from app.locations import open_study
-    from app.study import ParticipantRequest, StudyFlow
-    from tasks import get_task
+    from app.study import ParticipantRequest, StudyFlow, check_request
 
     torch.set_num_threads(1)
     request = request or ParticipantRequest()
-    opened = open_study(store_path, config_path, app_metadata=_app_metadata("study"))
-    store, config = opened.store, opened.config
-    try:
-        task = get_task(config.task)
-    except ValueError as error:
-        store.close()
-        raise SetupError(f"the study's task {config.task!r} is not available: {error}") from None
 
-    def make_flow(ctx_parts):
-        return StudyFlow(store, task, settings, ctx_parts, request, wall_time=wall_time, config=config)
+    def check(path, config, participants):
+        check_request(request, participants, path)
+        _study_task(config)
 
-    return _run_and_close(settings, task, store, make_flow, observer)
+    stop = StopRequest()
+    with stop.installed():
+        opened = open_study(store_path, config_path, app_metadata=_app_metadata("study"), check=check)
+        store, config = opened.store, opened.config
+        task = _study_task(config)
+
+        def make_flow(ctx_parts):
+            return StudyFlow(
+                store,
+                task,
+                settings,
+                ctx_parts,
+                request,
+                wall_time=wall_time,
+                config=config,
+                stop_requested=stop.requested,
+            )
+
+        return _run_and_close(settings, task, store, make_flow, observer, stop)
 
 
 def run_play(
@@ -149,14 +184,23 @@ def run_play(
 
     from app.play import PlayFlow, open_play_store
     from learner import get_condition
+    from study_protocol import ProtocolError, validate_participant_id
     from tasks import get_task
 
     torch.set_num_threads(1)
     task = get_task(task_name)
     get_condition(request.condition)
-    store = open_play_store(Path(request.store_path), task, app_metadata=_app_metadata("play"))
+    try:
+        validate_participant_id(request.participant_id)  # before the store is opened: a refused id writes nothing
+    except ProtocolError as error:
+        raise SetupError(f"--participant: {error}") from None
+    stop = StopRequest()
+    with stop.installed():
+        store = open_play_store(Path(request.store_path), task, app_metadata=_app_metadata("play"))
 
-    def make_flow(ctx_parts):
-        return PlayFlow(store, task, settings, ctx_parts, request, wall_time=wall_time)
+        def make_flow(ctx_parts):
+            return PlayFlow(
+                store, task, settings, ctx_parts, request, wall_time=wall_time, stop_requested=stop.requested
+            )
 
-    return _run_and_close(settings, task, store, make_flow, observer)
+        return _run_and_close(settings, task, store, make_flow, observer, stop)

@@ -8,10 +8,16 @@ ledger when its scene opens and completed when the scene is done; a teaching
 session's steps, episodes and events are written as they happen. A returning
 participant continues at the first phase not completed (restarted from its
 beginning if it had been started).
+
+Who the command line asks for is checked by ``check_request`` before the store is
+opened for writing (``app.locations.open_study``), so a refused id writes nothing;
+the flow checks again when it starts, in case another program registered
+someone in between.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -29,7 +35,7 @@ from app.scenes.questionnaire import QuestionnaireScene
 from app.scenes.setup import ParticipantLine, SetupScene
 from app.scenes.summary import ParticipantPreview, SummaryScene
 from app.texts import DEFAULT_CONSENT
-from data import StudyLedger, UnknownRecordError
+from data import ParticipantRecord, StudyLedger
 from questionnaires import builtin_instrument
 from study_protocol import (
     Phase,
@@ -63,6 +69,25 @@ class ParticipantRequest:
     def empty(self) -> bool:
         """Nothing was asked: show the setup screen."""
         return self.new_id is None and not self.generate and self.resume_id is None
+
+
+def check_request(request: ParticipantRequest, participants: Sequence[ParticipantRecord], store_path: Path) -> None:
+    """Refuse (``SetupError``) a request that cannot start among ``participants`` of the store at ``store_path``.
+
+    A new id must follow the id rule and be free (ids ignore case); a resumed one must exist.
+    """
+    ids = [p.participant_id for p in participants]
+    if request.resume_id is not None:
+        if request.resume_id.casefold() not in {i.casefold() for i in ids}:
+            known = ", ".join(p.participant_id for p in participants if p.kind == "human") or "none"
+            raise SetupError(
+                f"cannot resume {request.resume_id!r}: no such participant in {store_path} (participants: {known})"
+            )
+    elif request.new_id is not None:
+        try:
+            check_new_participant_id(request.new_id, ids)
+        except ProtocolError as error:
+            raise SetupError(f"{error} (resume with --resume {request.new_id})") from None
 
 
 def phase_label(phase: Phase, config: StudyConfig) -> str:
@@ -187,22 +212,12 @@ class StudyFlow(SessionFlow):
         request = self.request
         if request.empty:
             return self._setup_scene()
+        if request.generate:
+            request = ParticipantRequest(new_id=StoreDirectory(self.ledger, self.config).suggest_id())
+        check_request(request, self.store.participants(), self.store.path)
         if request.resume_id is not None:
-            try:
-                self.store.participant(request.resume_id)
-            except UnknownRecordError:
-                known = ", ".join(p.participant_id for p in self.store.participants() if p.kind == "human") or "none"
-                raise SetupError(
-                    f"cannot resume {request.resume_id!r}: no such participant in {self.store.path} "
-                    f"(participants: {known})"
-                ) from None
             return self._summary(request.resume_id, new=False)
-        new_id = request.new_id if request.new_id is not None else StoreDirectory(self.ledger, self.config).suggest_id()
-        try:
-            check_new_participant_id(new_id, [p.participant_id for p in self.store.participants()])
-        except ProtocolError as error:
-            raise SetupError(f"{error} (resume with --resume {new_id})") from None
-        return self._summary(new_id, new=True)
+        return self._summary(request.new_id, new=True)
 
     def next_scene(self, finished: Scene) -> Scene | None:
         finished.exit("done")

@@ -12,7 +12,14 @@ The public surface that other packages use::
 
 from learner.agent import Agent, EpisodeSummary, Prediction, StepResult
 from learner.conditions import CONDITIONS, Condition, ModelKind, get_condition
-from learner.errors import ConditionError, FeedbackError, LearnerError, ObservationError, SettingsError
+from learner.errors import (
+    ConditionError,
+    FeedbackError,
+    LearnerError,
+    ObservationError,
+    SettingsError,
+    UpdateCancelled,
+)
 from learner.feedback import (
     HOLD_OFF,
     HOLD_ON,
@@ -58,6 +65,7 @@ __all__ = [
     "SettingsError",
     "StepResult",
     "UNSURE",
+    "UpdateCancelled",
     "Unsure",
     "UpdateReport",
     "get_condition",

@@ -28,9 +28,11 @@ from __future__ import annotations
 
 import copy
 import io
+import threading
 from collections import deque
 from collections.abc import Iterable
 from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import wait as wait_for_futures
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
@@ -40,7 +42,7 @@ from common.checks import require_int
 from common.vocabulary import EpisodeCounts, QueryCause
 from learner.conditions import Condition, ModelKind, get_condition
 from learner.dataset import FeedbackDataset, SampleSource
-from learner.errors import FeedbackError, ObservationError, SettingsError
+from learner.errors import FeedbackError, ObservationError, SettingsError, UpdateCancelled
 from learner.feedback import Correction, Evaluation, Feedback, Hold, Unsure, as_feedback_tuple
 from learner.grace import grace_period
 from learner.network import EnsembleNetwork, InferenceSnapshot
@@ -231,6 +233,8 @@ class Agent:
         self._recent_aleatoric: deque[float] = deque(maxlen=s.query_rate_window)
         self._executor: ThreadPoolExecutor | None = None
         self._pending: Future | None = None
+        self._cancelled = threading.Event()
+        """Set by ``cancel_update`` (from any thread); background updates stop at their next gradient step."""
         self.last_update: UpdateReport | None = None
 
     # ----------------------------------------------------------------- helpers
@@ -303,6 +307,9 @@ class Agent:
 
     def _collect_finished_update(self) -> None:
         if self._pending is not None and self._pending.done():
+            if isinstance(self._pending.exception(), UpdateCancelled):
+                self._pending = None  # abandoned on purpose: the current weights stay
+                return
             net, policy_optimizer, mistake_optimizer, report, snapshot = self._pending.result()
             self._net, self._policy_optimizer, self._mistake_optimizer = net, policy_optimizer, mistake_optimizer
             self._snapshot = snapshot
@@ -460,6 +467,7 @@ class Agent:
                 batch_size=s.batch_size,
                 model=self.condition.model,
                 device=s.device,
+                stop=self._cancelled.is_set,
             )
             mistake_loss = None
             if mistake_steps:
@@ -473,6 +481,7 @@ class Agent:
                     model=self.condition.model,
                     weights=self._weights,
                     device=s.device,
+                    stop=self._cancelled.is_set,
                 )
             report = UpdateReport(policy_steps, mistake_steps, policy_loss, mistake_loss, data.size)
             return net, policy_optimizer, mistake_optimizer, report, InferenceSnapshot(net)
@@ -495,11 +504,24 @@ class Agent:
             self._update_job, net, policy_optimizer, mistake_optimizer, data, rng, policy_steps, mistake_steps
         )
 
-    def wait(self) -> None:
-        """Block until a background update has finished and swap its weights in."""
+    def wait(self, timeout: float | None = None) -> bool:
+        """Block until a background update has finished (at most ``timeout`` seconds) and swap its weights in.
+
+        True when no update is pending any more; an error of the update is raised here.
+        """
         if self._pending is not None:
-            self._pending.result()
+            wait_for_futures((self._pending,), timeout)
             self._collect_finished_update()
+        return self._pending is None
+
+    def cancel_update(self) -> None:
+        """Abandon the background update under way, and any later one, to leave at once (safe from any thread).
+
+        The update stops at its next gradient step and its weights are discarded;
+        the agent keeps deciding with its current weights. Meant for shutting
+        down (a signal): close the agent afterwards.
+        """
+        self._cancelled.set()
 
     def end_episode(self, background: bool = False) -> EpisodeSummary:
         """Algorithm 3 lines 36-37: update pi, then A (when AQ is on), and start a new episode.
@@ -610,7 +632,7 @@ class Agent:
         return cls.from_state_dict(torch.load(io.BytesIO(data), weights_only=False))
 
     def close(self) -> None:
-        """Finish a background update and stop the worker thread."""
+        """Finish (after ``cancel_update``: abandon) a background update and stop the worker thread."""
         self.wait()
         if self._executor is not None:
             self._executor.shutdown(wait=True)

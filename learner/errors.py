@@ -19,3 +19,7 @@ class ObservationError(LearnerError, ValueError):
 
 class SettingsError(LearnerError, ValueError):
     """An invalid learner setting (a negative learning rate, an unknown model kind...)."""
+
+
+class UpdateCancelled(LearnerError):
+    """A background update was abandoned by ``Agent.cancel_update`` (to leave at once); its weights are discarded."""

@@ -18,6 +18,7 @@ features A reads) of all of A's steps come from one batched forward pass.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,6 +33,7 @@ from learner.backprop import (
 )
 from learner.conditions import ModelKind
 from learner.dataset import DatasetView
+from learner.errors import UpdateCancelled
 from learner.labels import binary_cross_entropy, categorical_cross_entropy, feedback_labels, mistake_targets
 from learner.network import EnsembleNetwork
 from learner.optim import StackedAdam
@@ -66,6 +68,14 @@ class UpdateReport:
 
 CHUNK_STEPS = 50
 """Gradient steps whose batches are drawn and built at once (bounds the memory of an update)."""
+
+StopCheck = Callable[[], bool]
+"""True when an update under way must stop (``Agent.cancel_update``); asked before every gradient step."""
+
+
+def _check_stop(stop: StopCheck | None, done: int, steps: int) -> None:
+    if stop is not None and stop():
+        raise UpdateCancelled(f"the update was cancelled after {done} of {steps} gradient steps")
 
 
 def _chunks(steps: int) -> list[int]:
@@ -132,10 +142,15 @@ def policy_update(
     batch_size: int,
     model: ModelKind,
     device: str = "cpu",
+    stop: StopCheck | None = None,
 ) -> float:
-    """``steps`` gradient steps of every head on its own bootstrap batch; returns the last step's loss per head."""
+    """``steps`` gradient steps of every head on its own bootstrap batch; returns the last step's loss per head.
+
+    ``stop`` is asked before every step; when it says True the update raises ``UpdateCancelled``.
+    """
     n_heads, n_actions = net.n_heads, net.n_actions
     loss_value = float("nan")
+    done = 0
     for n in _chunks(steps):
         index = rng.integers(0, data.size, size=(n, n_heads, batch_size))
         flat = index.reshape(-1)
@@ -147,7 +162,9 @@ def policy_update(
         else:
             targets = torch.from_numpy(data.h[flat].astype(np.float32)).to(device).view(n, n_heads, batch_size)
         for i in range(n):
+            _check_stop(stop, done, steps)
             outputs = policy_step(net, optimizer, inputs[i], actions[i], targets[i], model)
+            done += 1
         loss_value = float(ensemble_loss(outputs, actions[-1], targets[-1], model)) / n_heads
     return loss_value
 
@@ -163,9 +180,14 @@ def mistake_update(
     model: ModelKind,
     weights: torch.Tensor,
     device: str = "cpu",
+    stop: StopCheck | None = None,
 ) -> float:
-    """``steps`` gradient steps of A on Eq. (6) targets with the BCE of Eq. (7); returns the last step's loss."""
+    """``steps`` gradient steps of A on Eq. (6) targets with the BCE of Eq. (7); returns the last step's loss.
+
+    ``stop`` as in ``policy_update``.
+    """
     loss_value = float("nan")
+    done = 0
     for n in _chunks(steps):
         index = rng.integers(0, data.size, size=n * batch_size)
         with torch.no_grad():
@@ -176,6 +198,8 @@ def mistake_update(
         features = features.view(n, batch_size, -1)
         targets = targets.view(n, batch_size)
         for i in range(n):
+            _check_stop(stop, done, steps)
             logits = mistake_step(net, optimizer, features[i], targets[i])
+            done += 1
         loss_value = float(binary_cross_entropy(logits, targets[-1]))
     return loss_value

@@ -13,7 +13,7 @@
 from session.audit import LabelAudit, LabelTally
 from session.clock import DecisionTicker, SessionLength, SimulatedClock
 from session.environment import EpisodeEnvironment
-from session.errors import SessionError
+from session.errors import EvaluationCancelled, SessionError
 from session.evaluation import EvaluationEpisode, PolicyEvaluator, evaluate_policy
 from session.gate import FeedbackGate, Given, feedback_kind
 from session.loop import SessionCounts, TeachingSession
@@ -29,6 +29,7 @@ __all__ = [
     "DecisionTicker",
     "EpisodeEnvironment",
     "EpisodeLog",
+    "EvaluationCancelled",
     "EvaluationEpisode",
     "FeedbackGate",
     "Given",

@@ -9,19 +9,23 @@ th, whatever the condition), as ``EpisodeCounts``.
 
 Simulated runs evaluate on their own environment, after the teaching episodes;
 the app evaluates on a separate environment in a worker thread
-(``PolicyEvaluator``) so the frame loop keeps drawing meanwhile.
+(``PolicyEvaluator``) so the frame loop keeps drawing meanwhile; an app that must
+leave at once (a signal) cancels it, and it stops at its next decision.
 """
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import wait as wait_for_futures
 from dataclasses import dataclass
 
 import gymnasium as gym
 
 from common.vocabulary import EpisodeCounts
-from learner import Agent
+from learner import Agent, UpdateCancelled
+from session.errors import EvaluationCancelled
 from tasks import Task, unfinished_episode_penalty
 
 
@@ -90,11 +94,11 @@ def evaluate_policy(
 
 
 def _evaluate_on_new_environment(
-    agent: Agent, task: Task, seed: int, episodes: int, max_steps: int
+    agent: Agent, task: Task, seed: int, episodes: int, max_steps: int, tick: Callable[[], None]
 ) -> tuple[EvaluationEpisode, ...]:
     env = task.make_env(seed=seed, render_mode=None, for_people=True)
     try:
-        return evaluate_policy(agent, env, episodes, max_steps)
+        return evaluate_policy(agent, env, episodes, max_steps, tick=tick)
     finally:
         env.close()
         agent.close()
@@ -111,11 +115,42 @@ class PolicyEvaluator:
         self._args = (agent, task, seed, episodes, max_steps)
         self._executor: ThreadPoolExecutor | None = None
         self._future: Future | None = None
+        self._cancelled = threading.Event()
 
     def start(self) -> None:
         """Begin in the background."""
         self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="icreate-evaluation")
-        self._future = self._executor.submit(_evaluate_on_new_environment, *self._args)
+        self._future = self._executor.submit(_evaluate_on_new_environment, *self._args, self._tick)
+
+    def _tick(self) -> None:
+        if self._cancelled.is_set():
+            raise EvaluationCancelled("the evaluation was cancelled")
+
+    def wait(self, timeout: float | None = None) -> bool:
+        """Wait at most ``timeout`` seconds for the episodes; True when they are played (or the evaluation failed)."""
+        if self._future is None:
+            raise RuntimeError("the evaluation was not started")
+        wait_for_futures((self._future,), timeout)
+        return self._future.done()
+
+    def cancel(self) -> None:
+        """Stop at the next decision (the agent's last update too), wait for the worker to end, discard the episodes.
+
+        For leaving at once (a signal): it takes a gradient step or a decision,
+        not the episodes. An error of the evaluation other than the cancellation is raised.
+        """
+        if self._future is None:
+            raise RuntimeError("the evaluation was not started")
+        self._cancelled.set()
+        self._args[0].cancel_update()  # the worker may still wait for the last update before its first episode
+        try:
+            error = self._future.exception()
+        finally:
+            if self._executor is not None:
+                self._executor.shutdown(wait=True)
+                self._executor = None
+        if error is not None and not isinstance(error, EvaluationCancelled | UpdateCancelled):
+            raise error
 
     @property
     def done(self) -> bool:

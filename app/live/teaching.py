@@ -16,6 +16,11 @@ episodes are stored as evaluation episodes, then the session is closed as
 completed. ``interrupt`` closes it as interrupted at any moment; nothing that
 was stored is lost.
 
+Stepped clocks wait for background work (``TeachingPlan.blocking_waits``); those
+waits poll ``stop_requested`` (a signal, ``app.signals``) and give up when it
+says so. An ``interrupt`` after a stop request leaves at once: the background
+update and the final evaluation are abandoned instead of waited for.
+
 States: running -> between_episodes -> running ... -> finishing -> evaluating -> finished
 (or interrupted).
 """
@@ -43,6 +48,13 @@ from session import (
     TeachingSession,
 )
 
+WAIT_POLL_S = 0.02
+"""How often a blocking wait for background work looks at the stop request."""
+
+
+def _never() -> bool:
+    return False
+
 
 class SessionState(StrEnum):
     """Where a session is."""
@@ -67,6 +79,7 @@ class LiveSession(PacedSession):
         *,
         perf_counter: Callable[[], float] = time.perf_counter,
         background_started: Callable[[], object] | None = None,
+        stop_requested: Callable[[], bool] = _never,
     ) -> None:
         task = plan.task
         self.agent = Agent(
@@ -74,6 +87,7 @@ class LiveSession(PacedSession):
         )
         super().__init__(plan, recorder, plan.duration_s)
         self._background_started = background_started
+        self._stop_requested = stop_requested
         self.gate = FeedbackGate()
         self.loop = TeachingSession(self.agent, self.gate, recorder, self.game)
         """The one teaching loop; this class only paces it."""
@@ -167,31 +181,43 @@ class LiveSession(PacedSession):
             self.ticker.idle(dt)
         if self.state is SessionState.FINISHING and self._update_done():
             self._start_evaluation()
-        if (
-            self.state is SessionState.EVALUATING
-            and self._evaluator is not None
-            and (self.plan.blocking_waits or self._evaluator.done)
-        ):
+        if self.state is SessionState.EVALUATING and self._evaluation_done():
             self._finish()
         return ran
 
     def interrupt(self, reason: str) -> None:
-        """Close the session now as interrupted (a quit, a frame limit); an evaluation under way is completed."""
+        """Close the session now as interrupted (a quit, a frame limit, a signal).
+
+        An evaluation under way is completed, unless a stop was requested (a
+        signal): then it, like a background update, is abandoned, so that the app
+        can leave at once; the session is interrupted.
+        """
         if self.over:
             return
-        if self.state is SessionState.EVALUATING:
+        leave_now = self._stop_requested()
+        evaluating = self.state is SessionState.EVALUATING
+        if evaluating and not leave_now:
             self._finish()
             return
-        self._discard_pending("interrupted")
-        if self.state in (SessionState.RUNNING, SessionState.FINISHING):
-            self.loop.close_episode(keep_return=False)
+        if not evaluating:
+            self._discard_pending("interrupted")
+            if self.state in (SessionState.RUNNING, SessionState.FINISHING):
+                self.loop.close_episode(keep_return=False)
         self.recorder.event(
             "session_interrupted", {"reason": reason, "state": str(self.state), **self.summary()}, now=self.time
         )
         self.recorder.finish(SessionStatus.INTERRUPTED)
-        self.agent.close()
-        self.game.close()
         self.state = SessionState.INTERRUPTED
+        try:
+            if evaluating:
+                assert self._evaluator is not None
+                self._evaluator.cancel()  # the evaluator owns the agent and closes it
+            else:
+                if leave_now:
+                    self.agent.cancel_update()
+                self.agent.close()
+        finally:
+            self.game.close()
 
     # ------------------------------------------------------------------ presses (from the scene)
     def press_action(self, action: int) -> None:
@@ -242,10 +268,19 @@ class LiveSession(PacedSession):
             self._between_since = self.time
 
     def _update_done(self) -> bool:
-        """The previous background update has finished (waited for here with ``blocking_waits``)."""
+        """The previous background update has finished (waited for here with ``blocking_waits``, unless a stop comes)."""
         if self.plan.blocking_waits:
-            self.agent.wait()
+            while not self.agent.wait(WAIT_POLL_S) and not self._stop_requested():
+                pass
         return not self.agent.update_pending
+
+    def _evaluation_done(self) -> bool:
+        """The final evaluation has finished (waited for with ``blocking_waits``, unless a stop comes)."""
+        assert self._evaluator is not None
+        if self.plan.blocking_waits:
+            while not self._evaluator.wait(WAIT_POLL_S) and not self._stop_requested():
+                pass
+        return self._evaluator.done
 
     def _started_background(self) -> None:
         if self._background_started is not None:

@@ -186,7 +186,16 @@ def make_session(line_store, wall_clock, fast_learner):
 
     StudyLedger(line_store).add_participant("T1")
 
-    def build(condition="EAQPR", *, minutes=0.5, episode_steps=None, evaluation_episodes=1, **plan):
+    def build(
+        condition="EAQPR",
+        *,
+        minutes=0.5,
+        episode_steps=None,
+        evaluation_episodes=1,
+        learner=None,
+        stop_requested=None,
+        **plan,
+    ):
         task = LINE_TASK
         if episode_steps is not None:
             task = replace(LINE_TASK, max_episode_steps=episode_steps)
@@ -199,14 +208,16 @@ def make_session(line_store, wall_clock, fast_learner):
             evaluation_episodes=evaluation_episodes,
             evaluation_max_steps=20,
             episode_pause_s=0.2,
-            learner_settings=dict(FAST_LEARNER),
+            learner_settings=FAST_LEARNER | (learner or {}),
             **plan,
         )
         session_id = line_store.start_session(
             SessionRecord("T1", "teaching", "line", wall_clock(), condition=condition, seed=3)
         )
         recorder = StoreRecorder(line_store, session_id, "T1", wall_clock)
-        session = LiveSession(teaching, recorder)
+        session = LiveSession(
+            teaching, recorder, **({} if stop_requested is None else {"stop_requested": stop_requested})
+        )
         session.start()
         return session
 

@@ -1,5 +1,7 @@
 """The main loop: the experimenter's pause stops scene time, closing the window asks first, frame limits."""
 
+import signal
+
 import pygame
 import pytest
 
@@ -8,7 +10,9 @@ from app.input import InputLayer
 from app.loop import AppLoop
 from app.scenes.base import SceneContext
 from app.scenes.breaks import BreakScene
+from app.scenes.overlays import ConfirmCloseOverlay
 from app.settings import GamepadBindings, KeyBindings
+from app.signals import StopRequest
 
 
 class OneSceneFlow:
@@ -34,7 +38,8 @@ class OneSceneFlow:
         return "nothing is lost"
 
     def shutdown(self, scene, reason):
-        scene.exit(reason)
+        if scene is not None:
+            scene.exit(reason)
         self.shut = reason
 
 
@@ -118,3 +123,30 @@ def test_escape_on_the_close_confirmation_goes_back(make_loop):
     flow, loop = make_loop({2: [pygame.event.Event(pygame.QUIT)], 4: key("escape")}, frame_limit=8)
     assert loop.run().reason == "frame limit"
     assert loop.overlay is None
+
+
+def test_a_stop_signal_ends_the_loop_at_once_even_on_the_close_confirmation(make_loop):
+    """SIGTERM while the close dialog waits for an answer nobody gives (headless): the loop leaves anyway."""
+    stop = StopRequest()
+
+    def signal_arrives():
+        stop.signal_number = signal.SIGTERM  # what the installed handler does
+        return []
+
+    flow, loop = make_loop({2: [pygame.event.Event(pygame.QUIT)], 6: signal_arrives}, frame_limit=50)
+    loop.stop = stop
+    result = loop.run()
+    assert (result.reason, result.signal_number, result.frames) == ("signal SIGTERM", signal.SIGTERM, 5)
+    assert flow.shut == "signal SIGTERM"
+    assert isinstance(loop.overlay, ConfirmCloseOverlay)  # still open, unanswered
+    assert [p["confirmation"] for k, p in flow.events if k == "window_close"] == ["asked"]
+
+
+def test_a_stop_signal_before_the_first_frame_opens_no_scene(make_loop):
+    stop = StopRequest()
+    stop.signal_number = signal.SIGINT
+    flow, loop = make_loop({}, frame_limit=5)
+    loop.stop = stop
+    result = loop.run()
+    assert (result.reason, result.frames, flow.shut) == ("signal SIGINT", 0, "signal SIGINT")
+    assert flow.scene.stage == "new" and loop.scene is None

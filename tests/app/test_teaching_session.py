@@ -1,5 +1,6 @@
 """A teaching session on the tiny line task: decisions, feedback, episodes, the final evaluation, records."""
 
+import time
 from collections import Counter
 
 import pytest
@@ -118,3 +119,66 @@ def test_passive_rewards_come_only_with_the_passive_condition(make_session, line
     assert with_passive.counts.queries > 0 and with_passive.counts.passive_rewards > 0
     assert without.counts.queries > 0 and without.counts.passive_rewards == 0
     assert sum(s.passive for s in stored(line_store, with_passive)) == with_passive.counts.passive_rewards
+
+
+def test_a_stop_request_ends_the_blocking_wait_for_an_update_and_the_session_at_once(make_session, line_store):
+    """A signal during a stepped clock's wait for a long background update: the wait gives up, nothing waits more."""
+    polls = []
+
+    def stop_requested():
+        polls.append(time.monotonic())
+        return len(polls) > 5  # the wait has looked five times (about 0.1 s) before the signal comes
+
+    session = make_session(
+        "EAQ",
+        episode_steps=8,
+        blocking_waits=True,
+        learner={"episode_update_steps": 1_000_000},  # hours of training: only a cancellation ends it soon
+        stop_requested=stop_requested,
+    )
+    try:
+        session.press_action(RIGHT)  # a correction at every decision: data for the update
+        deadline = time.monotonic() + 30
+        while not polls or session.state is not SessionState.BETWEEN_EPISODES:
+            assert time.monotonic() < deadline, f"no wait for the update (state {session.state})"
+            session.advance(0.1)  # episode 1, its update starts in the background, episode 2, then the wait
+        assert len(polls) == 6 and session.agent.update_pending  # it gave up waiting; the update still trains
+        start = time.monotonic()
+        session.interrupt("signal SIGTERM")
+        assert time.monotonic() - start < 1.0
+    finally:
+        session.agent.cancel_update()
+        session.agent.close()
+    sid = session.recorder.session_id
+    assert line_store.session(sid).status == "interrupted" and not session.agent.update_pending
+    assert line_store.events(kind="session_interrupted")[-1].payload["reason"] == "signal SIGTERM"
+    assert [e.length for e in line_store.episodes(sid)] == [8, 8]
+
+
+def test_a_stop_request_abandons_the_final_evaluation_and_interrupts_the_session(make_session, line_store):
+    """Closing the window lets an evaluation finish; a signal cannot wait for ten thousand episodes."""
+    holder, polls = {}, []
+
+    def stop_requested():
+        if holder["session"].state is SessionState.EVALUATING:
+            polls.append(time.monotonic())
+        return len(polls) > 5  # the wait for the evaluation has looked five times before the signal comes
+
+    session = make_session(
+        "EAQPR", minutes=0.02, evaluation_episodes=10_000, blocking_waits=True, stop_requested=stop_requested
+    )
+    holder["session"] = session
+    session.press_action(RIGHT)
+    deadline = time.monotonic() + 30
+    while not polls:
+        assert time.monotonic() < deadline, f"no wait for the evaluation (state {session.state})"
+        session.advance(0.1)  # 1.2 s of teaching, the last update, then the stepped clock waits for the evaluation
+    assert len(polls) == 6 and session.state is SessionState.EVALUATING
+    start = time.monotonic()
+    session.interrupt("signal SIGINT")
+    assert time.monotonic() - start < 1.0
+    sid = session.recorder.session_id
+    assert line_store.session(sid).status == "interrupted"
+    assert not [e for e in line_store.episodes(sid) if e.evaluation]
+    assert line_store.events(kind="session_interrupted")[-1].payload["reason"] == "signal SIGINT"
+    assert not line_store.events(kind="session_end")

@@ -1,5 +1,7 @@
 """The agent's pass of Algorithm 3, known answers on tiny problems."""
 
+import time
+
 import numpy as np
 import pytest
 
@@ -429,3 +431,20 @@ def test_a_frame_agent_saved_and_loaded_decides_and_stores_as_before():
     agent.step(frames[0], Correction(2))
     clone.step(frames[0], Correction(2))
     assert np.array_equal(agent.dataset.view().observations[3], clone.dataset.view().observations[3])
+
+
+def test_a_cancelled_background_update_stops_at_once_and_the_weights_stay():
+    agent = Agent((4,), 2, "ICREATe", seed=4, episode_update_steps=1_000_000)  # hours of training
+    states = _states(20, seed=9)
+    for i, s in enumerate(states):
+        agent.step(s, Correction(i % 2))
+    before = agent.predict(states[0]).head_outputs
+    agent.end_episode(background=True)
+    assert not agent.wait(timeout=0.05) and agent.update_pending
+    start = time.monotonic()
+    agent.cancel_update()
+    agent.close()
+    assert time.monotonic() - start < 1.0
+    assert not agent.update_pending and agent.last_update is None
+    np.testing.assert_array_equal(agent.predict(states[0]).head_outputs, before)
+    assert agent.step(states[1], None, now=1.0).action in (0, 1)  # it still decides, with the weights it had
