@@ -19,6 +19,7 @@ from learner.errors import (
     LearnerError,
     ObservationError,
     SettingsError,
+    UpdateCancelled,
 )
 from learner.feedback import (
     HOLD_OFF,
@@ -66,6 +67,7 @@ __all__ = [
     "SettingsError",
     "StepResult",
     "UNSURE",
+    "UpdateCancelled",
     "Unsure",
     "UpdateReport",
     "get_condition",

@@ -23,3 +23,7 @@ class SettingsError(LearnerError, ValueError):
 
 class AgentStateError(SettingsError):
     """A saved agent that cannot be loaded: another format, missing parts, or Python objects a weights-only load refuses."""
+
+
+class UpdateCancelled(LearnerError):
+    """A background update was abandoned by ``Agent.cancel_update`` (to leave at once); its weights are discarded."""

@@ -2,6 +2,7 @@
 
 import io
 import pickle
+import time
 import warnings
 
 import numpy as np
@@ -535,3 +536,20 @@ def test_a_state_with_parts_missing_names_them():
         Agent.from_state_dict(state)
     with pytest.raises(AgentStateError, match="expected bytes from Agent.to_bytes"):
         Agent.from_bytes(b"")
+
+
+def test_a_cancelled_background_update_stops_at_once_and_the_weights_stay():
+    agent = Agent((4,), 2, "ICREATe", seed=4, episode_update_steps=1_000_000)  # hours of training
+    states = _states(20, seed=9)
+    for i, s in enumerate(states):
+        agent.step(s, Correction(i % 2))
+    before = agent.predict(states[0]).head_outputs
+    agent.end_episode(background=True)
+    assert not agent.wait(timeout=0.05) and agent.update_pending
+    start = time.monotonic()
+    agent.cancel_update()
+    agent.close()
+    assert time.monotonic() - start < 1.0
+    assert not agent.update_pending and agent.last_update is None
+    np.testing.assert_array_equal(agent.predict(states[0]).head_outputs, before)
+    assert agent.step(states[1], None, now=1.0).action in (0, 1)  # it still decides, with the weights it had
