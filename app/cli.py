@@ -3,13 +3,16 @@
 Subcommands register themselves through ``COMMANDS``: a name, a function that
 adds its arguments to a parser, and a function that runs it. Errors a user can
 fix (an unknown task, method or table, a bad number) are printed as one clear
-message with exit status 2, never as a traceback. ``--teacher`` and ``--learner``
+message with exit status 2, never as a traceback; so are faults of the
+study store (``data.StoreFaultError``: a read-only or full disk...) and files
+the system refuses (an ``OSError``). ``--teacher`` and ``--learner``
 take ``NAME=VALUE`` with the one value grammar of ``app.overrides``.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -372,11 +375,25 @@ def _add_study(parser: argparse.ArgumentParser) -> None:
     _add_app_options(parser)
 
 
+def _read_text(path: Path, flag: str) -> str:
+    """A UTF-8 text file named on the command line, or one clear error naming the flag and the file."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ValueError(f"{flag}: there is no file {path}; give the path of a text file") from None
+    except OSError as error:
+        raise ValueError(f"{flag}: cannot read {path}: {error.strerror or error}; give a readable text file") from None
+    except UnicodeDecodeError as error:
+        raise ValueError(
+            f"{flag}: {path} is not UTF-8 text ({error.reason} at byte {error.start}); save it as UTF-8"
+        ) from None
+
+
 def _run_study(args: argparse.Namespace) -> int:
     from app.runner import run_study
     from app.study import ParticipantRequest, describe_exit
 
-    consent = args.consent_text.read_text(encoding="utf-8") if args.consent_text else None
+    consent = _read_text(args.consent_text, "--consent-text") if args.consent_text else None
     settings = _app_settings(args, consent=consent)
     request = ParticipantRequest(new_id=args.participant, generate=args.new_participant, resume_id=args.resume)
     run = run_study(settings, store_path=args.store, config_path=args.config, request=request)
@@ -440,6 +457,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def describe_os_error(error: OSError) -> str:
+    """An operating-system error as one line: what failed on which file, and what to do."""
+    where = f" {error.filename}" if error.filename else ""
+    what = error.strerror or str(error)
+    if error.errno in (errno.ENOSPC, errno.EDQUOT):
+        advice = "free some space or use another disk; files written before are kept"
+    elif error.errno in (errno.EROFS, errno.EACCES, errno.EPERM):
+        advice = "make it writable or choose another place; files written before are kept"
+    elif error.errno == errno.ENOENT:
+        advice = "check the path"
+    else:
+        advice = "files written before are kept"
+    return f"{what}:{where} ({advice})"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``icreate`` console command."""
     args = build_parser().parse_args(argv)
@@ -448,6 +480,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, KeyError) as error:  # user-fixable input: one clear line
         message = error.args[0] if error.args else str(error)
         print(f"icreate {args.command}: error: {message}", file=sys.stderr)
+        return 2
+    except OSError as error:  # a file or folder the system refused: one clear line too
+        if error.errno is None:
+            raise
+        print(f"icreate {args.command}: error: {describe_os_error(error)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"icreate {args.command}: interrupted; finished runs are kept, rerun to resume", file=sys.stderr)

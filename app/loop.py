@@ -167,7 +167,10 @@ class AppLoop:
                     break
                 self.clock.end_frame()
         except BaseException as error:
-            self.flow.shutdown(self.scene, f"error: {type(error).__name__}: {error}")
+            try:
+                self.flow.shutdown(self.scene, f"error: {type(error).__name__}: {error}")
+            except Exception as during:  # the first error is the one to report; this one goes with it
+                error.add_note(f"and while shutting down after it: {type(during).__name__}: {during}")
             raise
         self.flow.shutdown(self.scene, reason)
         return RunResult(reason, self.frames, self.scene.name if self.scene else "")

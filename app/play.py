@@ -107,7 +107,7 @@ class PlayFlow(SessionFlow):
         try:
             if scene is not None:
                 scene.exit(reason)
-            if not self.store.closed:
+            if not self.store.closed and self.store.fault is None:  # after a fault nothing more can be stored
                 self.log("app_exit", {"reason": reason})
         finally:
             if not self.store.closed:

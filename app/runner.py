@@ -117,7 +117,8 @@ def run_study(
     import torch
 
     from app.locations import open_study
-    from app.study import ParticipantRequest, StudyFlow
+    from app.study import ParticipantRequest, StudyFlow, resume_hint
+    from data import StoreFaultError
     from tasks import get_task
 
     torch.set_num_threads(1)
@@ -130,10 +131,17 @@ def run_study(
         store.close()
         raise SetupError(f"the study's task {config.task!r} is not available: {error}") from None
 
-    def make_flow(ctx_parts):
-        return StudyFlow(store, task, settings, ctx_parts, request, wall_time=wall_time, config=config)
+    flows = []
 
-    return _run_and_close(settings, task, store, make_flow, observer)
+    def make_flow(ctx_parts):
+        flows.append(StudyFlow(store, task, settings, ctx_parts, request, wall_time=wall_time, config=config))
+        return flows[-1]
+
+    try:
+        return _run_and_close(settings, task, store, make_flow, observer)
+    except StoreFaultError as fault:  # the store stopped taking records: say how the participant goes on
+        participant_id = flows[0].participant_id if flows else None
+        raise type(fault)(f"{fault}{resume_hint(store.path, participant_id)}") from fault
 
 
 def run_play(

@@ -239,9 +239,10 @@ class StudyFlow(SessionFlow):
         try:
             if scene is not None:
                 scene.exit(reason)
-                if scene.phase_done and not isinstance(scene, SetupScene | SummaryScene | MessageScene):
+                stored = not self.store.closed and self.store.fault is None
+                if stored and scene.phase_done and not isinstance(scene, SetupScene | SummaryScene | MessageScene):
                     self._record_result(scene)  # e.g. a session finished and stored, Continue not yet pressed
-            if not self.store.closed:
+            if not self.store.closed and self.store.fault is None:  # after a fault nothing more can be stored
                 self.log("app_exit", {"reason": reason})
         finally:
             if not self.store.closed:
@@ -347,31 +348,38 @@ class StudyFlow(SessionFlow):
         return self.teaching_scene(plan, session_id, f"Teaching session {phase.position} of {self.config.n_conditions}")
 
     def _record_result(self, scene: Scene) -> None:
-        """Store what a phase's scene produced and complete the phase (or withdraw the participant)."""
+        """Store what a phase's scene produced and complete the phase (or withdraw the participant).
+
+        All in one transaction: a form is never stored without its phase completed,
+        so a kill right after a submit never asks the same form again.
+        """
         pid, phase, result = self.participant_id, self.phase, scene.result
         if pid is None or phase is None or not scene.phase_done:
             return
         now = self.wall_time()
-        if isinstance(scene, ConsentScene):
-            if result.outcome is Outcome.DECLINED:
-                self.log("consent_declined", dict(result.data))
-                self.ledger.withdraw(pid, reason="consent declined", wall_time=now)
-                self.phase = None
-                return
-            self.log("consent", dict(result.data))
-        elif isinstance(scene, QuestionnaireScene):
-            self.ledger.record_questionnaire(
-                pid,
-                scene.instrument,
-                result.data["answers"],
-                phase_id=phase.id,
-                item_times=result.data["item_times"],
-                wall_time=now,
-            )
-            self.log("questionnaire_submitted", {"instrument": scene.instrument.id, "changes": result.data["changes"]})
-        elif isinstance(scene, BreakScene):
-            self.log("break_end", dict(result.data))
-        self.ledger.complete_phase(pid, phase.id, wall_time=now)
+        with self.store.atomic(f"recording phase {phase.id!r} of participant {pid!r}"):
+            if isinstance(scene, ConsentScene):
+                if result.outcome is Outcome.DECLINED:
+                    self.log("consent_declined", dict(result.data))
+                    self.ledger.withdraw(pid, reason="consent declined", wall_time=now)
+                    self.phase = None
+                    return
+                self.log("consent", dict(result.data))
+            elif isinstance(scene, QuestionnaireScene):
+                self.ledger.record_questionnaire(
+                    pid,
+                    scene.instrument,
+                    result.data["answers"],
+                    phase_id=phase.id,
+                    item_times=result.data["item_times"],
+                    wall_time=now,
+                )
+                self.log(
+                    "questionnaire_submitted", {"instrument": scene.instrument.id, "changes": result.data["changes"]}
+                )
+            elif isinstance(scene, BreakScene):
+                self.log("break_end", dict(result.data))
+            self.ledger.complete_phase(pid, phase.id, wall_time=now)
         self.phase, self.session_id = None, None
 
     def _withdrawn_scene(self) -> Scene:
@@ -393,3 +401,10 @@ def describe_exit(store_path: Path, participant_id: str | None, reason: str) -> 
         f"icreate study: {reason}; participant {participant_id} continues with "
         f"'icreate study --store {store_path} --resume {participant_id}'"
     )
+
+
+def resume_hint(store_path: Path, participant_id: str | None) -> str:
+    """The command that continues a participant after the store stopped taking records ("" before anyone started)."""
+    if participant_id is None:
+        return ""
+    return f"; then: icreate study --store {store_path} (or the copy) --resume {participant_id}"

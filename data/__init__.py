@@ -13,9 +13,13 @@ from data.errors import (
     NotAStoreError,
     RecordError,
     StoreExistsError,
+    StoreFaultError,
+    StoreFullError,
+    StoreIOError,
     StoreLocationError,
     StoreLockedError,
     StoreNotFoundError,
+    StoreReadOnlyError,
     StoreStateError,
     UnknownRecordError,
 )
@@ -37,7 +41,7 @@ from data.records import (
     summarize_episode,
 )
 from data.schema import SCHEMA_VERSION
-from data.store import StudyStore, lock_path_for
+from data.store import StudyStore, identity_lock_path_for, lock_path_for
 
 __all__ = [
     "EVENT_KINDS",
@@ -56,15 +60,20 @@ __all__ = [
     "SessionRecord",
     "StepRecord",
     "StoreExistsError",
+    "StoreFaultError",
+    "StoreFullError",
+    "StoreIOError",
     "StoreLocationError",
     "StoreLockedError",
     "StoreNotFoundError",
+    "StoreReadOnlyError",
     "StoreStateError",
     "StudyLedger",
     "StudyStore",
     "UnknownRecordError",
     "decode_observation",
     "encode_observation",
+    "identity_lock_path_for",
     "lock_path_for",
     "summarize_episode",
 ]

@@ -29,6 +29,26 @@ class StoreLocationError(DataError):
     """The store cannot be created or opened there (no such directory, not writable...)."""
 
 
+class StoreFaultError(StoreLocationError):
+    """The file system refused to read or write the store (read-only, full, failing disk...).
+
+    The message says what happened, what to do and that what was stored before is
+    kept; a store that had a fault takes no more records (reopen it once fixed).
+    """
+
+
+class StoreReadOnlyError(StoreFaultError):
+    """The store file or its folder cannot be written (read-only file, folder or file system)."""
+
+
+class StoreFullError(StoreFaultError):
+    """The disk (or quota) holding the store is full."""
+
+
+class StoreIOError(StoreFaultError):
+    """Reading or writing the store failed (a disk I/O error, a damaged file)."""
+
+
 class StoreLockedError(DataError):
     """Another process has the store open for writing; ``pid`` names it when known."""
 

@@ -293,7 +293,11 @@ class StudyLedger:
         session defaults to the latest teaching session with that condition.
         ``item_times`` may give the time each item was answered (default: the
         submission time). Raises ``questionnaires.AnswerError`` (nothing is
-        stored) if any item is missing or out of range.
+        stored) if any item is missing or out of range, ``RecordError`` for a time
+        that is not a finite number >= 0, and ``StoreStateError`` if the phase
+        attempt has its form already. To store the form with the completion of its
+        phase (so that a kill between them cannot happen), call this and
+        ``complete_phase`` inside ``store.atomic``.
         """
         self.store.check_writable()
         if isinstance(instrument, str):
@@ -311,7 +315,7 @@ class StudyLedger:
         return self.store.append_form(
             checked,
             participant_id=pid,
-            wall_time=self.store.now(wall_time),
+            wall_time=wall_time,  # checked by the store, with the item times
             item_times=item_times,
             condition=condition,
             phase_id=phase_id,

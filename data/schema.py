@@ -7,7 +7,12 @@ and summaries are computed by ``data.exports`` when needed, from these tables.
 from __future__ import annotations
 
 SCHEMA_VERSION = 1
+"""Version 1 gained ``FORMS_INDEX`` later; as it changes no table, a store made before gets it when opened for writing."""
 APPLICATION_ID = 0x1C2EA7E0  # PRAGMA application_id: marks the file as an icreate study store
+
+FORMS_INDEX_NAME = "forms_one_per_phase_attempt"
+FORMS_INDEX = f"CREATE UNIQUE INDEX {FORMS_INDEX_NAME} ON forms (participant_id, phase_id, attempt)"
+"""One form per phase attempt (forms outside a phase, with phase_id NULL, are not limited)."""
 
 _FEEDBACK = "'correction','reward','punishment','hold','unsure'"
 _CAUSES = "'epistemic','aleatoric','both'"
@@ -148,6 +153,8 @@ CREATE TABLE forms (
     wall_time      REAL NOT NULL,
     FOREIGN KEY (instrument, version) REFERENCES instruments (instrument, version)
 );
+
+{FORMS_INDEX};
 
 CREATE TABLE answers (
     form_id   INTEGER NOT NULL REFERENCES forms (form_id),

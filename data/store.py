@@ -12,7 +12,10 @@ store checks them no further.
 
 Records are append-only: rows are inserted and never deleted; the only updates
 are status changes (a session ends or is interrupted, a phase attempt is
-completed, a participant withdraws or finishes).
+completed, a participant withdraws or finishes). ``atomic`` makes several
+writes one transaction (the app stores a form with its phase's completion so);
+a phase attempt holds at most one form (a unique index, which a store made
+before it gets when first opened for writing).
 
 Durability. Every record is committed on its own as it is appended (WAL,
 ``synchronous=NORMAL``), so a crash of the program (even SIGKILL) loses nothing
@@ -25,12 +28,40 @@ with ``bench/store_throughput.py``: at 60 steps/s the call-path fsync adds about
 3-4 ms to the 99th percentile append on this machine, so no background thread.
 
 Safety. ``create`` refuses an existing path (a study file is never
-overwritten); ``open`` requires the file to exist. A writing store holds an
-exclusive ``fcntl.flock`` on ``<file>.lock`` for its lifetime, so a second
-writer (another process, or a second store object) gets ``StoreLockedError``
-naming the holder's pid; the kernel drops the lock when the holder dies. A
-``read_only`` store takes no lock and can export a study that is running.
-Opening for writing marks the sessions a crash left running as interrupted.
+overwritten); ``open`` requires the file to exist. A read-only store takes no
+lock and can export a study that is running (from a read-only folder too, as an
+immutable file, when no ``-wal`` file holds records). Opening for writing marks
+the sessions a crash left running as interrupted.
+
+One writer per store file, whatever the path. A writing store holds, for its
+lifetime, two exclusive ``fcntl.flock``s, each on a small lock file that holds
+the holder's pid (the kernel drops them when the holder dies):
+
+- ``<real path>.lock`` (``lock_path_for``), next to the file's real path with
+  every symlink resolved, so the same file reached through a symlink (to it or
+  to a folder above it) meets the same lock; it is taken first, before a new
+  store's file exists;
+- ``.icreate-writer-<st_dev>-<st_ino>.lock`` (``identity_lock_path_for``), in the
+  real path's folder and named by the file's identity, so another name of the
+  same file in that folder (a hard link) meets the same lock.
+
+A second writer (another process, or a second store object) through any of
+these names gets ``StoreLockedError`` naming the holder's pid. A file with more
+than one name (``st_nlink`` > 1, e.g. a hard link in another folder) is not
+opened for writing at all: SQLite keeps a ``-wal`` next to each name, so writes
+through two names (even one after the other, after a crash) corrupt the study.
+The identity is locked through a lock file rather than by a ``flock`` on the
+database file itself: the store keeps no descriptor of its own on that file,
+since closing one would drop the POSIX locks SQLite holds on it in this process.
+Local file systems only, as SQLite's WAL.
+
+Faults. A read-only file or folder, a full disk, an I/O error or a damaged file
+raise a ``StoreFaultError`` subclass (``data.faults``) whose one-line message says
+what happened, what to do and what is safe; the original SQLite or OS error is
+its ``__cause__`` and is never masked (a transaction is rolled back only if
+SQLite has not already done so). After a fault the store writes nothing more (a
+gap in a session's records would be worse than a stop) and closes without the
+final sync; what was committed before stays in the file and its ``-wal``.
 """
 
 from __future__ import annotations
@@ -39,6 +70,7 @@ import contextlib
 import dataclasses
 import fcntl
 import json
+import math
 import os
 import sqlite3
 import time
@@ -47,11 +79,12 @@ import urllib.parse
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from numbers import Integral, Real
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
 import data.errors as errors
+from data.faults import fault_kind, is_fault, store_fault
 from data.provenance import git_commit, package_version, store_metadata
 from data.records import (
     AnswerRecord,
@@ -64,7 +97,7 @@ from data.records import (
     StepRecord,
     to_json,
 )
-from data.schema import APPLICATION_ID, SCHEMA_VERSION, TABLES
+from data.schema import APPLICATION_ID, FORMS_INDEX, FORMS_INDEX_NAME, SCHEMA_VERSION, TABLES
 from questionnaires import CheckedAnswers, Instrument, InstrumentLibrary, parse_instrument
 from study_protocol import (
     AllocationTable,
@@ -120,46 +153,105 @@ _INSERT_EPISODE = _insert_sql("episodes", _EPISODE_COLUMNS)
 
 
 def lock_path_for(path: Path) -> Path:
-    """The lock file that guards a store: ``<store file>.lock`` next to it."""
-    return path.with_name(path.name + ".lock")
+    """The lock file that guards a store: ``<store file>.lock`` next to its real path (symlinks resolved)."""
+    real = Path(path).resolve()
+    return real.with_name(real.name + ".lock")
+
+
+def identity_lock_path_for(path: Path) -> Path:
+    """The lock file of the store file's identity (device and inode), in the folder of its real path.
+
+    Every name of the file in that folder (a hard link) leads to the same lock.
+    """
+    real = Path(path).resolve(strict=True)
+    info = os.stat(real)
+    return real.with_name(f".icreate-writer-{info.st_dev}-{info.st_ino}.lock")
+
+
+def _lock_file_error(lock: Path, store_path: Path, error: OSError) -> errors.StoreLocationError:
+    message = f"cannot create the lock file {lock}: {error.strerror or error}"
+    if fault_kind(error) in ("full", "io"):
+        return store_fault(error, store_path, f"writing the lock file {lock}", new=not store_path.exists())
+    if fault_kind(error) == "read-only":
+        return errors.StoreReadOnlyError(
+            f"{message}; the folder {lock.parent} is read-only, so {store_path} cannot be written there (it was not "
+            f"changed). Make the folder writable, or copy {store_path} and {store_path}-wal (if there is one) to a "
+            "writable folder and open the copy"
+        )
+    return errors.StoreLocationError(f"{message} (is the directory writable?)")
 
 
 class _WriterLock:
-    """An exclusive ``flock`` on the lock file, held while a store is open for writing."""
+    """Exclusive ``flock``s held while a store is open for writing: on its real path's lock file, then on its identity.
+
+    The first lock (``lock_path_for``) is taken before a new store's file exists;
+    ``hold_identity`` adds the second (``identity_lock_path_for``) once it does. Each
+    lock file holds the pid of the process that has it, for the refusal's message.
+    """
 
     def __init__(self, store_path: Path) -> None:
+        self.store_path = store_path
         self.path = lock_path_for(store_path)
+        self._fds: list[int] = []
+        self._take(self.path, "")
+
+    def _take(self, lock: Path, how: str) -> None:
         try:
-            self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as error:
-            raise errors.StoreLocationError(
-                f"cannot create the lock file {self.path}: {error.strerror or error} (is the directory writable?)"
-            ) from error
+            self.release()
+            raise _lock_file_error(lock, self.store_path, error) from error
         try:
-            fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            holder = self._holder_pid()
-            os.close(self.fd)
+            holder = _holder_pid(fd)
+            os.close(fd)
+            self.release()
             who = f"process {holder}" if holder is not None else "another process"
             raise errors.StoreLockedError(
-                f"{store_path} is open for writing by {who} (lock file {self.path}); "
+                f"{self.store_path} is open for writing by {who}{how} (lock file {lock}); "
                 "close that program first, or open the store read-only",
                 holder,
             ) from None
-        os.ftruncate(self.fd, 0)
-        os.write(self.fd, f"{os.getpid()}\n".encode())
-
-    def _holder_pid(self) -> int | None:
+        self._fds.append(fd)
         try:
-            text = os.pread(self.fd, 32, 0).decode().strip()
-            return int(text) if text else None
-        except (OSError, ValueError):
-            return None
+            os.ftruncate(fd, 0)
+            os.write(fd, f"{os.getpid()}\n".encode())
+        except OSError as error:
+            self.release()
+            raise _lock_file_error(lock, self.store_path, error) from error
+
+    def hold_identity(self) -> None:
+        """Lock the store file's identity too, and refuse a file with several names (call once the file exists)."""
+        try:
+            lock = identity_lock_path_for(self.store_path)
+            links = os.stat(self.store_path).st_nlink
+        except OSError as error:
+            self.release()
+            raise errors.StoreLocationError(f"cannot examine {self.store_path}: {error.strerror or error}") from error
+        self._take(lock, " through another name of the same file (a hard link)")
+        if links > 1:
+            self.release()
+            raise errors.StoreLocationError(
+                f"{self.store_path} has {links} names (hard links to one file): SQLite keeps a write-ahead log next to "
+                "each name, so writing through more than one corrupts the study. Keep one name (find the others with "
+                f"'find / -samefile {Path(self.store_path).resolve()}') or open the store read-only"
+            )
 
     def release(self) -> None:
-        # The file stays: unlinking a lock file races with a process about to lock it.
-        fcntl.flock(self.fd, fcntl.LOCK_UN)
-        os.close(self.fd)
+        # The files stay: unlinking a lock file races with a process about to lock it.
+        while self._fds:
+            fd = self._fds.pop()
+            fcntl.flock(fd, fcntl.LOCK_UN)
+            os.close(fd)
+
+
+def _holder_pid(fd: int) -> int | None:
+    try:
+        text = os.pread(fd, 32, 0).decode().strip()
+        return int(text) if text else None
+    except (OSError, ValueError):
+        return None
 
 
 def _check_directory(path: Path) -> None:
@@ -168,11 +260,13 @@ def _check_directory(path: Path) -> None:
         raise errors.StoreLocationError(f"cannot create the store {path}: the directory {parent} does not exist")
     # os.access is advisory only (root passes it everywhere); a failing create is reported as well.
     if not os.access(parent, os.W_OK | os.X_OK):
-        raise errors.StoreLocationError(f"cannot create the store {path}: the directory {parent} is not writable")
+        raise errors.StoreReadOnlyError(
+            f"cannot create the store {path}: the directory {parent} is not writable (nothing was created)"
+        )
 
 
-def _connect(path: Path, mode: str) -> sqlite3.Connection:
-    uri = f"file:{urllib.parse.quote(str(path.resolve()))}?mode={mode}"
+def _connect(path: Path, mode: str, *, immutable: bool = False) -> sqlite3.Connection:
+    uri = f"file:{urllib.parse.quote(str(path.resolve()))}?mode={mode}" + ("&immutable=1" if immutable else "")
     connection = sqlite3.connect(uri, uri=True, isolation_level=None)
     connection.execute("PRAGMA busy_timeout = 5000")
     connection.execute("PRAGMA foreign_keys = ON")
@@ -186,11 +280,13 @@ def _configure_writer(connection: sqlite3.Connection, path: Path) -> None:
     connection.execute("PRAGMA synchronous = NORMAL")
 
 
-def _check_schema(connection: sqlite3.Connection, path: Path) -> None:
+def _check_schema(connection: sqlite3.Connection, path: Path, doing: str) -> None:
     try:
         application_id = connection.execute("PRAGMA application_id").fetchone()[0]
         rows = dict(connection.execute("SELECT key, value FROM metadata WHERE key = 'schema_version'").fetchall())
     except sqlite3.DatabaseError as error:
+        if fault_kind(error) in _DISK_FAULTS:  # the disk or the file failed, not a file of another kind
+            raise store_fault(error, path, doing) from error
         raise errors.NotAStoreError(f"{path} is not a study store: {error}") from error
     if application_id != APPLICATION_ID or "schema_version" not in rows:
         raise errors.NotAStoreError(f"{path} is not a study store of this package")
@@ -198,6 +294,44 @@ def _check_schema(connection: sqlite3.Connection, path: Path) -> None:
         raise errors.NotAStoreError(
             f"{path} has schema version {rows['schema_version']}, this package reads version {SCHEMA_VERSION}"
         )
+
+
+_DISK_FAULTS = ("full", "read-only", "io", "damaged", "cannot open", "busy")
+
+
+def _connect_reader(path: Path) -> sqlite3.Connection:
+    """A read-only connection whose schema was checked; on a read-only folder or medium the file is read as immutable."""
+    doing = "opening it read-only"
+    try:
+        connection = _connect(path, "ro")
+    except sqlite3.OperationalError as error:
+        raise store_fault(error, path, doing) from error
+    try:
+        _check_schema(connection, path, doing)
+        return connection
+    except errors.StoreFaultError as fault:
+        connection.close()
+        cause = fault.__cause__
+        if fault_kind(cause) != "cannot open" or os.access(path.parent, os.W_OK):
+            raise
+    # SQLite cannot create the -shm file a reader of a WAL store needs in a read-only folder. Reading the file
+    # as immutable is exact when no -wal file holds records beyond the main file (a store closed cleanly).
+    wal = Path(f"{path}-wal")
+    if wal.exists() and wal.stat().st_size > 0:
+        raise errors.StoreReadOnlyError(
+            f"cannot read {path}: its folder is read-only and {wal} holds records not yet in the main file; "
+            "copy both files to a writable folder and open the copy (nothing was changed)"
+        ) from cause
+    try:
+        connection = _connect(path, "ro", immutable=True)
+    except sqlite3.OperationalError as error:
+        raise store_fault(error, path, doing) from error
+    try:
+        _check_schema(connection, path, doing)
+    except BaseException:
+        connection.close()
+        raise
+    return connection
 
 
 def _stored_config(text: str) -> StudyConfig:
@@ -249,6 +383,26 @@ def _record_row(record: Any, columns: tuple[str, ...]) -> tuple[Any, ...]:
     return tuple(_sql_value(getattr(record, column)) for column in columns)
 
 
+def _unix_time(what: str, value: Any) -> float:
+    """A time in Unix seconds, checked: a finite number >= 0 (not a flag, not text)."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, Real):
+        raise errors.RecordError(f"{what}: expected a finite number of seconds >= 0 (a Unix time), got {value!r}")
+    seconds = float(value)
+    if not math.isfinite(seconds) or seconds < 0:
+        raise errors.RecordError(f"{what}: expected a finite number of seconds >= 0 (a Unix time), got {value!r}")
+    return seconds
+
+
+def _item_times(form: str, items: tuple[str, ...], given: Mapping[str, Any], default: float) -> dict[str, float]:
+    """The time each item of a form was answered: the ones given (checked), ``default`` for the others."""
+    unknown = [item for item in given if item not in items]
+    if unknown:
+        raise errors.RecordError(
+            f"item_times: expected times of items of the {form} form ({', '.join(items)}), got {unknown}"
+        )
+    return {item: _unix_time(f"item_times[{item!r}]", given[item]) if item in given else default for item in items}
+
+
 class StudyStore:
     """One study's records. Create it with ``StudyStore.create``, reopen it with ``StudyStore.open``.
 
@@ -274,6 +428,8 @@ class StudyStore:
         self._unsynced = False
         self._wal_fd: int | None = None
         self._closed = False
+        self._fault: errors.StoreFaultError | None = None
+        self._atomic_depth = 0
         row = connection.execute("SELECT config_toml FROM study WHERE study_id = 1").fetchone()
         self.config: StudyConfig | None = _stored_config(row[0]) if row and row[0] else None
         """The study configuration fixed at creation; None for a simulated-teacher store."""
@@ -314,21 +470,28 @@ class StudyStore:
             except OSError as error:
                 raise errors.StoreLocationError(f"cannot create the store {path}: {error.strerror or error}") from error
             created = True
+            lock.hold_identity()
             connection = _connect(path, "rw")
+            store = None
             try:
                 _configure_writer(connection, path)
                 cls._initialise(connection, config, metadata or {}, clock())
+                store = cls(connection, path, lock=lock, clock=clock, sync_interval_s=sync_interval_s)
+                store._sync_wal()
             except BaseException:
-                connection.close()
+                if store is not None:
+                    store._abandon()
+                else:
+                    connection.close()
                 raise
-        except BaseException:
+        except BaseException as error:
             if created:
                 for leftover in (path, Path(f"{path}-wal"), Path(f"{path}-shm")):
                     leftover.unlink(missing_ok=True)  # only files this call created: nothing of a study is lost
             lock.release()
+            if is_fault(error):
+                raise store_fault(error, path, "creating it", new=True) from error
             raise
-        store = cls(connection, path, lock=lock, clock=clock, sync_interval_s=sync_interval_s)
-        store._sync_wal()
         return store
 
     @staticmethod
@@ -383,36 +546,47 @@ class StudyStore:
         if not path.is_file():
             raise errors.StoreNotFoundError(f"no study store at {path} (create one with StudyStore.create)")
         if read_only:
-            connection = _connect(path, "ro")
+            connection = _connect_reader(path)
             try:
-                _check_schema(connection, path)
-            except BaseException:
+                return cls(connection, path, lock=None, clock=clock, sync_interval_s=None)
+            except BaseException as error:
                 connection.close()
+                if is_fault(error):
+                    raise store_fault(error, path, "opening it read-only") from error
                 raise
-            return cls(connection, path, lock=None, clock=clock, sync_interval_s=None)
+        doing = "opening it for writing"
         lock = _WriterLock(path)
         try:
-            connection = _connect(path, "rw")
+            lock.hold_identity()
             try:
-                _check_schema(connection, path)
+                connection = _connect(path, "rw")
+            except sqlite3.OperationalError as error:
+                raise store_fault(error, path, doing) from error
+            store = None
+            try:
+                _check_schema(connection, path, doing)
                 _configure_writer(connection, path)
-            except BaseException:
-                connection.close()
+                store = cls(connection, path, lock=lock, clock=clock, sync_interval_s=sync_interval_s)
+                store._recover()
+            except BaseException as error:
+                if store is not None:
+                    store._abandon()
+                else:
+                    connection.close()
+                if is_fault(error):
+                    raise store_fault(error, path, doing) from error
                 raise
-        except sqlite3.OperationalError as error:
-            lock.release()
-            raise errors.StoreLocationError(f"cannot open {path} for writing: {error}") from error
         except BaseException:
             lock.release()
             raise
-        store = cls(connection, path, lock=lock, clock=clock, sync_interval_s=sync_interval_s)
-        store._recover()
         return store
 
     def _recover(self) -> None:
+        """What opening for writing does: mark the sessions a crash left running as interrupted, log the opening."""
         now = self._clock()
+        stored_twice = self._add_form_index()
         for session_id in sorted(self._running):
-            with self._transaction():
+            with self._transaction(f"marking session {session_id} interrupted"):
                 self._mark_interrupted(session_id)
                 self._insert_event(
                     EventRecord(
@@ -424,13 +598,34 @@ class StudyStore:
                     )
                 )
         self._running.clear()
-        self.log_event(
-            EventRecord(
-                "store_opened",
-                now,
-                payload={"pid": os.getpid(), "package_version": package_version(), "git_commit": git_commit()},
+        payload: dict[str, Any] = {"pid": os.getpid(), "package_version": package_version(), "git_commit": git_commit()}
+        if stored_twice:
+            payload["forms_stored_twice"] = stored_twice
+        self.log_event(EventRecord("store_opened", now, payload=payload))
+
+    def _add_form_index(self) -> list[int]:
+        """Give a store made before the one-form-per-phase-attempt index that index; [] or the forms that prevent it.
+
+        A store whose forms already break the rule (an earlier version stored a form
+        twice) keeps them (records are never deleted): the ids of the later copies go
+        into the ``store_opened`` event, and ``append_form`` still refuses new copies.
+        """
+        present = self._connection.execute(
+            "SELECT 1 FROM sqlite_master WHERE type = 'index' AND name = ?", (FORMS_INDEX_NAME,)
+        ).fetchone()
+        if present:
+            return []
+        try:
+            with self._transaction("adding the index of one form per phase attempt"):
+                self._connection.execute(FORMS_INDEX)
+        except sqlite3.IntegrityError:
+            rows = self._connection.execute(
+                "SELECT f.form_id FROM forms f WHERE f.phase_id IS NOT NULL AND EXISTS (SELECT 1 FROM forms g "
+                "WHERE g.participant_id = f.participant_id AND g.phase_id = f.phase_id AND g.attempt = f.attempt "
+                "AND g.form_id < f.form_id) ORDER BY f.form_id"
             )
-        )
+            return [r[0] for r in rows]
+        return []
 
     @property
     def read_only(self) -> bool:
@@ -449,20 +644,24 @@ class StudyStore:
         return self._connection
 
     def close(self) -> None:
-        """Sync, close the database and release the lock (idempotent)."""
+        """Sync, close the database and release the lock (idempotent; a store that had a fault closes unsynced)."""
         if self._closed:
             return
         try:
-            if not self.read_only:
+            if not self.read_only and self._fault is None:
                 self.flush()
         finally:
-            if self._wal_fd is not None:
-                os.close(self._wal_fd)
-                self._wal_fd = None
-            self._connection.close()
+            self._abandon()
             if self._lock is not None:
                 self._lock.release()
-            self._closed = True
+
+    def _abandon(self) -> None:
+        """Close the WAL descriptor and the connection without syncing; the lock is the caller's."""
+        self._closed = True
+        if self._wal_fd is not None:
+            os.close(self._wal_fd)
+            self._wal_fd = None
+        self._connection.close()
 
     def __enter__(self) -> StudyStore:
         return self
@@ -476,6 +675,11 @@ class StudyStore:
         if self._unsynced:
             self._sync_wal()
 
+    @property
+    def fault(self) -> errors.StoreFaultError | None:
+        """The file-system fault that stopped this store's writing (None while it writes)."""
+        return self._fault
+
     # ------------------------------------------------------------------ writing helpers
 
     def _require_open(self) -> None:
@@ -486,6 +690,16 @@ class StudyStore:
         self._require_open()
         if self.read_only:
             raise errors.StoreStateError(f"the store {self.path} is open read-only")
+        if self._fault is not None:
+            # A record missing in the middle of a session is worse than a stop: nothing more is written.
+            raise type(self._fault)(f"nothing more is written to {self.path} after a fault: {self._fault}")
+
+    def _raise(self, error: BaseException, doing: str) -> NoReturn:
+        """Raise ``error``, or for a fault the store's ``StoreFaultError`` (after which it writes nothing more)."""
+        if not is_fault(error):
+            raise error
+        self._fault = store_fault(error, self.path, doing)
+        raise self._fault from error
 
     def _sync_wal(self) -> None:
         wal = f"{self.path}-wal"
@@ -497,6 +711,8 @@ class StudyStore:
             _fsync(self._wal_fd)
         except FileNotFoundError:
             self._wal_fd = None  # nothing written since the last checkpoint removed it
+        except OSError as error:
+            self._raise(error, "syncing the records to the disk")
         self._unsynced = False
         self._last_sync = _monotonic()
 
@@ -508,16 +724,44 @@ class StudyStore:
             self._sync_wal()
 
     @contextlib.contextmanager
-    def _transaction(self, durable: bool = True) -> Iterator[sqlite3.Connection]:
+    def _transaction(self, doing: str, durable: bool = True) -> Iterator[sqlite3.Connection]:
+        """One transaction (or a part of the ``atomic`` block around it); faults become ``StoreFaultError``."""
         self._require_writable()
-        self._connection.execute("BEGIN IMMEDIATE")
+        if self._atomic_depth:
+            yield self._connection  # committed (or rolled back) with the enclosing atomic block
+            return
         try:
+            self._connection.execute("BEGIN IMMEDIATE")
             yield self._connection
-        except BaseException:
-            self._connection.execute("ROLLBACK")
-            raise
-        self._connection.execute("COMMIT")
+            self._connection.execute("COMMIT")
+        except BaseException as error:
+            # SQLite rolls back by itself after some faults (a full disk, an I/O error); a second ROLLBACK
+            # would raise "no transaction is active" in place of the real error.
+            if self._connection.in_transaction:
+                try:
+                    self._connection.execute("ROLLBACK")
+                except sqlite3.Error as rollback_error:
+                    error.add_note(f"the rollback after it failed too: {rollback_error}")
+            self._raise(error, doing)
         self._after_commit(durable)
+
+    @contextlib.contextmanager
+    def atomic(self, doing: str) -> Iterator[None]:
+        """Several writes as one transaction: all of them are stored or none (also when the program is killed).
+
+        ``doing`` says what the block does, for the message of a fault. Blocks nest:
+        an inner one is part of the outermost.
+        """
+        with self._transaction(doing):
+            running = set(self._running)
+            self._atomic_depth += 1
+            try:
+                yield
+            except BaseException:
+                self._running = running  # the sessions this block started or ended are rolled back
+                raise
+            finally:
+                self._atomic_depth -= 1
 
     def now(self, wall_time: float | None = None) -> float:
         """Unix time: ``wall_time`` when given, else a reading of the store's clock (a fake one in tests)."""
@@ -556,7 +800,7 @@ class StudyStore:
                 f"participant {record.participant_id!r}: expected a schedule with (index, order id, practice seed) "
                 f"{fixed}, got {(schedule.participant_index, schedule.order_id, schedule.practice_seed)}"
             )
-        with self._transaction() as connection:
+        with self._transaction(f"storing participant {record.participant_id!r}") as connection:
             try:
                 connection.execute(_INSERT_PARTICIPANT, _record_row(record, _PARTICIPANT_COLUMNS))
                 if schedule is not None:
@@ -575,7 +819,7 @@ class StudyStore:
         """Commit a participant's new status ('withdrawn', 'finished'), with ``event`` in the same transaction."""
         self._require_writable()
         pid = self.participant(participant_id).participant_id
-        with self._transaction():
+        with self._transaction(f"storing the status {status!r} of participant {pid!r}"):
             self._update_participant_status(pid, status)
             if event is not None:
                 self._insert_event(event)
@@ -641,7 +885,9 @@ class StudyStore:
         interrupted = tuple(int(s) for s in interrupted_sessions)
         for session_id in interrupted:
             self._require_running(session_id)
-        with self._transaction() as connection:
+        with self._transaction(
+            f"beginning attempt {attempt.attempt} at phase {attempt.phase_id!r} of participant {attempt.participant_id!r}"
+        ) as connection:
             try:
                 connection.execute(
                     "INSERT INTO phases (participant_id, phase_id, attempt, kind, status, started_wall) "
@@ -670,7 +916,9 @@ class StudyStore:
     ) -> None:
         """Commit that a begun phase attempt is completed; with ``participant_status`` set in the same transaction."""
         self._require_writable()
-        with self._transaction() as connection:
+        with self._transaction(
+            f"completing attempt {attempt} at phase {phase_id!r} of participant {participant_id!r}"
+        ) as connection:
             cursor = connection.execute(
                 "UPDATE phases SET status = 'completed', ended_wall = ? WHERE participant_id = ? AND phase_id = ? "
                 "AND attempt = ? AND status = 'started'",
@@ -706,7 +954,7 @@ class StudyStore:
             raise errors.RecordError(
                 f"SessionRecord.status: expected 'running' for a new session, got {record.status!r}"
             )
-        with self._transaction() as connection:
+        with self._transaction(f"starting a session of participant {participant.participant_id!r}") as connection:
             cursor = connection.execute(
                 "INSERT INTO sessions (participant_id, kind, task, condition, seed, position, order_id, phase_id, "
                 "attempt, settings, status, started_wall) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 'running', ?)",
@@ -734,7 +982,7 @@ class StudyStore:
         if status not in ("completed", "interrupted"):
             raise errors.RecordError(f"end_session: expected status 'completed' or 'interrupted', got {status!r}")
         self._require_running(session_id)
-        with self._transaction() as connection:
+        with self._transaction(f"ending session {session_id}") as connection:
             connection.execute(
                 "UPDATE sessions SET status = ?, ended_wall = ? WHERE session_id = ?",
                 (status, self.now(wall_time), session_id),
@@ -807,6 +1055,8 @@ class StudyStore:
             raise errors.RecordError(
                 f"step {step.step_index} of session {step.session_id} cannot be stored: {error}"
             ) from error
+        except (sqlite3.Error, OSError) as error:
+            self._raise(error, f"storing step {step.step_index} of session {step.session_id}")
         self._after_commit(durable=False)
 
     def append_steps(self, steps: Iterable[StepRecord]) -> None:
@@ -814,7 +1064,7 @@ class StudyStore:
         steps = tuple(steps)
         for session_id in {s.session_id for s in steps}:
             self._require_running(session_id)
-        with self._transaction(durable=False) as connection:
+        with self._transaction(f"storing {len(steps)} steps", durable=False) as connection:
             try:
                 connection.executemany(_INSERT_STEP, [self._step_row(s) for s in steps])
             except sqlite3.IntegrityError as error:
@@ -831,6 +1081,8 @@ class StudyStore:
             raise errors.RecordError(
                 f"episode {episode.episode_index} of session {episode.session_id} cannot be stored: {error}"
             ) from error
+        except (sqlite3.Error, OSError) as error:
+            self._raise(error, f"storing episode {episode.episode_index} of session {episode.session_id}")
         self._after_commit(durable=True)  # an episode end often precedes a pause (training, a break)
 
     def steps(self, session_id: int) -> tuple[StepRecord, ...]:
@@ -928,15 +1180,22 @@ class StudyStore:
             )
         instrument = answers.instrument
         pid = self.participant(participant_id).participant_id
-        now = self.now(wall_time)
-        times = {item: float((item_times or {}).get(item, now)) for item in answers}
-        with self._transaction() as connection:
+        now = self._clock() if wall_time is None else _unix_time("append_form: wall_time", wall_time)
+        times = _item_times(instrument.key, tuple(answers), item_times or {}, now)
+        with self._transaction(f"storing the {instrument.key} form of participant {pid!r}") as connection:
             self._store_instrument(instrument)
-            cursor = connection.execute(
-                "INSERT INTO forms (participant_id, session_id, phase_id, attempt, condition, instrument, version, "
-                "wall_time) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
-                (pid, session_id, phase_id, attempt, condition, instrument.id, instrument.version, now),
-            )
+            if phase_id is not None:
+                self._require_no_form(pid, phase_id, attempt, instrument.key)
+            try:
+                cursor = connection.execute(
+                    "INSERT INTO forms (participant_id, session_id, phase_id, attempt, condition, instrument, "
+                    "version, wall_time) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                    (pid, session_id, phase_id, attempt, condition, instrument.id, instrument.version, now),
+                )
+            except sqlite3.IntegrityError as error:
+                raise errors.RecordError(
+                    f"the {instrument.key} form of participant {pid!r} cannot be stored: {error}"
+                ) from error
             form_id = int(cursor.lastrowid)
             connection.executemany(
                 "INSERT INTO answers (form_id, item, value, wall_time) VALUES (?, ?, ?, ?)",
@@ -958,6 +1217,17 @@ class StudyStore:
             )
             for item, value in answers.items()
         )
+
+    def _require_no_form(self, participant_id: str, phase_id: str, attempt: int, key: str) -> None:
+        row = self._connection.execute(
+            "SELECT form_id FROM forms WHERE participant_id = ? AND phase_id = ? AND attempt = ?",
+            (participant_id, phase_id, attempt),
+        ).fetchone()
+        if row is not None:
+            raise errors.StoreStateError(
+                f"participant {participant_id!r} has a form for attempt {attempt} at phase {phase_id!r} already "
+                f"(form {row[0]}); a phase attempt stores one form, so this {key} form is not stored"
+            )
 
     def answers(self, participant_id: str | None = None) -> tuple[AnswerRecord, ...]:
         """Every stored answer (of one participant when given), by form then form order of items."""
@@ -997,7 +1267,7 @@ class StudyStore:
     def log_event(self, event: EventRecord) -> int:
         """Commit an event now (consent, pause, resume, window close...); returns its id."""
         self._require_writable()
-        with self._transaction():
+        with self._transaction(f"storing the event {event.kind!r}"):
             try:
                 return self._insert_event(event)
             except sqlite3.IntegrityError as error:

@@ -145,12 +145,14 @@ class PracticeSession(PacedSession):
         """Close the practice session as interrupted."""
         if self.over:
             return
-        if self.state is PracticeState.RUNNING:
-            self.recorder.end_episode(None)
-        self.recorder.event("session_interrupted", {"reason": reason, **self.summary()}, now=self.time)
-        self.recorder.finish(SessionStatus.INTERRUPTED)
-        self.game.close()
-        self.state = PracticeState.INTERRUPTED
+        try:
+            if self.state is PracticeState.RUNNING:
+                self.recorder.end_episode(None)
+            self.recorder.event("session_interrupted", {"reason": reason, **self.summary()}, now=self.time)
+            self.recorder.finish(SessionStatus.INTERRUPTED)
+        finally:  # the game stops even when the store can take no more records
+            self.game.close()
+            self.state = PracticeState.INTERRUPTED
 
     def summary(self) -> dict[str, Any]:
         """Decisions and returns of the practice."""

@@ -182,16 +182,18 @@ class LiveSession(PacedSession):
         if self.state is SessionState.EVALUATING:
             self._finish()
             return
-        self._discard_pending("interrupted")
-        if self.state in (SessionState.RUNNING, SessionState.FINISHING):
-            self.loop.close_episode(keep_return=False)
-        self.recorder.event(
-            "session_interrupted", {"reason": reason, "state": str(self.state), **self.summary()}, now=self.time
-        )
-        self.recorder.finish(SessionStatus.INTERRUPTED)
-        self.agent.close()
-        self.game.close()
-        self.state = SessionState.INTERRUPTED
+        try:
+            self._discard_pending("interrupted")
+            if self.state in (SessionState.RUNNING, SessionState.FINISHING):
+                self.loop.close_episode(keep_return=False)
+            self.recorder.event(
+                "session_interrupted", {"reason": reason, "state": str(self.state), **self.summary()}, now=self.time
+            )
+            self.recorder.finish(SessionStatus.INTERRUPTED)
+        finally:  # the agent's training and the game stop even when the store can take no more records
+            self.agent.close()
+            self.game.close()
+            self.state = SessionState.INTERRUPTED
 
     # ------------------------------------------------------------------ presses (from the scene)
     def press_action(self, action: int) -> None:

@@ -2,12 +2,20 @@
 
 The suite imports test modules with ``--import-mode=importlib``, so shared helpers
 are handed out as fixtures rather than imported.
+
+Faults are made with real files: a small tmpfs for a full disk and a read-only
+folder (``mount`` needs root; skipped otherwise), ``chmod`` for a read-only file
+as a user or ``chattr +i`` as root (root writes through permission bits).
 """
 
 import itertools
+import os
+import shutil
+import subprocess
 
 import pytest
 
+import data.store
 from data import StepRecord, StudyLedger, StudyStore
 from study_protocol import PhaseKind, default_config
 
@@ -94,3 +102,75 @@ def walk_plan():
 @pytest.fixture
 def forms():
     return dict(FORMS)
+
+
+def _run(*command):
+    return shutil.which(command[0]) is not None and subprocess.run(command, capture_output=True).returncode == 0
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """``mount(size_kb)``: a folder on a real file system of that size (tmpfs; skipped without root), unmounted after."""
+    mounted = []
+
+    def mount(size_kb):
+        folder = tmp_path / f"disk-{len(mounted)}"
+        folder.mkdir()
+        if os.geteuid() != 0 or not _run("mount", "-t", "tmpfs", "-o", f"size={size_kb}k", "tmpfs", str(folder)):
+            pytest.skip("mounting a small tmpfs needs root and the mount tool")
+        mounted.append(folder)
+        return folder
+
+    yield mount
+    for folder in mounted:
+        if not _run("umount", str(folder)):
+            _run("umount", "-l", str(folder))
+
+
+@pytest.fixture
+def read_only_file(monkeypatch):
+    """``make(path)``: the file becomes read-only for real (chmod as a user, chattr +i as root); how, as a word.
+
+    Where neither works (root without chattr), SQLite is made to open the store read-only (its ``mode=ro``).
+    """
+    undo = []
+
+    def make(path):
+        if os.geteuid() != 0:
+            path.chmod(0o444)
+            undo.append(lambda: path.chmod(0o644))
+            return "chmod"
+        if _run("chattr", "+i", str(path)):
+            undo.append(lambda: _run("chattr", "-i", str(path)))
+            return "chattr"
+        real_connect = data.store._connect
+        monkeypatch.setattr(data.store, "_connect", lambda p, mode, **kw: real_connect(p, "ro", **kw))
+        return "mode=ro"
+
+    yield make
+    for step_back in reversed(undo):
+        step_back()
+
+
+class Immutable:
+    """Files made immutable (chattr +i; root only): every write is refused, also through open descriptors."""
+
+    def __init__(self) -> None:
+        self.paths = []
+
+    def __call__(self, path):
+        if os.geteuid() != 0 or not _run("chattr", "+i", str(path)):
+            pytest.skip("chattr +i needs root and a file system with the immutable flag")
+        self.paths.append(path)
+
+    def undo(self):
+        while self.paths:
+            _run("chattr", "-i", str(self.paths.pop()))
+
+
+@pytest.fixture
+def immutable():
+    """``immutable(path)`` makes a file refuse writes; ``immutable.undo()`` (and the end of the test) lifts it."""
+    files = Immutable()
+    yield files
+    files.undo()

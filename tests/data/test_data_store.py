@@ -23,6 +23,7 @@ from data import (
     UnknownRecordError,
     decode_observation,
     encode_observation,
+    identity_lock_path_for,
     lock_path_for,
 )
 from study_protocol import DuplicateParticipantError, ParticipantIdError, config_hash, default_config
@@ -261,7 +262,10 @@ def test_paths_with_uri_characters_work(tmp_path):
         StudyLedger(store).add_participant("P001")
     with StudyStore.open(path) as store:
         assert store.participant("P001").order_id == 0
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["pilot #1? 100%.sqlite", "pilot #1? 100%.sqlite.lock"]
+    identity_lock = identity_lock_path_for(path).name  # the lock of the file's identity (hard links)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [identity_lock, "pilot #1? 100%.sqlite", "pilot #1? 100%.sqlite.lock"]
+    )
 
 
 def test_the_store_keeps_participants_and_phase_attempts_as_given(store, ledger):
