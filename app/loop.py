@@ -140,7 +140,10 @@ class AppLoop:
         try:
             reason = self._frames()
         except BaseException as error:
-            self.flow.shutdown(self.scene, f"error: {type(error).__name__}: {error}")
+            try:
+                self.flow.shutdown(self.scene, f"error: {type(error).__name__}: {error}")
+            except Exception as during:  # the first error is the one to report; this one goes with it
+                error.add_note(f"and while shutting down after it: {type(during).__name__}: {during}")
             raise
         self.flow.shutdown(self.scene, reason)
         signalled = self.stop.signal_number if reason.startswith("signal ") else None

@@ -141,7 +141,8 @@ def run_study(
     import torch
 
     from app.locations import open_study
-    from app.study import ParticipantRequest, StudyFlow, check_request
+    from app.study import ParticipantRequest, StudyFlow, check_request, resume_hint
+    from data import StoreFaultError
 
     torch.set_num_threads(1)
     request = request or ParticipantRequest()
@@ -150,6 +151,7 @@ def run_study(
         check_request(request, participants, path)
         _study_task(config)
 
+    flows = []
     stop = StopRequest()
     with stop.installed():
         opened = open_study(store_path, config_path, app_metadata=_app_metadata("study"), check=check)
@@ -157,18 +159,25 @@ def run_study(
         task = _study_task(config)
 
         def make_flow(ctx_parts):
-            return StudyFlow(
-                store,
-                task,
-                settings,
-                ctx_parts,
-                request,
-                wall_time=wall_time,
-                config=config,
-                stop_requested=stop.requested,
+            flows.append(
+                StudyFlow(
+                    store,
+                    task,
+                    settings,
+                    ctx_parts,
+                    request,
+                    wall_time=wall_time,
+                    config=config,
+                    stop_requested=stop.requested,
+                )
             )
+            return flows[-1]
 
-        return _run_and_close(settings, task, store, make_flow, observer, stop)
+        try:
+            return _run_and_close(settings, task, store, make_flow, observer, stop)
+        except StoreFaultError as fault:  # the store stopped taking records: say how the participant goes on
+            participant_id = flows[0].participant_id if flows else None
+            raise type(fault)(f"{fault}{resume_hint(store.path, participant_id)}") from fault
 
 
 def run_play(

@@ -201,25 +201,27 @@ class LiveSession(PacedSession):
         if evaluating and not leave_now:
             self._finish()
             return
-        if not evaluating:
-            self._discard_pending("interrupted")
-            if self.state in (SessionState.RUNNING, SessionState.FINISHING):
-                self.loop.close_episode(keep_return=False)
-        self.recorder.event(
-            "session_interrupted", {"reason": reason, "state": str(self.state), **self.summary()}, now=self.time
-        )
-        self.recorder.finish(SessionStatus.INTERRUPTED)
-        self.state = SessionState.INTERRUPTED
         try:
-            if evaluating:
-                assert self._evaluator is not None
-                self._evaluator.cancel()  # the evaluator owns the agent and closes it
-            else:
-                if leave_now:
-                    self.agent.cancel_update()
-                self.agent.close()
-        finally:
-            self.game.close()
+            if not evaluating:
+                self._discard_pending("interrupted")
+                if self.state in (SessionState.RUNNING, SessionState.FINISHING):
+                    self.loop.close_episode(keep_return=False)
+            self.recorder.event(
+                "session_interrupted", {"reason": reason, "state": str(self.state), **self.summary()}, now=self.time
+            )
+            self.recorder.finish(SessionStatus.INTERRUPTED)
+        finally:  # the agent's training and the game stop even when the store can take no more records
+            self.state = SessionState.INTERRUPTED
+            try:
+                if evaluating:
+                    assert self._evaluator is not None
+                    self._evaluator.cancel()  # the evaluator owns the agent and closes it
+                else:
+                    if leave_now:
+                        self.agent.cancel_update()
+                    self.agent.close()
+            finally:
+                self.game.close()
 
     # ------------------------------------------------------------------ presses (from the scene)
     def press_action(self, action: int) -> None:
