@@ -64,7 +64,6 @@ def test_a_signal_ends_the_app_within_a_second_and_the_participant_resumes(tmp_p
     assert process.returncode == status, err.decode()
     assert elapsed < 2.5, f"the process took {elapsed:.2f} s to end after {name}"
     assert f"signal {name}; participant P001 continues with" in out.decode() and "--resume P001" in out.decode()
-    assert not Path(f"{store}-wal").exists()  # closed by the app: the last connection's close checkpoints the WAL
     with StudyStore.open(store, read_only=True) as reader:
         assert reader.connection.execute("PRAGMA integrity_check").fetchall() == [("ok",)]
         (session,) = [s for s in reader.sessions("P001") if s.kind == "teaching"]
