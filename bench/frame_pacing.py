@@ -1,34 +1,44 @@
-"""Frame pacing of the live teaching screen, measured headless on the real application code.
+"""Frame pacing of the live teaching screen as a ratio to a bare paced loop, measured in one run.
 
-Runs ``icreate play`` (the study's teaching screen) under SDL's dummy driver in
-real time (wall clock, 60 frames per second) with the scripted participant
-giving feedback, and reports:
+The machine's scheduler alone misses deadlines (on a shared, loaded virtual
+machine a sleeping loop is woken late now and then), so the app's miss rate
+means little on its own. This script measures both in the same run, in
+alternating blocks of ``--seconds`` each (bare, app, bare, app, ...):
 
-* the frame-time distribution (interval between frame starts): median, p99 and
-  the share of frames over 1.5 times the frame budget (25 ms at 60 fps),
-  separately for frames while a background episode update (or the final
-  evaluation) runs and frames without;
-* the share of frames whose own work (events, update, drawing, flip) took more
-  than the budget: what the app costs, apart from the operating system's
-  scheduling;
-* a baseline: the same pacing loop doing nothing, which shows how late the
-  machine wakes a sleeping loop (on a shared, loaded machine this alone misses
-  frames);
-* the decision latency: compute time of one decision (agent step, environment
-  step, store append) and the delay from a key press to the decision that
-  executes it.
+* **bare**: the app's pacing (``app.clock.RealTimeClock``: the same frame
+  budget, sleeping to the next deadline) doing no work at all;
+* **app**: ``icreate play`` (the study's teaching screen) headless under SDL's
+  dummy driver in real time (wall clock, 60 frames per second) with the
+  scripted participant giving feedback, background episode updates and the
+  final evaluation included.
 
-CartPole's short episodes keep background training running most of the time;
-Skiing is the study's task. Run: ``python bench/frame_pacing.py`` (``--seconds``
-per task, default 40; ``--tasks cartpole,skiing``).
+A frame misses when the interval between two frame starts is over 1.5 times
+the budget (25 ms at 60 fps). Reported: both miss rates per block and pooled,
+the app's excess over the bare loop in percentage points (target: at most 0.5)
+for all frames and for frames while training runs, the frames' own work, the
+decision latency, and what the store's WAL fsync costs: every ``fsync`` the store
+makes (``data.store``: from a worker thread, steps every 0.5 s, other records at
+once) is timed, and the frames during which one ran are compared with the
+others (with the fsync in the frame loop, as before, such frames missed 4.6% of
+their deadlines against 0.6% for the others).
+
+Run: ``python bench/frame_pacing.py`` (``--seconds`` per block, default 30;
+``--rounds``, default 2; ``--tasks cartpole,skiing``; ``--dir`` for the stores,
+default a temporary folder; it should be on the disk a study would use, as
+fsync costs nothing on a RAM disk). CartPole's short episodes keep background
+training running most of the time; Skiing is the study's task.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import tempfile
+import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -37,27 +47,79 @@ os.environ["SDL_AUDIODRIVER"] = "dummy"
 
 import numpy as np  # noqa: E402
 
+import data.store  # noqa: E402
 from app.clock import RealTimeClock  # noqa: E402
 from app.loop import FrameInfo  # noqa: E402
 from app.play import PlayRequest  # noqa: E402
 from app.runner import run_play  # noqa: E402
 from app.settings import AppSettings, DisplaySettings, LiveSettings, RunSettings, ScriptSettings  # noqa: E402
 
+MISS_FACTOR = 1.5
+"""A frame misses when its interval is over this many frame budgets."""
+TARGET_EXCESS_PP = 0.5
+"""The app may miss at most this many percentage points more deadlines than the bare loop."""
+
 
 def frame_stats(intervals: np.ndarray, budget_s: float) -> dict[str, float]:
-    """Median, p99 (ms) and the share over 1.5x the budget of frame intervals (s)."""
+    """Count, median and p99 (ms), misses and miss rate of frame intervals (s)."""
     if intervals.size == 0:
-        return {"frames": 0, "median_ms": float("nan"), "p99_ms": float("nan"), "over_1.5x": float("nan")}
+        return {"frames": 0, "misses": 0, "median_ms": math.nan, "p99_ms": math.nan, "over_1.5x": math.nan}
+    misses = int(np.sum(intervals > MISS_FACTOR * budget_s))
     return {
         "frames": int(intervals.size),
+        "misses": misses,
         "median_ms": float(np.median(intervals) * 1e3),
         "p99_ms": float(np.percentile(intervals, 99) * 1e3),
-        "over_1.5x": float(np.mean(intervals > 1.5 * budget_s)),
+        "over_1.5x": misses / intervals.size,
     }
 
 
-def measure(task: str, seconds: float, fps: float, directory: Path) -> dict[str, object]:
-    """One real-time teaching session of ``task``; frame and decision statistics."""
+def rate_interval(misses: int, frames: int) -> tuple[float, float]:
+    """Wilson's 95% interval of a miss rate (frames are not independent, so read it as a rough guide)."""
+    if frames == 0:
+        return math.nan, math.nan
+    z, p = 1.96, misses / frames
+    centre = (p + z * z / (2 * frames)) / (1 + z * z / frames)
+    half = z * math.sqrt(p * (1 - p) / frames + z * z / (4 * frames * frames)) / (1 + z * z / frames)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+@contextmanager
+def timed_fsyncs() -> Iterator[list[tuple[float, float, bool]]]:
+    """Record ``(perf_counter at start, seconds, in the main thread)`` of every fsync the study store makes inside.
+
+    The store's worker thread makes them (``data.store``); one in the main thread
+    would be one the frame loop waited for (``flush`` and ``close`` only).
+    """
+    calls: list[tuple[float, float, bool]] = []
+    real = data.store._fsync
+
+    def fsync(fd: int) -> None:
+        start = time.perf_counter()
+        try:
+            real(fd)
+        finally:
+            calls.append((start, time.perf_counter() - start, threading.current_thread() is threading.main_thread()))
+
+    data.store._fsync = fsync
+    try:
+        yield calls
+    finally:
+        data.store._fsync = real
+
+
+def frames_with_fsync(starts: np.ndarray, syncs: list[tuple[float, float, bool]]) -> np.ndarray:
+    """Which frame intervals (one start to the next) overlap an fsync, in whichever thread it ran."""
+    marked = np.zeros(max(0, starts.size - 1), dtype=bool)
+    for begin, seconds, _ in syncs:
+        first = max(0, int(np.searchsorted(starts, begin, side="right")) - 1)
+        last = min(marked.size - 1, int(np.searchsorted(starts, begin + seconds, side="right")) - 1)
+        marked[first : last + 1] = True
+    return marked
+
+
+def measure(task: str, seconds: float, fps: float, directory: Path, block: int) -> dict[str, np.ndarray | int | str]:
+    """One real-time teaching session of ``task``: per-frame figures of its teaching screen, decisions, fsyncs."""
     frames: list[FrameInfo] = []
     settings = AppSettings(
         display=DisplaySettings(fps=fps),
@@ -66,86 +128,159 @@ def measure(task: str, seconds: float, fps: float, directory: Path) -> dict[str,
         script=ScriptSettings(seed=1, reading_s=0.5),
     )
     request = PlayRequest(
-        "EAQPR", seed=0, minutes=seconds / 60.0, participant_id="bench", store_path=directory / f"{task}.sqlite"
+        "EAQPR",
+        seed=block,
+        minutes=seconds / 60.0,
+        participant_id="bench",
+        store_path=directory / f"{task}-{block}.sqlite",
     )
-    run = run_play(settings, request, task, observer=frames.append)
+    with timed_fsyncs() as syncs:
+        run = run_play(settings, request, task, observer=frames.append)
     session = run.flow.session
     teaching = [f for f in frames if f.scene == "teaching"]
     starts = np.array([f.real_start for f in teaching])
-    intervals = np.diff(starts)
-    training = np.array([f.training_active for f in teaching[1:]], dtype=bool)
-    budget = 1.0 / fps
-    decisions = np.asarray(session.decision_seconds) * 1e3
-    delays = np.asarray(session.feedback_delays) * 1e3
-    work = np.array([f.work_s for f in teaching[1:]])
+    first, last = starts[0], starts[-1]
+    syncs = [s for s in syncs if first <= s[0] < last]
     return {
         "task": task,
-        "work_over_budget": float(np.mean(work > budget)),
-        "work_over_budget_training": float(np.mean(work[training] > budget)) if training.any() else float("nan"),
-        "work_median_ms": float(np.median(work) * 1e3),
-        "all": frame_stats(intervals, budget),
-        "training": frame_stats(intervals[training], budget),
-        "idle": frame_stats(intervals[~training], budget),
-        "decisions": int(decisions.size),
-        "decision_median_ms": float(np.median(decisions)),
-        "decision_p99_ms": float(np.percentile(decisions, 99)),
-        "press_to_decision_median_ms": float(np.median(delays)) if delays.size else float("nan"),
-        "press_to_decision_max_ms": float(np.max(delays)) if delays.size else float("nan"),
+        "intervals": np.diff(starts),
+        "training": np.array([f.training_active for f in teaching[:-1]], dtype=bool),
+        "work": np.array([f.work_s for f in teaching[:-1]]),
+        "fsync_frames": frames_with_fsync(starts, syncs),
+        "fsync_s": np.array([seconds for _, seconds, _ in syncs]),
+        "main_thread_fsyncs": sum(main for _, _, main in syncs),
+        "decisions_s": np.asarray(session.decision_seconds),
+        "delays_s": np.asarray(session.feedback_delays),
         "episodes": len(session.returns),
         "updates": len(session.summaries),
     }
 
 
-def baseline(seconds: float, fps: float) -> dict[str, float]:
-    """The pacing loop alone (no work): how precisely this machine wakes it."""
+def bare_loop(seconds: float, fps: float) -> np.ndarray:
+    """Frame intervals (s) of the app's pacing loop doing nothing: how precisely this machine wakes it."""
     clock = RealTimeClock(fps)
     starts = []
     for _ in range(int(seconds * fps)):
         clock.begin_frame()
         starts.append(time.perf_counter())
         clock.end_frame()
-    return frame_stats(np.diff(starts), 1.0 / fps)
+    return np.diff(starts)
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.2f}%"
+
+
+def _row(label: str, s: dict[str, float]) -> str:
+    return (
+        f"  {label:>22} {s['frames']:>7} {s['misses']:>7} {_pct(s['over_1.5x']):>9} "
+        f"{s['median_ms']:>10.2f} {s['p99_ms']:>8.2f}"
+    )
+
+
+def _ms(values: np.ndarray) -> str:
+    if values.size == 0:
+        return "none"
+    return (
+        f"{values.size} fsyncs, median {1e3 * np.median(values):.2f} ms, p99 {1e3 * np.percentile(values, 99):.2f} ms, "
+        f"max {1e3 * np.max(values):.2f} ms"
+    )
+
+
+def _pooled(blocks: list[dict], key: str) -> np.ndarray:
+    return np.concatenate([b[key] for b in blocks])
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=40.0, help="teaching seconds per task (default 40)")
+    parser.add_argument("--seconds", type=float, default=30.0, help="seconds per block, bare and app (default 30)")
+    parser.add_argument("--rounds", type=int, default=2, help="rounds of (bare, app) blocks per task (default 2)")
     parser.add_argument("--fps", type=float, default=60.0)
     parser.add_argument("--tasks", default="cartpole,skiing")
+    parser.add_argument("--dir", default=None, help="folder for the scratch stores (default: a temporary folder)")
     args = parser.parse_args()
-    base = baseline(min(args.seconds, 20.0), args.fps)
+    budget = 1.0 / args.fps
+    tasks = args.tasks.split(",")
+    load = os.getloadavg()
     print(
-        f"baseline (pacing loop alone): {base['frames']} frames, median {base['median_ms']:.2f} ms, "
-        f"p99 {base['p99_ms']:.2f} ms, over 1.5x budget {100 * base['over_1.5x']:.2f}%"
+        f"{os.cpu_count()} cores, load average {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f} at the start; "
+        f"{args.fps:g} fps (budget {1e3 * budget:.2f} ms, a miss is a frame over {1e3 * MISS_FACTOR * budget:.1f} ms); "
+        f"blocks of {args.seconds:g} s, bare and app alternating"
     )
-    with tempfile.TemporaryDirectory() as directory:
-        for task in args.tasks.split(","):
-            result = measure(task, args.seconds, args.fps, Path(directory))
-            print(
-                f"\n{task}: {result['episodes']} episodes, {result['updates']} episode updates, "
-                f"{result['decisions']} decisions"
-            )
-            print(f"  {'frames':>10} {'n':>6} {'median ms':>10} {'p99 ms':>8} {'> 1.5x budget':>14}")
-            for label in ("all", "training", "idle"):
-                s = result[label]
+    bare_blocks: list[np.ndarray] = []
+    app_blocks: list[dict] = []
+    with tempfile.TemporaryDirectory(dir=args.dir) as scratch:
+        for round_index in range(args.rounds):
+            for task in tasks:
+                bare = frame_stats(bare_loop(args.seconds, args.fps), budget)
+                app = measure(task, args.seconds, args.fps, Path(scratch), len(app_blocks))
+                bare_blocks.append(bare)
+                app_blocks.append(app)
+                a = frame_stats(app["intervals"], budget)
+                t = frame_stats(app["intervals"][app["training"]], budget)
                 print(
-                    f"  {label:>10} {s['frames']:>6} {s['median_ms']:>10.2f} {s['p99_ms']:>8.2f} "
-                    f"{100 * s['over_1.5x']:>13.2f}%"
+                    f"round {round_index + 1} {task:>9}: bare {_pct(bare['over_1.5x'])} of {bare['frames']}, "
+                    f"app {_pct(a['over_1.5x'])} of {a['frames']} (while training {_pct(t['over_1.5x'])} of "
+                    f"{t['frames']}): excess {100 * (a['over_1.5x'] - bare['over_1.5x']):+.2f} pp; "
+                    f"{app['episodes']} episodes, {app['updates']} updates"
                 )
+
+    bare_misses = sum(b["misses"] for b in bare_blocks)
+    bare_frames = sum(b["frames"] for b in bare_blocks)
+    bare_rate = bare_misses / bare_frames
+    print(f"\npooled over {args.rounds} round(s)")
+    print(f"  {'frames':>22} {'n':>7} {'misses':>7} {'> 1.5x':>9} {'median ms':>10} {'p99 ms':>8}")
+    print(
+        f"  {'bare loop':>22} {bare_frames:>7} {bare_misses:>7} {_pct(bare_rate):>9} "
+        f"{np.median([b['median_ms'] for b in bare_blocks]):>10.2f} {max(b['p99_ms'] for b in bare_blocks):>8.2f}"
+    )
+    excesses = []
+    for task in tasks:
+        mine = [a for a in app_blocks if a["task"] == task]
+        intervals, training = _pooled(mine, "intervals"), _pooled(mine, "training")
+        for label, chosen in (("all", slice(None)), ("training", training), ("idle", ~training)):
+            stats = frame_stats(intervals[chosen], budget)
+            print(_row(f"{task} app, {label}", stats))
+            if label != "idle":
+                excesses.append((task, label, 100 * (stats["over_1.5x"] - bare_rate)))
+    low, high = rate_interval(bare_misses, bare_frames)
+    print(f"  (bare loop: 95% interval {_pct(low)} - {_pct(high)}; frames are not independent, read it as a guide)")
+    print(f"\napp minus bare loop, percentage points of frames over 1.5x the budget (target <= {TARGET_EXCESS_PP} pp):")
+    for task, label, excess in excesses:
+        print(f"  {task:>9} {label:>8}: {excess:+.2f} pp ({'met' if excess <= TARGET_EXCESS_PP else 'NOT met'})")
+
+    print("\nframe work, decisions, and the store's WAL fsync in the frame loop")
+    for task in tasks:
+        mine = [a for a in app_blocks if a["task"] == task]
+        work, intervals = _pooled(mine, "work"), _pooled(mine, "intervals")
+        decisions, delays = 1e3 * _pooled(mine, "decisions_s"), 1e3 * _pooled(mine, "delays_s")
+        print(
+            f"  {task}: frame work median {1e3 * np.median(work):.2f} ms, over the budget in "
+            f"{_pct(float(np.mean(work > budget)))} of frames; decision compute median {np.median(decisions):.2f} ms, "
+            f"p99 {np.percentile(decisions, 99):.2f} ms; key press -> executing decision median "
+            f"{np.median(delays):.1f} ms, max {np.max(delays):.1f} ms"
+        )
+        in_loop = sum(a["main_thread_fsyncs"] for a in mine)
+        print(f"    fsyncs: {_ms(_pooled(mine, 'fsync_s'))}; {in_loop} of them in the frame loop's thread")
+        fsync_frames, training = _pooled(mine, "fsync_frames"), _pooled(mine, "training")
+        groups = (
+            ("during an fsync", fsync_frames),
+            ("  of them while training", fsync_frames & training),
+            ("without an fsync", ~fsync_frames),
+            ("  of them while training", ~fsync_frames & training),
+        )
+        for label, chosen in groups:
+            stats = frame_stats(intervals[chosen], budget)
+            low, high = rate_interval(stats["misses"], stats["frames"])
+            work_median = 1e3 * np.median(work[chosen]) if chosen.any() else math.nan
+            work_p99 = 1e3 * np.percentile(work[chosen], 99) if chosen.any() else math.nan
             print(
-                f"  frame work (events, update, draw, flip): median {result['work_median_ms']:.2f} ms; over the "
-                f"budget in {100 * result['work_over_budget']:.2f}% of frames "
-                f"({100 * result['work_over_budget_training']:.2f}% while training)"
+                f"    frames {label:>22}: {stats['misses']:>4}/{stats['frames']:<6} over 1.5x = "
+                f"{_pct(stats['over_1.5x']):>7} (95% {_pct(low)} - {_pct(high)}); own work median "
+                f"{work_median:.2f} ms, p99 {work_p99:.2f} ms"
             )
-            print(
-                f"  decision compute: median {result['decision_median_ms']:.2f} ms, "
-                f"p99 {result['decision_p99_ms']:.2f} ms"
-            )
-            print(
-                f"  key press -> executing decision: median {result['press_to_decision_median_ms']:.1f} ms, "
-                f"max {result['press_to_decision_max_ms']:.1f} ms (decision period "
-                f"{1000 / 10:.0f} ms at 10 Hz)"
-            )
+    load = os.getloadavg()
+    print(f"\nload average at the end {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}")
 
 
 if __name__ == "__main__":

@@ -3,8 +3,9 @@
 Three measurements:
 
 1. fast: append step records as fast as possible (commit per record, WAL with
-   synchronous=NORMAL, WAL fsync at most every 0.5 s); records per second and the
-   latency of one append (p50, p99, max) — what the frame loop pays.
+   synchronous=NORMAL, the WAL fsynced by the store's worker thread every 0.5 s);
+   records per second and the latency of one append (p50, p99, max) — what the
+   frame loop pays.
 2. paced: append at 60 records per second against absolute deadlines for
    ``--paced-seconds`` (default 600 = ten minutes; shorten it for a quick look),
    reporting the achieved rate and the worst lag behind schedule.
@@ -191,7 +192,7 @@ def main() -> None:
     )
     parser.add_argument("--skip-paced", action="store_true", help="skip the paced run")
     parser.add_argument(
-        "--sync-interval", default="0.5", help="seconds between WAL fsyncs for steps, or 'none' (default 0.5)"
+        "--sync-interval", default="0.5", help="seconds between the worker's WAL fsyncs, or 'none' (default 0.5)"
     )
     parser.add_argument("--dir", default=None, help="where to put the scratch stores (default: a temp dir)")
     args = parser.parse_args()
@@ -199,11 +200,8 @@ def main() -> None:
 
     with tempfile.TemporaryDirectory(dir=args.dir) as scratch:
         directory = Path(scratch)
-        sync_text = "never (no explicit fsync at all)" if sync is None else f"at most every {sync:g} s"
-        print(
-            f"durability: commit per record (WAL, synchronous=NORMAL), WAL fsync for steps {sync_text}, "
-            "at once for other records"
-        )
+        sync_text = "only at close" if sync is None else f"every {sync:g} s, at once for other records"
+        print(f"durability: commit per record (WAL, synchronous=NORMAL), WAL fsync by a worker thread: {sync_text}")
         fast = bench_fast(directory, args.steps, sync)
         print(
             f"fast:        {fast['steps']} steps in {fast['seconds']:.2f} s -> {fast['rate']:,.0f} records/s; "

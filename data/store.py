@@ -20,12 +20,18 @@ before it gets when first opened for writing).
 Durability. Every record is committed on its own as it is appended (WAL,
 ``synchronous=NORMAL``), so a crash of the program (even SIGKILL) loses nothing
 that an append returned from. To bound what an OS crash or power cut can lose,
-the store also fsyncs the WAL file from the writing call path whenever
-``sync_interval_s`` (0.5 s) has passed since the last fsync, and right after every
-record that is not a step (episodes, participants, phases, sessions, answers,
-events), so the steps before a pause or an episode end are synced too. Measured
-with ``bench/store_throughput.py``: at 60 steps/s the call-path fsync adds about
-3-4 ms to the 99th percentile append on this machine, so no background thread.
+a worker thread fsyncs the WAL file every ``sync_interval_s`` (0.5 s) when
+something was committed since its last fsync, and at once after every record
+that is not a step (episodes, participants, phases, sessions, answers, events),
+so the steps before a pause or an episode end are synced too: an OS crash loses
+at most the last 0.5 s of records (plus an fsync under way), ``flush`` and
+``close`` sync in the caller. The fsync used to run in the writing call path,
+i.e. in the app's frame loop: ``bench/frame_pacing.py`` found frames with an
+fsync missing their deadline 4.6% of the time against 0.6% for the others
+(CartPole, loaded 2-core VM; one fsync took 261 ms), because the main thread
+waited for the disk and then for the interpreter held by background training.
+A failed background fsync is the store's fault (see Faults), raised by its next
+call; ``sync_interval_s=None`` syncs only in ``flush`` and ``close``.
 
 Safety. ``create`` refuses an existing path (a study file is never
 overwritten); ``open`` requires the file to exist. A read-only store takes no
@@ -46,10 +52,13 @@ the holder's pid (the kernel drops them when the holder dies):
   same file in that folder (a hard link) meets the same lock.
 
 A second writer (another process, or a second store object) through any of
-these names gets ``StoreLockedError`` naming the holder's pid. A file with more
-than one name (``st_nlink`` > 1, e.g. a hard link in another folder) is not
-opened for writing at all: SQLite keeps a ``-wal`` next to each name, so writes
-through two names (even one after the other, after a crash) corrupt the study.
+these names gets ``StoreLockedError`` naming the holder's pid; so does a reader
+through a hard link in the same folder while a writer writes through another
+name (that name's ``-wal`` lacks the writer's records; the app's read-only start
+check meets this first). A file with more than one name (``st_nlink`` > 1, e.g.
+a hard link in another folder) is not opened for writing at all: SQLite keeps a
+``-wal`` next to each name, so writes through two names (even one after the
+other, after a crash) corrupt the study.
 The identity is locked through a lock file rather than by a ``flock`` on the
 database file itself: the store keeps no descriptor of its own on that file,
 since closing one would drop the POSIX locks SQLite holds on it in this process.
@@ -73,6 +82,7 @@ import json
 import math
 import os
 import sqlite3
+import threading
 import time
 import tomllib
 import urllib.parse
@@ -110,8 +120,7 @@ from study_protocol import (
 
 Clock = Callable[[], float]
 
-# Indirections so that tests can count fsyncs and move time without patching the os and time modules.
-_monotonic = time.monotonic
+# An indirection so that tests and benchmarks can count and time fsyncs without patching the os module.
 _fsync = os.fsync
 
 
@@ -254,6 +263,49 @@ def _holder_pid(fd: int) -> int | None:
         return None
 
 
+def _lock_held(lock: Path) -> tuple[bool, int | None]:
+    """Whether a writer holds ``lock`` now, and its pid (the lock is tested, never kept; a missing file is not held)."""
+    try:
+        fd = os.open(lock, os.O_RDONLY)
+    except OSError:
+        return False, None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return True, _holder_pid(fd)
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        return False, None
+    finally:
+        os.close(fd)
+
+
+def _refuse_reading_through_another_name(path: Path) -> None:
+    """Refuse to read a file with several names while a writer writes it through another one (a hard link beside it).
+
+    SQLite keeps a ``-wal`` next to each name, so this name would show the file
+    without the writer's newest records (or none at all). Only files with more
+    than one name are tested: the test's momentary lock can only meet a writer
+    that refuses such a file anyway.
+    """
+    try:
+        if os.stat(path).st_nlink < 2:
+            return
+        identity = identity_lock_path_for(path)
+    except OSError:
+        return  # SQLite says what is wrong with the file
+    held, pid = _lock_held(identity)
+    if not held or _lock_held(lock_path_for(path))[0]:  # no writer, or one writing through this very name
+        return
+    who = f"process {pid}" if pid is not None else "another process"
+    raise errors.StoreLockedError(
+        f"{path} is open for writing by {who} through another name of the same file (a hard link; lock file "
+        f"{identity}): this name's write-ahead log lacks its newest records, so it is not opened. Close that "
+        "program first, or read the store through the name it uses",
+        pid,
+    )
+
+
 def _check_directory(path: Path) -> None:
     parent = path.parent
     if not parent.is_dir():
@@ -314,6 +366,11 @@ def _connect_reader(path: Path) -> sqlite3.Connection:
         cause = fault.__cause__
         if fault_kind(cause) != "cannot open" or os.access(path.parent, os.W_OK):
             raise
+    except BaseException:
+        # Closed now, not by the garbage collector (a connection and its statement cache form a cycle): an open
+        # reader keeps the writer's -wal from being checkpointed and removed when the writer closes.
+        connection.close()
+        raise
     # SQLite cannot create the -shm file a reader of a WAL store needs in a read-only folder. Reading the file
     # as immutable is exact when no -wal file holds records beyond the main file (a store closed cleanly).
     wal = Path(f"{path}-wal")
@@ -403,6 +460,85 @@ def _item_times(form: str, items: tuple[str, ...], given: Mapping[str, Any], def
     return {item: _unix_time(f"item_times[{item!r}]", given[item]) if item in given else default for item in items}
 
 
+class _WalSyncer:
+    """Fsyncs a writing store's ``-wal`` file: from a worker thread every ``interval_s`` and when asked, or now.
+
+    The writer counts its commits (``committed``); the worker wakes every
+    ``interval_s`` and fsyncs if something was committed since its last fsync, at
+    once for a commit marked ``at_once``. So the frame loop never waits for the
+    disk (one fsync took 261 ms on a loaded machine, and while the main thread
+    waits in it the training thread takes the interpreter). A failed fsync stops
+    the worker and is kept in ``error`` for the store to raise at its next call.
+    Without ``interval_s`` there is no worker: only ``sync`` (flush, close) syncs.
+    """
+
+    def __init__(self, wal_path: str, interval_s: float | None) -> None:
+        self._wal_path = wal_path
+        self._interval_s = interval_s
+        self._fd: int | None = None
+        self._lock = threading.Lock()  # one fsync at a time, and the descriptor with it
+        self._wake = threading.Event()
+        self._stopping = False
+        self._committed = 0
+        self._synced = 0
+        self.error: OSError | None = None
+        """The error of a failed fsync in the worker (the worker has stopped)."""
+        self._worker: threading.Thread | None = None
+        if interval_s is not None:
+            self._worker = threading.Thread(target=self._run, name="icreate-store-fsync", daemon=True)
+            self._worker.start()
+
+    @property
+    def pending(self) -> bool:
+        """Something was committed since the last fsync."""
+        return self._synced < self._committed
+
+    def committed(self, *, at_once: bool) -> None:
+        """The writer committed a transaction; ``at_once`` asks the worker to sync it now rather than within the interval."""
+        self._committed += 1
+        if at_once and self._worker is not None:
+            self._wake.set()
+
+    def sync(self) -> None:
+        """Fsync the ``-wal`` now, in the caller (raises the ``OSError``)."""
+        with self._lock:
+            covered = self._committed
+            try:
+                if self._fd is None or os.fstat(self._fd).st_ino != os.stat(self._wal_path).st_ino:
+                    if self._fd is not None:
+                        os.close(self._fd)
+                        self._fd = None
+                    self._fd = os.open(self._wal_path, os.O_RDONLY)
+                _fsync(self._fd)
+            except FileNotFoundError:
+                pass  # nothing written since the last checkpoint removed it
+            self._synced = max(self._synced, covered)
+
+    def _run(self) -> None:
+        while True:
+            self._wake.wait(self._interval_s)
+            self._wake.clear()
+            if self._stopping:
+                return
+            if self.pending:
+                try:
+                    self.sync()
+                except OSError as error:
+                    self.error = error
+                    return
+
+    def close(self) -> None:
+        """Stop the worker (after the fsync under way) and close the descriptor; nothing more is synced."""
+        self._stopping = True
+        self._wake.set()
+        if self._worker is not None and self._worker is not threading.current_thread():
+            self._worker.join()
+        with self._lock:
+            if self._fd is not None:
+                os.close(self._fd)
+                self._fd = None
+
+
 class StudyStore:
     """One study's records. Create it with ``StudyStore.create``, reopen it with ``StudyStore.open``.
 
@@ -423,10 +559,7 @@ class StudyStore:
         self.path = path
         self._lock = lock
         self._clock = clock
-        self._sync_interval_s = sync_interval_s
-        self._last_sync = _monotonic()
-        self._unsynced = False
-        self._wal_fd: int | None = None
+        self._syncer: _WalSyncer | None = None
         self._closed = False
         self._fault: errors.StoreFaultError | None = None
         self._atomic_depth = 0
@@ -436,6 +569,8 @@ class StudyStore:
         self.allocation: AllocationTable | None = _stored_allocation(connection) if self.config else None
         """The condition orders recorded at creation (participant index mod the number of orders)."""
         self._running = {r[0] for r in connection.execute("SELECT session_id FROM sessions WHERE status = 'running'")}
+        if lock is not None:  # last: a store that failed to come up leaves no worker behind
+            self._syncer = _WalSyncer(f"{path}-wal", sync_interval_s)
 
     # ------------------------------------------------------------------ life cycle
 
@@ -546,6 +681,7 @@ class StudyStore:
         if not path.is_file():
             raise errors.StoreNotFoundError(f"no study store at {path} (create one with StudyStore.create)")
         if read_only:
+            _refuse_reading_through_another_name(path)
             connection = _connect_reader(path)
             try:
                 return cls(connection, path, lock=None, clock=clock, sync_interval_s=None)
@@ -648,7 +784,7 @@ class StudyStore:
         if self._closed:
             return
         try:
-            if not self.read_only and self._fault is None:
+            if not self.read_only and self.fault is None:
                 self.flush()
         finally:
             self._abandon()
@@ -656,11 +792,10 @@ class StudyStore:
                 self._lock.release()
 
     def _abandon(self) -> None:
-        """Close the WAL descriptor and the connection without syncing; the lock is the caller's."""
+        """Stop the syncing, close the connection without syncing; the lock is the caller's."""
         self._closed = True
-        if self._wal_fd is not None:
-            os.close(self._wal_fd)
-            self._wal_fd = None
+        if self._syncer is not None:
+            self._syncer.close()
         self._connection.close()
 
     def __enter__(self) -> StudyStore:
@@ -670,15 +805,30 @@ class StudyStore:
         self.close()
 
     def flush(self) -> None:
-        """Make every committed record durable against an OS crash now (fsync the WAL)."""
+        """Make every committed record durable against an OS crash now (fsync the WAL in the caller)."""
         self._require_writable()
-        if self._unsynced:
+        if self._syncer.pending:
             self._sync_wal()
 
     @property
+    def unsynced(self) -> bool:
+        """Some committed records are not yet fsynced (the worker syncs them within ``sync_interval_s``)."""
+        return self._syncer is not None and self._syncer.pending
+
+    @property
     def fault(self) -> errors.StoreFaultError | None:
-        """The file-system fault that stopped this store's writing (None while it writes)."""
+        """The file-system fault that stopped this store's writing, a failed background fsync included (None while it writes)."""
+        self._take_sync_error()
         return self._fault
+
+    def _take_sync_error(self) -> bool:
+        """Make a failed background fsync the store's fault; True if that happened now."""
+        error = self._syncer.error if self._syncer is not None else None
+        if error is None or self._fault is not None:
+            return False
+        self._fault = store_fault(error, self.path, "syncing the records to the disk")
+        self._fault.__cause__ = error
+        return True
 
     # ------------------------------------------------------------------ writing helpers
 
@@ -690,6 +840,8 @@ class StudyStore:
         self._require_open()
         if self.read_only:
             raise errors.StoreStateError(f"the store {self.path} is open read-only")
+        if self._take_sync_error():
+            raise self._fault
         if self._fault is not None:
             # A record missing in the middle of a session is worse than a stop: nothing more is written.
             raise type(self._fault)(f"nothing more is written to {self.path} after a fault: {self._fault}")
@@ -702,26 +854,14 @@ class StudyStore:
         raise self._fault from error
 
     def _sync_wal(self) -> None:
-        wal = f"{self.path}-wal"
+        """Fsync the WAL in the caller; a failure is the store's fault."""
         try:
-            if self._wal_fd is None or os.fstat(self._wal_fd).st_ino != os.stat(wal).st_ino:
-                if self._wal_fd is not None:
-                    os.close(self._wal_fd)
-                self._wal_fd = os.open(wal, os.O_RDONLY)
-            _fsync(self._wal_fd)
-        except FileNotFoundError:
-            self._wal_fd = None  # nothing written since the last checkpoint removed it
+            self._syncer.sync()
         except OSError as error:
             self._raise(error, "syncing the records to the disk")
-        self._unsynced = False
-        self._last_sync = _monotonic()
 
     def _after_commit(self, durable: bool) -> None:
-        self._unsynced = True
-        if self._sync_interval_s is None:
-            return
-        if durable or _monotonic() - self._last_sync >= self._sync_interval_s:
-            self._sync_wal()
+        self._syncer.committed(at_once=durable)
 
     @contextlib.contextmanager
     def _transaction(self, doing: str, durable: bool = True) -> Iterator[sqlite3.Connection]:

@@ -7,11 +7,16 @@ nobody can create files), a missing parent directory, and ``os.access``
 answering no.
 """
 
+import contextlib
+import errno
+import gc
 import os
 import signal
+import sqlite3
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 
 import pytest
@@ -20,8 +25,10 @@ import data.store
 from data import (
     EpisodeRecord,
     EventRecord,
+    NotAStoreError,
     SessionRecord,
     StoreExistsError,
+    StoreIOError,
     StoreLocationError,
     StoreLockedError,
     StudyLedger,
@@ -187,31 +194,105 @@ def test_bad_inputs_leave_existing_data_intact(store, ledger, store_path, walk_p
     assert store.connection.execute("PRAGMA integrity_check").fetchone() == ("ok",)
 
 
-def test_steps_are_synced_at_most_every_half_second_other_records_at_once(store_path, monkeypatch, make_step):
-    now = [100.0]
-    syncs = []
-    monkeypatch.setattr(data.store, "_monotonic", lambda: now[0])
-    monkeypatch.setattr(data.store, "_fsync", lambda fd: syncs.append(now[0]))
-    store = StudyStore.create(store_path)
+def wait_for(condition, seconds=3.0):
+    deadline = time.monotonic() + seconds
+    while not condition():
+        assert time.monotonic() < deadline, "not within the time"
+        time.sleep(0.005)
+
+
+@pytest.fixture
+def fsyncs(monkeypatch):
+    """Every fsync of the store's WAL: (thread name, monotonic time)."""
+    calls = []
+    real = data.store._fsync
+
+    def fsync(fd):
+        calls.append((threading.current_thread().name, time.monotonic()))
+        real(fd)
+
+    monkeypatch.setattr(data.store, "_fsync", fsync)
+    return calls
+
+
+def test_a_worker_syncs_steps_within_the_interval_other_records_at_once_never_the_caller(store_path, make_step, fsyncs):
+    store = StudyStore.create(store_path, sync_interval_s=1.5)
+    assert [who for who, _ in fsyncs] == ["MainThread"]  # the new file, before create returns
     StudyLedger(store).add_simulated_participant("sim")
     session_id = store.start_session(SessionRecord("sim", "simulated", "skiing", 0.0, condition="EAQ"))
-    assert len(syncs) == 3  # creation, participant, session: each synced at once
-    for index in range(30):  # 30 steps within 0.3 s
+    wait_for(lambda: not store.unsynced, 1.0)  # at once, by the worker (well within its 1.5 s)
+    synced_at = fsyncs[-1][1]
+    for index in range(10):
         store.append_step(make_step(session_id, index))
-        now[0] += 0.01
-    assert len(syncs) == 3
-    now[0] += 0.3
-    store.append_step(make_step(session_id, 30))  # 0.6 s since the last sync
-    assert syncs[-1] == pytest.approx(100.6) and len(syncs) == 4
-    store.append_step(make_step(session_id, 31))
-    assert len(syncs) == 4
-    store.log_event(EventRecord("pause", 1.0))
-    assert len(syncs) == 5
-    store.flush()  # nothing new since the event
-    assert len(syncs) == 5
-    store.append_step(make_step(session_id, 32))
-    store.append_episode(EpisodeRecord(session_id, 0, -3.0, 33))  # an episode end syncs at once
-    assert len(syncs) == 6
-    store.append_step(make_step(session_id, 33))
-    store.close()  # closing syncs what is pending
-    assert len(syncs) == 7
+    assert store.unsynced and fsyncs[-1][1] == synced_at  # steps wait for the interval
+    wait_for(lambda: not store.unsynced, 3.0)
+    assert fsyncs[-1][1] - synced_at >= 1.4  # one interval after the worker's last fsync
+    store.append_step(make_step(session_id, 10))
+    store.log_event(EventRecord("pause", 1.0))  # an event: synced at once, with the step before it
+    wait_for(lambda: not store.unsynced, 1.0)
+    store.append_step(make_step(session_id, 11))
+    before = len(fsyncs)
+    store.close()  # closing syncs what is pending, in the caller, and stops the worker
+    assert fsyncs[before:] and fsyncs[-1][0] == "MainThread"
+    assert {who for who, _ in fsyncs[1:before]} == {"icreate-store-fsync"}
+    assert not any(t.name == "icreate-store-fsync" for t in threading.enumerate())
+
+
+def test_a_failed_background_fsync_stops_the_writing_in_one_line_and_what_was_stored_stays(
+    store_path, make_step, monkeypatch
+):
+    store = StudyStore.create(store_path, sync_interval_s=0.2)
+    StudyLedger(store).add_simulated_participant("sim")
+    session_id = store.start_session(SessionRecord("sim", "simulated", "skiing", 0.0, condition="EAQ"))
+
+    def failing(fd):
+        raise OSError(errno.EIO, "Input/output error")
+
+    monkeypatch.setattr(data.store, "_fsync", failing)
+    store.append_step(make_step(session_id, 0))
+    wait_for(lambda: store.fault is not None)
+    assert isinstance(store.fault, StoreIOError) and "while syncing the records to the disk" in str(store.fault)
+    with pytest.raises(StoreIOError, match="after a fault"):
+        store.append_step(make_step(session_id, 1))
+    store.close()  # without the final sync
+    with StudyStore.open(store_path, read_only=True) as reader:
+        assert [s.step_index for s in reader.steps(session_id)] == [0]
+
+
+def test_the_caller_never_waits_for_a_slow_disk(store_path, make_step, monkeypatch):
+    real = data.store._fsync
+
+    def slow(fd):  # a busy disk: one fsync took 261 ms on a loaded machine
+        time.sleep(0.3)
+        real(fd)
+
+    store = StudyStore.create(store_path, sync_interval_s=0.05)
+    StudyLedger(store).add_simulated_participant("sim")
+    session_id = store.start_session(SessionRecord("sim", "simulated", "skiing", 0.0, condition="EAQ"))
+    monkeypatch.setattr(data.store, "_fsync", slow)
+    longest = 0.0
+    for index in range(40):
+        start = time.perf_counter()
+        store.append_step(make_step(session_id, index))
+        if index % 10 == 9:
+            store.append_episode(EpisodeRecord(session_id, index // 10, -1.0, 10))
+        longest = max(longest, time.perf_counter() - start)
+        time.sleep(0.01)
+    assert longest < 0.2, f"an append waited {longest:.3f} s"
+    store.close()
+
+
+def test_a_file_refused_as_not_a_store_is_closed_at_once(tmp_path):
+    """Not left to the garbage collector: an open reader would keep a writer's -wal from being removed at its close."""
+    path = tmp_path / "other.sqlite"
+    with contextlib.closing(sqlite3.connect(path)) as other:
+        other.execute("CREATE TABLE x (a)")
+    descriptors = len(os.listdir("/proc/self/fd"))
+    gc.disable()
+    try:
+        for _ in range(3):
+            with pytest.raises(NotAStoreError):
+                StudyStore.open(path, read_only=True)
+        assert len(os.listdir("/proc/self/fd")) == descriptors
+    finally:
+        gc.enable()

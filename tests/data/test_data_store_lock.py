@@ -66,6 +66,19 @@ def test_a_second_writer_through_another_name_is_refused_and_the_first_keeps_wri
         assert [p.participant_id for p in reader.participants()] == ["P001"]
 
 
+def test_a_reader_through_a_hard_link_of_a_store_being_written_is_refused_naming_the_writer(store, ledger, store_path):
+    ledger.add_participant("P001")  # in the writer's -wal: the hard link's own -wal would not show it
+    alias = other_name(store_path, "hard link")
+    with pytest.raises(StoreLockedError, match=f"open for writing by process {os.getpid()} through another name"):
+        StudyStore.open(alias, read_only=True)
+    assert not any(alias.with_name(f"{alias.name}{suffix}").exists() for suffix in ("-wal", "-shm"))
+    with StudyStore.open(store_path, read_only=True) as reader:  # through the name being written: welcome
+        assert [p.participant_id for p in reader.participants()] == ["P001"]
+    store.close()
+    with StudyStore.open(alias, read_only=True) as reader:  # once the writer has closed (and checkpointed)
+        assert [p.participant_id for p in reader.participants()] == ["P001"]
+
+
 def test_writers_in_other_processes_are_refused_through_symlinks_and_hard_links(store, store_path):
     store.close()
     child = subprocess.Popen(
