@@ -97,7 +97,11 @@ class SessionFlow:
             self.participant_id,
             self.wall_time,
             store_observations=self.settings.live.store_observations,
+            on_completed=self.session_completed,
         )
+
+    def session_completed(self) -> None:
+        """Store what goes with the current session's completion, in the same transaction (nothing here)."""
 
     def teaching_scene(
         self, plan: TeachingPlan, session_id: int, title: str, *, free_play: bool = False

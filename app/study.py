@@ -7,7 +7,10 @@ questionnaires and an optional break, and the end. Each phase is begun in the
 ledger when its scene opens and completed when the scene is done; a teaching
 session's steps, episodes and events are written as they happen. A returning
 participant continues at the first phase not completed (restarted from its
-beginning if it had been started).
+beginning if it had been started). A phase's result is stored with its
+completion in one transaction: a form on submit, a practice or teaching session
+when it completes (before Continue is pressed), so a kill after either never
+makes the participant answer or teach it again.
 
 Who the command line asks for is checked by ``check_request`` before the store is
 opened for writing (``app.locations.open_study``), so a refused id writes nothing;
@@ -38,6 +41,7 @@ from app.texts import DEFAULT_CONSENT
 from data import ParticipantRecord, StudyLedger
 from questionnaires import builtin_instrument
 from study_protocol import (
+    DuplicateParticipantError,
     Phase,
     PhaseKind,
     ProtocolError,
@@ -86,8 +90,10 @@ def check_request(request: ParticipantRequest, participants: Sequence[Participan
     elif request.new_id is not None:
         try:
             check_new_participant_id(request.new_id, ids)
-        except ProtocolError as error:
+        except DuplicateParticipantError as error:
             raise SetupError(f"{error} (resume with --resume {request.new_id})") from None
+        except ProtocolError as error:  # an id against the rule: nothing to resume
+            raise SetupError(str(error)) from None
 
 
 def phase_label(phase: Phase, config: StudyConfig) -> str:
@@ -206,6 +212,8 @@ class StudyFlow(SessionFlow):
         self.config = config
         self._pending_new: str | None = None
         self._shown_setup = False
+        self._completed_with_session: str | None = None
+        """The phase completed together with its session (``session_completed``), not to be completed again."""
 
     # ------------------------------------------------------------------ the loop's interface
     def first_scene(self) -> Scene:
@@ -245,9 +253,14 @@ class StudyFlow(SessionFlow):
     def close_detail(self, scene: Scene) -> str:
         if self.participant_id is None or self.phase is None:
             return "No participant has started yet."
+        phase = self.phase
+        if self._completed_with_session == phase.id:  # a finished session: the next phase comes on resuming
+            phase = self.ledger.progress(self.participant_id).current
+            if phase is None:
+                return f"Everything recorded so far is kept. Participant {self.participant_id} has done every phase."
         return (
             f"Everything recorded so far is kept. Participant {self.participant_id} continues at the start of "
-            f"'{phase_label(self.phase, self.config)}' when resumed (icreate study --resume {self.participant_id})."
+            f"'{phase_label(phase, self.config)}' when resumed (icreate study --resume {self.participant_id})."
         )
 
     def shutdown(self, scene: Scene | None, reason: str) -> None:
@@ -362,14 +375,30 @@ class StudyFlow(SessionFlow):
         )
         return self.teaching_scene(plan, session_id, f"Teaching session {phase.position} of {self.config.n_conditions}")
 
+    def session_completed(self) -> None:
+        """Complete the current practice or teaching phase in the transaction that closes its session as completed.
+
+        A kill on the "complete" screen (before Continue) then resumes at the next
+        phase instead of teaching the whole session again.
+        """
+        pid, phase = self.participant_id, self.phase
+        if pid is None or phase is None or phase.kind not in (PhaseKind.PRACTICE, PhaseKind.SESSION):
+            return
+        self.ledger.complete_phase(pid, phase.id, wall_time=self.wall_time())
+        self._completed_with_session = phase.id
+
     def _record_result(self, scene: Scene) -> None:
         """Store what a phase's scene produced and complete the phase (or withdraw the participant).
 
         All in one transaction: a form is never stored without its phase completed,
-        so a kill right after a submit never asks the same form again.
+        so a kill right after a submit never asks the same form again. A session's
+        phase was completed with the session (``session_completed``).
         """
         pid, phase, result = self.participant_id, self.phase, scene.result
         if pid is None or phase is None or not scene.phase_done:
+            return
+        if self._completed_with_session == phase.id:
+            self.phase, self.session_id = None, None
             return
         now = self.wall_time()
         with self.store.atomic(f"recording phase {phase.id!r} of participant {pid!r}"):

@@ -83,12 +83,15 @@ class StoreRecorder:
         wall_time: WallTime,
         *,
         store_observations: bool = True,
+        on_completed: Callable[[], object] | None = None,
     ) -> None:
         self.store = store
         self.session_id = session_id
         self.participant_id = participant_id
         self._wall_time = wall_time
         self._store_observations = store_observations
+        self._on_completed = on_completed
+        """Writes stored in the one transaction that closes the session as completed (the study completes its phase)."""
         self.step_index = 0
         self.episode_index = 0
         self._episode_steps: list[StepRecord] = []
@@ -210,10 +213,17 @@ class StoreRecorder:
         )
 
     def finish(self, status: str = SessionStatus.COMPLETED) -> None:
-        """Close the session as 'completed' or 'interrupted' (once; later calls do nothing)."""
+        """Close the session as 'completed' or 'interrupted' (once; later calls do nothing).
+
+        A completed session is closed in one transaction with ``on_completed``'s writes:
+        both are stored or neither (also when the program is killed).
+        """
         if self.status != SessionStatus.RUNNING:
             return
-        self.store.end_session(self.session_id, status=status, wall_time=self._wall_time())
+        with self.store.atomic(f"closing session {self.session_id}"):
+            self.store.end_session(self.session_id, status=status, wall_time=self._wall_time())
+            if status == SessionStatus.COMPLETED and self._on_completed is not None:
+                self._on_completed()
         self.status = status
 
 

@@ -68,6 +68,11 @@ def test_a_refused_start_changes_nothing_in_the_store(crashed_study, extra, mess
         assert not reader.events(kind="store_opened") and not reader.events(kind="app_exit")
 
 
+def test_an_id_against_the_rule_is_not_offered_a_resume(crashed_study, capsys):
+    assert main(["study", "--store", str(crashed_study[0]), "--participant", "P 1", "--headless"]) == 2
+    assert "--resume" not in capsys.readouterr().err
+
+
 def test_an_accepted_start_after_the_refusals_recovers_the_crashed_session(crashed_study):
     store_path, session_id = crashed_study
     for extra, _ in REFUSALS[:4]:
