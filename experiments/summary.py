@@ -24,11 +24,11 @@ def _setting_tables(folder: Path) -> list[tuple[str, pd.DataFrame, pd.DataFrame]
     for claims_file in sorted(folder.glob("*-claims.csv")):
         name = claims_file.name.removesuffix("-claims.csv")
         table_file = folder / f"{name}.csv"
-        if not table_file.exists() or claims_file.stat().st_size == 0:
+        if not table_file.exists():
             continue
         try:
             comparisons = pd.read_csv(claims_file)
-        except pd.errors.EmptyDataError:
+        except pd.errors.EmptyDataError:  # a table whose rows gave no comparison
             continue
         found.append((name, pd.read_csv(table_file), comparisons))
     return found
