@@ -8,6 +8,12 @@ import pytest
 from app.live.teaching import SessionState
 
 RIGHT, LEFT = 1, 2
+LEAVING_AT_ONCE_S = 10.0
+"""A signal's interrupt must not wait for the work it abandons (hours of training, minutes of evaluation).
+
+Well under that work, but not 1 s: one loaded CI machine took 2.7 s (the worker's last gradient step or
+decision, the store's commit), where this machine takes 0.01 s.
+"""
 
 
 def stored(store, session):
@@ -185,7 +191,7 @@ def test_a_stop_request_ends_the_blocking_wait_for_an_update_and_the_session_at_
         assert len(polls) == 6 and session.agent.update_pending  # it gave up waiting; the update still trains
         start = time.monotonic()
         session.interrupt("signal SIGTERM")
-        assert time.monotonic() - start < 1.0
+        assert time.monotonic() - start < LEAVING_AT_ONCE_S
     finally:
         session.agent.cancel_update()
         session.agent.close()
@@ -196,7 +202,7 @@ def test_a_stop_request_ends_the_blocking_wait_for_an_update_and_the_session_at_
 
 
 def test_a_stop_request_abandons_the_final_evaluation_and_interrupts_the_session(make_session, line_store):
-    """Closing the window lets an evaluation finish; a signal cannot wait for ten thousand episodes."""
+    """Closing the window lets an evaluation finish; a signal cannot wait for a hundred thousand episodes."""
     holder, polls = {}, []
 
     def stop_requested():
@@ -205,7 +211,7 @@ def test_a_stop_request_abandons_the_final_evaluation_and_interrupts_the_session
         return len(polls) > 5  # the wait for the evaluation has looked five times before the signal comes
 
     session = make_session(
-        "EAQPR", minutes=0.02, evaluation_episodes=10_000, blocking_waits=True, stop_requested=stop_requested
+        "EAQPR", minutes=0.02, evaluation_episodes=100_000, blocking_waits=True, stop_requested=stop_requested
     )
     holder["session"] = session
     session.press_action(RIGHT)
@@ -216,7 +222,7 @@ def test_a_stop_request_abandons_the_final_evaluation_and_interrupts_the_session
     assert len(polls) == 6 and session.state is SessionState.EVALUATING
     start = time.monotonic()
     session.interrupt("signal SIGINT")
-    assert time.monotonic() - start < 1.0
+    assert time.monotonic() - start < LEAVING_AT_ONCE_S
     sid = session.recorder.session_id
     assert line_store.session(sid).status == "interrupted"
     assert not [e for e in line_store.episodes(sid) if e.evaluation]

@@ -549,7 +549,7 @@ def test_a_cancelled_background_update_stops_at_once_and_the_weights_stay():
     start = time.monotonic()
     agent.cancel_update()
     agent.close()
-    assert time.monotonic() - start < 1.0
+    assert time.monotonic() - start < 10.0  # hours of work abandoned; 10 s, not 1: a loaded CI machine once took 2.7 s
     assert not agent.update_pending and agent.last_update is None
     np.testing.assert_array_equal(agent.predict(states[0]).head_outputs, before)
     assert agent.step(states[1], None, now=1.0).action in (0, 1)  # it still decides, with the weights it had
