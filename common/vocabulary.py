@@ -49,9 +49,15 @@ class SessionStatus(StrEnum):
 
 
 class ParticipantKind(StrEnum):
-    """Who a participant is."""
+    """Who a participant is: a person of the study, a pilot, the app's scripted participant, or a simulated teacher.
+
+    Only people (``human``) are analysed by default; pilots and scripted runs follow
+    the same protocol but are numbered apart, so they take no person's order slot.
+    """
 
     HUMAN = "human"
+    PILOT = "pilot"
+    SCRIPTED = "scripted"
     SIMULATED = "simulated"
 
 
@@ -61,6 +67,8 @@ class ParticipantStatus(StrEnum):
     ACTIVE = "active"
     WITHDRAWN = "withdrawn"
     FINISHED = "finished"
+    ERASED = "erased"
+    """Their data were erased on request (only the order slot and the audit event remain)."""
 
 
 class PhaseStatus(StrEnum):

@@ -25,6 +25,7 @@ questionnaire keeps its earlier, superseded form).
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from pathlib import Path
 
 import pandas as pd
@@ -54,13 +55,20 @@ def _read(store: StudyStore, sql: str, params: tuple = ()) -> pd.DataFrame:
     return pd.read_sql_query(sql, store.connection, params=params)
 
 
-def _assignments(store: StudyStore) -> pd.DataFrame:
+ANALYSED_KINDS = ("human",)
+"""The participant kinds analysed by default: people; pilots and scripted runs only when asked for."""
+
+
+def _assignments(store: StudyStore, kinds: Collection[str] = ANALYSED_KINDS) -> pd.DataFrame:
+    marks = ", ".join("?" * len(kinds))
     return _read(
         store,
-        """
+        f"""
         SELECT p.participant_id, p.participant_index, p.status, a.condition, p.order_id, a.position
         FROM assignments a JOIN participants p USING (participant_id)
-        WHERE p.kind = 'human' ORDER BY p.participant_index, a.position""",
+        WHERE p.kind IN ({marks}) ORDER BY CASE p.kind WHEN 'human' THEN 0 WHEN 'pilot' THEN 1 ELSE 2 END,
+        p.participant_index, a.position""",
+        tuple(kinds),
     )
 
 
@@ -205,9 +213,11 @@ def _score_names(store: StudyStore, scored: pd.DataFrame) -> list[str]:
     return names + others
 
 
-def scores_table(store: StudyStore, *, last_episodes: int = DEFAULT_LAST_EPISODES) -> pd.DataFrame:
-    """One row per human participant x condition (see the module docstring for the columns)."""
-    table = _assignments(store)
+def scores_table(
+    store: StudyStore, *, last_episodes: int = DEFAULT_LAST_EPISODES, kinds: Collection[str] = ANALYSED_KINDS
+) -> pd.DataFrame:
+    """One row per participant of ``kinds`` (people by default) x condition (see the module docstring)."""
+    table = _assignments(store, kinds)
     table = table.merge(_chosen_sessions(store), on=["participant_id", "condition"], how="left")
     scored = _scores(store, _forms(store))
     table = table.merge(scored, on=["participant_id", "condition"], how="left")
@@ -237,8 +247,9 @@ def scores_table(store: StudyStore, *, last_episodes: int = DEFAULT_LAST_EPISODE
     return table[ordered].reset_index(drop=True)
 
 
-def answers_table(store: StudyStore) -> pd.DataFrame:
-    """The long table: one row per stored item answer, with order id, position and ``used_in_scores``."""
+def answers_table(store: StudyStore, kinds: Collection[str] = ANALYSED_KINDS) -> pd.DataFrame:
+    """The long table: one row per stored item answer, with order id, position (of participants of ``kinds``)
+    and ``used_in_scores``."""
     forms = _forms(store)
     library = store.stored_instruments()
     numbers = {(i.id, i.version, item.id): item.number for i in library.instruments for item in i.items}
@@ -246,7 +257,7 @@ def answers_table(store: StudyStore) -> pd.DataFrame:
         numbers[(i, v, item)] for i, v, item in zip(forms["instrument"], forms["version"], forms["item"], strict=True)
     ]
     forms["used_in_scores"] = forms["form_id"].isin(_latest_form_ids(forms))
-    positions = _assignments(store)[["participant_id", "condition", "order_id", "position"]]
+    positions = _assignments(store, kinds)[["participant_id", "condition", "order_id", "position"]]
     table = forms.merge(positions, on=["participant_id", "condition"], how="left")
     for column in ("order_id", "position", "session_id"):
         table[column] = table[column].astype("Int64")

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import contextlib
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from typing import Any
 
 from data.errors import RecordError, StoreStateError, UnknownRecordError
@@ -61,9 +62,28 @@ def _session_kind(phase: Phase) -> str:
     return "teaching" if phase.kind is PhaseKind.SESSION else "practice"
 
 
-def _next_index(participants: Sequence[ParticipantRecord]) -> int:
-    """The index of the next person registered: one after the highest so far (0 for the first)."""
-    return 1 + max((p.participant_index for p in participants if p.participant_index is not None), default=-1)
+STUDY_KINDS = ("human", "pilot", "scripted")
+"""Participants who follow the protocol (each kind numbered from 0); 'simulated' ones only file runs."""
+
+
+def _next_index(participants: Sequence[ParticipantRecord], kind: str = "human") -> int:
+    """The index of the next participant of ``kind`` registered: one after the highest so far (0 for the first).
+
+    Each kind is numbered apart, so pilots and scripted runs take no person's order slot.
+    """
+    indices = (p.participant_index for p in participants if p.kind == kind and p.participant_index is not None)
+    return 1 + max(indices, default=-1)
+
+
+def _check_study_kind(kind: str) -> str:
+    if kind not in STUDY_KINDS:
+        raise RecordError(f"expected a participant kind of {', '.join(STUDY_KINDS)}, got {kind!r}")
+    return kind
+
+
+def _require_reason(reason: object, action: str) -> None:
+    if not isinstance(reason, str) or not reason.strip():
+        raise RecordError(f"{action}: expected a reason (some text), got {reason!r}")
 
 
 def _checked(instrument: Instrument, answers: Answers | CheckedAnswers) -> CheckedAnswers:
@@ -93,21 +113,25 @@ class StudyLedger:
 
     # ------------------------------------------------------------------ participants
 
-    def next_schedule(self) -> ParticipantSchedule:
-        """The order, positions and seeds the next person registered gets."""
-        return participant_schedule(self.config, _next_index(self.store.participants()))
+    def next_schedule(self, kind: str = "human") -> ParticipantSchedule:
+        """The order, positions and seeds the next participant of ``kind`` registered gets."""
+        return participant_schedule(self.config, _next_index(self.store.participants(), _check_study_kind(kind)))
 
-    def add_participant(self, participant_id: str, *, wall_time: float | None = None) -> ParticipantRecord:
-        """Register a new human participant: next index, its order id, positions and seeds are fixed now.
+    def add_participant(
+        self, participant_id: str, *, kind: str = "human", wall_time: float | None = None
+    ) -> ParticipantRecord:
+        """Register a new participant of ``kind`` (a person, a pilot or a scripted participant).
 
+        The next index of that kind, its order id, positions and seeds are fixed now.
         Raises ``ParticipantIdError`` for an id off the rule and ``DuplicateParticipantError``
         for an id that exists (ignoring case): resume that participant instead.
         """
         self.store.check_writable()
+        _check_study_kind(kind)
         config = self.config
         participants = self.store.participants()
         new_id = check_new_participant_id(participant_id, [p.participant_id for p in participants])
-        index = _next_index(participants)
+        index = _next_index(participants, kind)
         schedule = participant_schedule(config, index)
         recorded = self.store.allocation
         if recorded is not None and schedule.conditions != recorded.order(index):
@@ -118,7 +142,7 @@ class StudyLedger:
             )
         record = ParticipantRecord(
             participant_id=new_id,
-            kind="human",
+            kind=kind,
             created_wall=self.store.now(wall_time),
             participant_index=index,
             order_id=schedule.order_id,
@@ -165,7 +189,7 @@ class StudyLedger:
             self.plan(participant.participant_id),
             [a.phase_id for a in history if a.status == "completed"],
             [a.phase_id for a in history],
-            withdrawn=participant.status == "withdrawn",
+            withdrawn=participant.status in ("withdrawn", "erased"),
         )
 
     def _to_write(self, participant_id: str) -> tuple[ParticipantRecord, Progress]:
@@ -226,13 +250,84 @@ class StudyLedger:
         return after
 
     def withdraw(self, participant_id: str, *, reason: str, wall_time: float | None = None) -> Progress:
-        """Record that the participant declined consent or left; no further phase is shown. The new progress."""
+        """Record that the participant declined consent or left; no further phase is shown. The new progress.
+
+        ``reason`` is ``consent_declined`` when the consent form was declined, else the experimenter's words.
+        """
         participant, state = self._to_write(participant_id)
         pid = participant.participant_id
+        _require_reason(reason, "withdraw")
+        if participant.status in ("withdrawn", "erased"):
+            raise StoreStateError(f"{_who(pid)} is {participant.status} already; nothing was changed")
         after = withdraw(state)
         event = EventRecord("withdrawn", self.store.now(wall_time), participant_id=pid, payload={"reason": reason})
         self.store.set_participant_status(pid, "withdrawn", event=event)
         return after
+
+    # ------------------------------------------------------------------ the experimenter's records
+
+    def exclude(self, participant_id: str, *, reason: str, wall_time: float | None = None) -> EventRecord:
+        """Mark a participant as excluded from the analysis (an ``excluded`` event); their data stay as they are."""
+        participant = self._to_write(participant_id)[0]
+        pid = participant.participant_id
+        _require_reason(reason, "exclude")
+        if pid in self.exclusions():
+            raise StoreStateError(f"{_who(pid)} is excluded already ({self.exclusions()[pid]!r}); nothing was changed")
+        event = EventRecord("excluded", self.store.now(wall_time), participant_id=pid, payload={"reason": reason})
+        return replace(event, event_id=self.store.log_event(event))
+
+    def exclusions(self) -> dict[str, str]:
+        """Participant id -> the reason of their exclusion from the analysis (``exclude``)."""
+        return {e.participant_id: str(e.payload["reason"]) for e in self.store.events(kind="excluded")}
+
+    def note(self, participant_id: str, text: str, *, wall_time: float | None = None) -> EventRecord:
+        """Keep an experimenter's note about a participant (an ``experimenter_note`` event)."""
+        pid = self._to_write(participant_id)[0].participant_id
+        if not isinstance(text, str) or not text.strip():
+            raise RecordError(f"a note about {_who(pid)}: expected some text, got {text!r}")
+        event = EventRecord("experimenter_note", self.store.now(wall_time), participant_id=pid, payload={"text": text})
+        return replace(event, event_id=self.store.log_event(event))
+
+    def notes(self, participant_id: str) -> tuple[EventRecord, ...]:
+        """The experimenter's notes about a participant, oldest first."""
+        return self.store.events(participant_id=participant_id, kind="experimenter_note")
+
+    def erase(self, participant_id: str, *, reason: str, wall_time: float | None = None) -> dict[str, int]:
+        """Erase a participant's data on request (``StudyStore.erase_participant``); what was deleted, per table.
+
+        Kept: the participant row (its order slot, so the allocation stays balanced)
+        and an ``erased`` audit event with the time, the reason and the counts.
+        """
+        participant = self._to_write(participant_id)[0]
+        pid = participant.participant_id
+        _require_reason(reason, "erase")
+        if participant.status == "erased":
+            raise StoreStateError(f"{_who(pid)} was erased already; nothing was changed")
+        counts = self.erase_counts(pid)
+        event = EventRecord(
+            "erased",
+            self.store.now(wall_time),
+            participant_id=pid,
+            payload={"reason": reason, "previous_status": participant.status, "records": counts},
+        )
+        return self.store.erase_participant(pid, event=event)
+
+    def erase_counts(self, participant_id: str) -> dict[str, int]:
+        """How many records erasing the participant would delete, per kind (for the confirmation)."""
+        pid = self.store.participant(participant_id).participant_id
+        sessions = self.store.sessions(pid)
+        connection = self.store.connection
+        steps = connection.execute(
+            "SELECT COUNT(*) FROM steps WHERE session_id IN (SELECT session_id FROM sessions WHERE participant_id = ?)",
+            (pid,),
+        ).fetchone()[0]
+        forms = connection.execute("SELECT COUNT(*) FROM forms WHERE participant_id = ?", (pid,)).fetchone()[0]
+        return {
+            "sessions": len(sessions),
+            "steps": int(steps),
+            "forms": int(forms),
+            "events": len(self.store.events(participant_id=pid)),
+        }
 
     # ------------------------------------------------------------------ what happens in a phase
 

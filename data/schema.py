@@ -6,13 +6,31 @@ and summaries are computed by ``data.exports`` when needed, from these tables.
 
 from __future__ import annotations
 
-SCHEMA_VERSION = 1
-"""Version 1 gained ``FORMS_INDEX`` later; as it changes no table, a store made before gets it when opened for writing."""
+SCHEMA_VERSION = 2
+"""Version 2: participant kinds 'pilot' and 'scripted', the status 'erased', participant indices per kind
+(``PARTICIPANTS``). A version-1 store is read as it is and upgraded when first opened for writing
+(``data.store``); version 1 gained ``FORMS_INDEX`` later, which a store made before gets the same way."""
+READABLE_SCHEMA_VERSIONS = (1, 2)
+"""Versions this package opens: 1 (upgraded to 2 when opened for writing) and 2."""
 APPLICATION_ID = 0x1C2EA7E0  # PRAGMA application_id: marks the file as an icreate study store
 
 FORMS_INDEX_NAME = "forms_one_per_phase_attempt"
 FORMS_INDEX = f"CREATE UNIQUE INDEX {FORMS_INDEX_NAME} ON forms (participant_id, phase_id, attempt)"
 """One form per phase attempt (forms outside a phase, with phase_id NULL, are not limited)."""
+
+PARTICIPANTS = """CREATE TABLE participants (
+    participant_id    TEXT PRIMARY KEY NOT NULL COLLATE NOCASE,
+    kind              TEXT NOT NULL CHECK (kind IN ('human','pilot','scripted','simulated')),
+    participant_index INTEGER,
+    order_id          INTEGER,
+    practice_seed     INTEGER,
+    status            TEXT NOT NULL DEFAULT 'active' CHECK (status IN ('active','withdrawn','finished','erased')),
+    created_wall      REAL NOT NULL,
+    UNIQUE (kind, participant_index),
+    CHECK ((kind = 'simulated') = (participant_index IS NULL))
+)"""
+"""Participants; people, pilots and scripted participants are each numbered from 0 (``participant_index``
+selects the order and seeds), so a pilot or a scripted run takes no person's order slot."""
 
 _FEEDBACK = "'correction','reward','punishment','hold','unsure'"
 _CAUSES = "'epistemic','aleatoric','both'"
@@ -39,16 +57,7 @@ CREATE TABLE condition_orders (
     PRIMARY KEY (order_id, position)
 );
 
-CREATE TABLE participants (
-    participant_id    TEXT PRIMARY KEY NOT NULL COLLATE NOCASE,
-    kind              TEXT NOT NULL CHECK (kind IN ('human','simulated')),
-    participant_index INTEGER UNIQUE,
-    order_id          INTEGER,
-    practice_seed     INTEGER,
-    status            TEXT NOT NULL DEFAULT 'active' CHECK (status IN ('active','withdrawn','finished')),
-    created_wall      REAL NOT NULL,
-    CHECK ((kind = 'human') = (participant_index IS NOT NULL))
-);
+{PARTICIPANTS};
 
 CREATE TABLE assignments (
     participant_id TEXT NOT NULL REFERENCES participants (participant_id),

@@ -12,7 +12,9 @@ store checks them no further.
 
 Records are append-only: rows are inserted and never deleted; the only updates
 are status changes (a session ends or is interrupted, a phase attempt is
-completed, a participant withdraws or finishes). ``atomic`` makes several
+completed, a participant withdraws or finishes). The one exception is a
+person's erasure on request (``erase_participant``): their records are deleted,
+their row and an audit event stay. ``atomic`` makes several
 writes one transaction (the app stores a form with its phase's completion so);
 a phase attempt holds at most one form (a unique index, which a store made
 before it gets when first opened for writing).
@@ -107,7 +109,15 @@ from data.records import (
     StepRecord,
     to_json,
 )
-from data.schema import APPLICATION_ID, FORMS_INDEX, FORMS_INDEX_NAME, SCHEMA_VERSION, TABLES
+from data.schema import (
+    APPLICATION_ID,
+    FORMS_INDEX,
+    FORMS_INDEX_NAME,
+    PARTICIPANTS,
+    READABLE_SCHEMA_VERSIONS,
+    SCHEMA_VERSION,
+    TABLES,
+)
 from questionnaires import CheckedAnswers, Instrument, InstrumentLibrary, parse_instrument
 from study_protocol import (
     AllocationTable,
@@ -332,7 +342,8 @@ def _configure_writer(connection: sqlite3.Connection, path: Path) -> None:
     connection.execute("PRAGMA synchronous = NORMAL")
 
 
-def _check_schema(connection: sqlite3.Connection, path: Path, doing: str) -> None:
+def _check_schema(connection: sqlite3.Connection, path: Path, doing: str) -> int:
+    """The store's schema version, one this package reads; ``NotAStoreError`` for any other file."""
     try:
         application_id = connection.execute("PRAGMA application_id").fetchone()[0]
         rows = dict(connection.execute("SELECT key, value FROM metadata WHERE key = 'schema_version'").fetchall())
@@ -342,10 +353,13 @@ def _check_schema(connection: sqlite3.Connection, path: Path, doing: str) -> Non
         raise errors.NotAStoreError(f"{path} is not a study store: {error}") from error
     if application_id != APPLICATION_ID or "schema_version" not in rows:
         raise errors.NotAStoreError(f"{path} is not a study store of this package")
-    if rows["schema_version"] != str(SCHEMA_VERSION):
+    readable = {str(v): v for v in READABLE_SCHEMA_VERSIONS}
+    if rows["schema_version"] not in readable:
+        shown = " and ".join(map(str, READABLE_SCHEMA_VERSIONS))
         raise errors.NotAStoreError(
-            f"{path} has schema version {rows['schema_version']}, this package reads version {SCHEMA_VERSION}"
+            f"{path} has schema version {rows['schema_version']}, this package reads versions {shown}"
         )
+    return readable[rows["schema_version"]]
 
 
 _DISK_FAULTS = ("full", "read-only", "io", "damaged", "cannot open", "busy")
@@ -700,10 +714,10 @@ class StudyStore:
                 raise store_fault(error, path, doing) from error
             store = None
             try:
-                _check_schema(connection, path, doing)
+                version = _check_schema(connection, path, doing)
                 _configure_writer(connection, path)
                 store = cls(connection, path, lock=lock, clock=clock, sync_interval_s=sync_interval_s)
-                store._recover()
+                store._recover(version)
             except BaseException as error:
                 if store is not None:
                     store._abandon()
@@ -717,9 +731,11 @@ class StudyStore:
             raise
         return store
 
-    def _recover(self) -> None:
-        """What opening for writing does: mark the sessions a crash left running as interrupted, log the opening."""
+    def _recover(self, version: int = SCHEMA_VERSION) -> None:
+        """What opening for writing does: upgrade an older schema, mark the sessions a crash left running as
+        interrupted, log the opening."""
         now = self._clock()
+        upgraded = self._upgrade_schema(version)
         stored_twice = self._add_form_index()
         for session_id in sorted(self._running):
             with self._transaction(f"marking session {session_id} interrupted"):
@@ -737,7 +753,41 @@ class StudyStore:
         payload: dict[str, Any] = {"pid": os.getpid(), "package_version": package_version(), "git_commit": git_commit()}
         if stored_twice:
             payload["forms_stored_twice"] = stored_twice
+        if upgraded:
+            payload["schema_upgraded"] = [version, SCHEMA_VERSION]
         self.log_event(EventRecord("store_opened", now, payload=payload))
+
+    def _upgrade_schema(self, version: int) -> bool:
+        """Bring a version-1 store to version 2 (participant kinds and statuses, indices per kind); True if it did.
+
+        SQLite cannot change a table's CHECK constraints, so the participants table is
+        rebuilt (SQLite's documented procedure: foreign keys off, copy, drop, rename,
+        check) in one transaction: every row is kept as it was, and a failure leaves
+        the store at version 1.
+        """
+        if version >= SCHEMA_VERSION:
+            return False
+        connection = self._connection
+        connection.execute("PRAGMA foreign_keys = OFF")  # only outside a transaction; the rename needs it off
+        try:
+            with self._transaction(f"upgrading the schema from version {version} to {SCHEMA_VERSION}"):
+                columns = ", ".join(_PARTICIPANT_COLUMNS)
+                connection.execute(PARTICIPANTS.replace("CREATE TABLE participants", "CREATE TABLE participants_v2", 1))
+                connection.execute(f"INSERT INTO participants_v2 ({columns}) SELECT {columns} FROM participants")
+                connection.execute("DROP TABLE participants")
+                connection.execute("ALTER TABLE participants_v2 RENAME TO participants")
+                broken = connection.execute("PRAGMA foreign_key_check").fetchall()
+                if broken:
+                    raise errors.StoreStateError(
+                        f"upgrading {self.path} to schema version {SCHEMA_VERSION}: expected every record's "
+                        f"participant to exist, got {len(broken)} without (first: {broken[0]}); nothing was changed"
+                    )
+                connection.execute(
+                    "UPDATE metadata SET value = ? WHERE key = 'schema_version'", (str(SCHEMA_VERSION),)
+                )
+        finally:
+            connection.execute("PRAGMA foreign_keys = ON")
+        return True
 
     def _add_form_index(self) -> list[int]:
         """Give a store made before the one-form-per-phase-attempt index that index; [] or the forms that prevent it.
@@ -929,9 +979,10 @@ class StudyStore:
         the ledger's (``StudyLedger.add_participant``).
         """
         self._require_writable()
-        if (record.kind == "human") != (schedule is not None):
+        if (record.kind != "simulated") != (schedule is not None):
             raise errors.RecordError(
-                f"participant {record.participant_id!r}: expected a schedule for a human participant and none "
+                f"participant {record.participant_id!r}: expected a schedule for a person, a pilot or a scripted "
+                "participant and none "
                 f"for a simulated one, got kind {record.kind!r} and {'a' if schedule else 'no'} schedule"
             )
         fixed = (record.participant_index, record.order_id, record.practice_seed)
@@ -964,6 +1015,49 @@ class StudyStore:
             if event is not None:
                 self._insert_event(event)
 
+    def erase_participant(self, participant_id: str, *, event: EventRecord) -> dict[str, int]:
+        """Delete what a participant did, keep their row as 'erased' and commit ``event`` (the audit record) with it.
+
+        The one deletion the store makes (a person's right to erasure): their answers
+        and forms, sessions with their steps and episodes, phase attempts and events
+        (experimenter notes and reasons included) go, in one transaction; the
+        participant row (index, order, seeds) and their assignments stay, so the next
+        person still gets the next order and the balance of the Latin square is kept.
+        Deleted content is overwritten (``secure_delete``) and the write-ahead log is
+        truncated after the commit, so the data do not linger in free pages of the
+        file. Returns the rows deleted per table, and ``wal_checkpoint_busy`` = 1 when
+        a reader kept the log from being truncated (it is at its next checkpoint).
+        """
+        self._require_writable()
+        pid = self.participant(participant_id).participant_id
+        sessions = "SELECT session_id FROM sessions WHERE participant_id = :pid"
+        statements = {
+            "answers": "DELETE FROM answers WHERE form_id IN (SELECT form_id FROM forms WHERE participant_id = :pid)",
+            "forms": "DELETE FROM forms WHERE participant_id = :pid",
+            "events": f"DELETE FROM events WHERE participant_id = :pid OR session_id IN ({sessions})",
+            "steps": f"DELETE FROM steps WHERE session_id IN ({sessions})",
+            "episodes": f"DELETE FROM episodes WHERE session_id IN ({sessions})",
+            "sessions": "DELETE FROM sessions WHERE participant_id = :pid",
+            "phases": "DELETE FROM phases WHERE participant_id = :pid",
+        }
+        deleted: dict[str, int] = {}
+        own = {row[0] for row in self._connection.execute(sessions, {"pid": pid})}
+        self._connection.execute("PRAGMA secure_delete = ON")
+        try:
+            with self._transaction(f"erasing the data of participant {pid!r}") as connection:
+                for table, sql in statements.items():
+                    deleted[table] = connection.execute(sql, {"pid": pid}).rowcount
+                self._update_participant_status(pid, "erased")
+                self._insert_event(event)
+        finally:
+            self._connection.execute("PRAGMA secure_delete = OFF")
+        try:
+            busy = self._connection.execute("PRAGMA wal_checkpoint(TRUNCATE)").fetchone()[0]
+        except sqlite3.Error as error:
+            self._raise(error, f"truncating the write-ahead log after erasing participant {pid!r}")
+        self._running -= own
+        return deleted | {"wal_checkpoint_busy": int(busy)}
+
     def _update_participant_status(self, participant_id: str, status: str) -> None:
         try:
             self._connection.execute(
@@ -983,17 +1077,18 @@ class StudyStore:
         return ParticipantRecord(*row)
 
     def participants(self) -> tuple[ParticipantRecord, ...]:
-        """Every participant, human ones in index order, then simulated ones."""
+        """Every participant: people in index order, then pilots, then scripted participants, then simulated ones."""
         self._require_open()
         rows = self._connection.execute(
-            f"{_SELECT_PARTICIPANTS} ORDER BY participant_index IS NULL, participant_index, created_wall"
+            f"{_SELECT_PARTICIPANTS} ORDER BY CASE kind WHEN 'human' THEN 0 WHEN 'pilot' THEN 1 "
+            "WHEN 'scripted' THEN 2 ELSE 3 END, participant_index, created_wall"
         )
         return tuple(ParticipantRecord(*row) for row in rows)
 
     def schedule(self, participant_id: str) -> ParticipantSchedule:
-        """The order, positions and seeds recorded for a human participant at registration."""
+        """The order, positions and seeds recorded for a person, a pilot or a scripted participant at registration."""
         participant = self.participant(participant_id)
-        if participant.kind != "human":
+        if participant.kind == "simulated":
             raise errors.StoreStateError(f"participant {participant.participant_id!r} is simulated and has no schedule")
         rows = self._connection.execute(
             "SELECT condition, seed FROM assignments WHERE participant_id = ? ORDER BY position",

@@ -52,7 +52,7 @@ def test_a_new_store_holds_the_schema_config_orders_and_provenance(store, store_
     assert store.config == default_config()
     assert store.allocation.n_orders == 10
     metadata = store.metadata()
-    assert metadata["schema_version"] == "1"
+    assert metadata["schema_version"] == "2"
     assert metadata["config_hash"] == config_hash(default_config())
     assert metadata["package_version"] == "0.1.0"
     assert len(metadata["git_commit"]) in (0, 40)
@@ -271,7 +271,7 @@ def test_paths_with_uri_characters_work(tmp_path):
 def test_the_store_keeps_participants_and_phase_attempts_as_given(store, ledger):
     schedule = ledger.next_schedule()
     person = ParticipantRecord("P001", "human", 5.0, 0, schedule.order_id, schedule.practice_seed)
-    with pytest.raises(RecordError, match="expected a schedule for a human participant and none for a simulated one"):
+    with pytest.raises(RecordError, match="a pilot or a scripted participant and none for a simulated one"):
         store.append_participant(person)
     with pytest.raises(RecordError, match=r"expected a schedule with \(index, order id, practice seed\)"):
         store.append_participant(replace(person, practice_seed=1), schedule)
