@@ -312,6 +312,11 @@ def _add_app_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--script-seed", type=int, default=0, help="seed of the scripted participant (default 0)")
     group.add_argument("--mistake-rate", type=_share, default=0.2, help="share of the script's wrong feedback")
     group.add_argument("--script-log", type=Path, help="write what the script pressed and answered (JSON)")
+    group.add_argument(
+        "--script-decline-consent",
+        action="store_true",
+        help='the scripted participant selects "I do not agree" on the consent form (with --script)',
+    )
     group.add_argument("--screenshots", type=Path, help="save the first frame of every new screen as PNG here")
     group.add_argument(
         "--screenshot-after",
@@ -345,7 +350,13 @@ def _app_settings(args: argparse.Namespace, *, decision_rate: float | None = Non
             learner_overrides=overrides,
             store_observations=not args.no_observations,
         ),
-        script=ScriptSettings(seed=args.script_seed, mistake_rate=args.mistake_rate) if args.script else None,
+        script=ScriptSettings(
+            seed=args.script_seed,
+            mistake_rate=args.mistake_rate,
+            decline_consent=getattr(args, "script_decline_consent", False),
+        )
+        if args.script
+        else None,
         screenshot_dir=args.screenshots,
         screenshot_after_frames=args.screenshot_after,
         consent_text=consent,
@@ -359,7 +370,15 @@ def _finish_app_run(run, args: argparse.Namespace) -> None:
 
 def _add_study(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--store", type=Path, help="the study's SQLite store (default studies/default.sqlite; created if missing)"
+        "--store",
+        type=Path,
+        help="the study's SQLite store (default studies/default.sqlite, with --script studies/dry-run.sqlite; "
+        "created if missing)",
+    )
+    parser.add_argument(
+        "--pilot",
+        action="store_true",
+        help="a pilot participant: the same protocol, numbered apart from people, left out of 'icreate analyze'",
     )
     parser.add_argument(
         "--config",
@@ -393,12 +412,20 @@ def _run_study(args: argparse.Namespace) -> int:
     from app.runner import run_study
     from app.study import ParticipantRequest, describe_exit
 
+    if args.pilot and args.script:
+        raise ValueError("expected at most one of --pilot and --script: a scripted participant is never a pilot")
+    if args.script_decline_consent and not args.script:
+        raise ValueError("--script-decline-consent: expected --script as well (it tells the scripted participant)")
     consent = _read_text(args.consent_text, "--consent-text") if args.consent_text else None
     settings = _app_settings(args, consent=consent)
-    request = ParticipantRequest(new_id=args.participant, generate=args.new_participant, resume_id=args.resume)
+    kind = "scripted" if args.script else "pilot" if args.pilot else "human"
+    request = ParticipantRequest(
+        new_id=args.participant, generate=args.new_participant, resume_id=args.resume, kind=kind
+    )
     run = run_study(settings, store_path=args.store, config_path=args.config, request=request)
     _finish_app_run(run, args)
-    print(describe_exit(run.store_path, run.participant_id, run.reason))
+    declined = bool(getattr(run.flow, "declined", False))
+    print(describe_exit(run.store_path, run.participant_id, run.reason, declined=declined))
     return run.exit_status
 
 
@@ -437,6 +464,20 @@ COMMANDS: list[Command] = [
         _run_study,
     ),
     Command("play", "free teaching with the study's screen and keys, without the protocol", _add_play, _run_play),
+    Command(
+        "participants",
+        "the experimenter's list of a study's participants; withdraw, exclude, erase, note",
+        lambda parser: __import__("data.experimenter", fromlist=["add_participants_arguments"]).add_participants_arguments(
+            parser
+        ),
+        lambda args: __import__("data.experimenter", fromlist=["run_participants"]).run_participants(args),
+    ),
+    Command(
+        "export",
+        "every record of a study store as long-format CSV and Parquet tables",
+        lambda parser: __import__("data.experimenter", fromlist=["add_export_arguments"]).add_export_arguments(parser),
+        lambda args: __import__("data.experimenter", fromlist=["run_export"]).run_export(args),
+    ),
     Command(
         "analyze",
         "experimenter analysis of a study store: completeness, Table 5, statistics, figures",

@@ -3,7 +3,9 @@
 With no arguments ``icreate study`` uses the embedded default: the paper's study
 configuration in ``studies/default.toml`` and its store ``studies/default.sqlite``
 (relative to the working directory), each created if missing, so a newcomer's
-one command opens the study app.
+one command opens the study app. A scripted run (``--script``) uses the same
+configuration with its own store, ``studies/dry-run.sqlite``, and is refused the
+default store: the default study only ever holds people.
 
 A store keeps the configuration it was created with; a configuration file given
 for an existing store must be the same study (same configuration hash), so that
@@ -31,7 +33,26 @@ from tasks import TASKS
 STUDY_DIRECTORY = Path("studies")
 DEFAULT_CONFIG = STUDY_DIRECTORY / "default.toml"
 DEFAULT_STORE = STUDY_DIRECTORY / "default.sqlite"
+DRY_RUN_STORE = STUDY_DIRECTORY / "dry-run.sqlite"
+"""Where scripted runs go by default: the default study's configuration, never its people's store."""
 PLAY_STORE = STUDY_DIRECTORY / "play.sqlite"
+
+
+def study_store_path(store_path: Path | None, kind: str) -> Path:
+    """The store a run of ``kind`` uses: the one given, else the default study's (``DRY_RUN_STORE`` for a script).
+
+    A scripted participant is refused the default study's store (``SetupError``): a
+    dry run of the README's first command never puts anyone there.
+    """
+    if store_path is None:
+        return DRY_RUN_STORE if kind == "scripted" else DEFAULT_STORE
+    path = Path(store_path)
+    if kind == "scripted" and path.resolve() == DEFAULT_STORE.resolve():
+        raise SetupError(
+            f"{path} is the default study's store, which takes people only; a scripted run goes to "
+            f"{DRY_RUN_STORE} (the default with --script) or another --store"
+        )
+    return path
 
 
 def known_names() -> dict[str, frozenset[str]]:
@@ -124,7 +145,8 @@ def open_study(
         return OpenedStudy(StudyStore.open(store_path), stored, False, config_path, False)
     missing = False
     if config is None:
-        config_path = DEFAULT_CONFIG if store_path == DEFAULT_STORE else store_path.with_suffix(".toml")
+        same_study = store_path in (DEFAULT_STORE, DRY_RUN_STORE)  # a dry run rehearses the default study
+        config_path = DEFAULT_CONFIG if same_study else store_path.with_suffix(".toml")
         config, missing = _config_or_default(config_path)
     if check is not None:
         check(store_path, config, ())

@@ -140,12 +140,13 @@ def run_study(
     """Run ``icreate study``: open (or create) the study, then the setup or the participant's plan."""
     import torch
 
-    from app.locations import open_study
+    from app.locations import open_study, study_store_path
     from app.study import ParticipantRequest, StudyFlow, check_request, resume_hint
     from data import StoreFaultError
 
     torch.set_num_threads(1)
     request = request or ParticipantRequest()
+    store_path = study_store_path(store_path, request.kind)
 
     def check(path, config, participants):
         check_request(request, participants, path)

@@ -17,7 +17,8 @@ same input layer as a real keyboard and mouse.
   tick) or the keyboard (Tab to the item, digits or arrows and Enter), sometimes
   changes one answer from the review page, then submits; it keeps its answers.
 - Every other screen: it reads, then presses the way forward (I agree, Start,
-  Continue, Begin).
+  Continue, Begin); with ``ScriptSettings.decline_consent`` it selects "I do not
+  agree" on the consent form instead.
 """
 
 from __future__ import annotations
@@ -147,7 +148,7 @@ class ScriptedParticipant:
             self._note(now, "create the suggested participant")
             return tap("return")
         forward = {
-            ConsentScene: "agree",
+            ConsentScene: "decline" if self.settings.decline_consent else "agree",
             InstructionsScene: "continue",
             BreakScene: "continue",
             SummaryScene: "begin",

@@ -233,6 +233,8 @@ class ScriptSettings:
     """Chance of changing one answer from the review page before submitting."""
     reading_s: float = 1.5
     """Time spent reading a screen of text before acting."""
+    decline_consent: bool = False
+    """Select "I do not agree" on the consent form (``--script-decline-consent``: the path of a person who declines)."""
 
     def __post_init__(self) -> None:
         shares = (

@@ -20,8 +20,8 @@ someone in between.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +39,7 @@ from app.scenes.setup import ParticipantLine, SetupScene
 from app.scenes.summary import ParticipantPreview, SummaryScene
 from app.texts import DEFAULT_CONSENT
 from data import ParticipantRecord, StudyLedger
+from data.ledger import STUDY_KINDS
 from questionnaires import builtin_instrument
 from study_protocol import (
     DuplicateParticipantError,
@@ -61,6 +62,9 @@ class ParticipantRequest:
     """Create a participant with the next free id."""
     resume_id: str | None = None
     """Continue this participant."""
+    kind: str = "human"
+    """Who runs: 'human' (a person), 'pilot' (``--pilot``) or 'scripted' (``--script``); a new participant gets
+    this kind, a resumed one must have it (a pilot may also be resumed without ``--pilot``)."""
 
     def __post_init__(self) -> None:
         chosen = sum((self.new_id is not None, self.generate, self.resume_id is not None))
@@ -68,6 +72,8 @@ class ParticipantRequest:
             raise SetupError(
                 f"expected at most one of --participant, --new-participant and --resume, got {chosen} of them"
             )
+        if self.kind not in STUDY_KINDS:
+            raise SetupError(f"expected a participant kind of {', '.join(STUDY_KINDS)}, got {self.kind!r}")
 
     @property
     def empty(self) -> bool:
@@ -82,11 +88,13 @@ def check_request(request: ParticipantRequest, participants: Sequence[Participan
     """
     ids = [p.participant_id for p in participants]
     if request.resume_id is not None:
-        if request.resume_id.casefold() not in {i.casefold() for i in ids}:
-            known = ", ".join(p.participant_id for p in participants if p.kind == "human") or "none"
+        found = [p for p in participants if p.participant_id.casefold() == request.resume_id.casefold()]
+        if not found or found[0].kind not in STUDY_KINDS:
+            known = ", ".join(p.participant_id for p in participants if p.kind in STUDY_KINDS) or "none"
             raise SetupError(
                 f"cannot resume {request.resume_id!r}: no such participant in {store_path} (participants: {known})"
             )
+        check_resumable(found[0], request.kind)
     elif request.new_id is not None:
         try:
             check_new_participant_id(request.new_id, ids)
@@ -94,6 +102,30 @@ def check_request(request: ParticipantRequest, participants: Sequence[Participan
             raise SetupError(f"{error} (resume with --resume {request.new_id})") from None
         except ProtocolError as error:  # an id against the rule: nothing to resume
             raise SetupError(str(error)) from None
+
+
+DECLINED_REASON = "consent_declined"
+"""The withdrawal reason recorded when the participant selects "I do not agree" on the consent form."""
+KIND_FLAGS = {"human": "neither --script nor --pilot", "pilot": "--pilot", "scripted": "--script"}
+ID_PREFIXES = {"human": "P", "pilot": "PILOT", "scripted": "SCRIPT"}
+"""How suggested ids start, per kind: P001, PILOT001, SCRIPT001."""
+
+
+def check_resumable(participant: ParticipantRecord, kind: str) -> None:
+    """Refuse (``SetupError``) to continue ``participant`` as a run of ``kind``, or one with nothing left to record.
+
+    A scripted run never continues a person's or a pilot's record, nor a person a
+    scripted one; a pilot is continued as a pilot (with or without ``--pilot``).
+    """
+    pid = participant.participant_id
+    if participant.status in ("withdrawn", "erased"):
+        raise SetupError(f"cannot resume {pid!r}: the participant is {participant.status}; nothing more is recorded")
+    mismatch = participant.kind != kind and not (participant.kind == "pilot" and kind == "human")
+    if mismatch:
+        raise SetupError(
+            f"cannot resume {pid!r} with {KIND_FLAGS[kind]}: {pid} is a {participant.kind} participant; "
+            f"resume with {KIND_FLAGS[participant.kind]}"
+        )
 
 
 def phase_label(phase: Phase, config: StudyConfig) -> str:
@@ -113,26 +145,30 @@ def phase_label(phase: Phase, config: StudyConfig) -> str:
 class StoreDirectory:
     """The study's participants as the setup screen needs them (``scenes.setup.ParticipantDirectory``)."""
 
-    def __init__(self, ledger: StudyLedger, config: StudyConfig) -> None:
+    def __init__(self, ledger: StudyLedger, config: StudyConfig, kind: str = "human") -> None:
         self.ledger = ledger
         self.config = config
+        self.kind = kind
+        """The kind of this run's participants: only they are listed, and a new one gets this kind."""
         store = ledger.store
-        self.humans = [p for p in store.participants() if p.kind == "human"]
+        self.humans = [p for p in store.participants() if p.kind == kind]
         self._ids = [p.participant_id for p in store.participants()]
+        who = {"human": "participant(s)", "pilot": "pilot(s)", "scripted": "scripted participant(s)"}[kind]
         self.study_lines = (
             f"Study '{config.name}' (seed {config.seed}) - store {store.path}",
             f"Task {config.task}; conditions {', '.join(config.conditions)}; practice {config.practice_minutes:g} min; "
             f"sessions {config.session_minutes:g} min; questionnaires {', '.join(config.questionnaires)}",
-            f"{len(self.humans)} participant(s) so far",
+            f"{len(self.humans)} {who} so far",
         )
         self._checked: dict[str, tuple[bool, str]] = {}
 
     def suggest_id(self) -> str:
         taken = {i.casefold() for i in self._ids}
+        prefix = ID_PREFIXES[self.kind]
         number = len(self.humans) + 1
-        while f"p{number:03d}" in taken:
+        while f"{prefix}{number:03d}".casefold() in taken:
             number += 1
-        return f"P{number:03d}"
+        return f"{prefix}{number:03d}"
 
     def check_new(self, participant_id: str) -> tuple[bool, str]:
         if participant_id not in self._checked:
@@ -141,7 +177,7 @@ class StoreDirectory:
             except ProtocolError as error:
                 self._checked[participant_id] = (False, str(error))
             else:
-                schedule = self.ledger.next_schedule()
+                schedule = self.ledger.next_schedule(self.kind)
                 order = " -> ".join(schedule.conditions)
                 self._checked[participant_id] = (True, f"gets order #{schedule.order_id}:\n{order}")
         return self._checked[participant_id]
@@ -161,11 +197,11 @@ class StoreDirectory:
 
 
 def preview_participant(
-    ledger: StudyLedger, config: StudyConfig, participant_id: str, *, new: bool
+    ledger: StudyLedger, config: StudyConfig, participant_id: str, *, new: bool, kind: str = "human"
 ) -> ParticipantPreview:
-    """What a new or returning participant will go through."""
+    """What a new (of ``kind``) or returning participant will go through."""
     if new:
-        schedule = ledger.next_schedule()
+        schedule = ledger.next_schedule(kind)
         plan = phase_plan(config, schedule)
         return ParticipantPreview(
             participant_id,
@@ -214,6 +250,8 @@ class StudyFlow(SessionFlow):
         self._shown_setup = False
         self._completed_with_session: str | None = None
         """The phase completed together with its session (``session_completed``), not to be completed again."""
+        self.declined = False
+        """The participant declined consent in this run (and was withdrawn)."""
 
     # ------------------------------------------------------------------ the loop's interface
     def first_scene(self) -> Scene:
@@ -221,7 +259,8 @@ class StudyFlow(SessionFlow):
         if request.empty:
             return self._setup_scene()
         if request.generate:
-            request = ParticipantRequest(new_id=StoreDirectory(self.ledger, self.config).suggest_id())
+            suggested = StoreDirectory(self.ledger, self.config, request.kind).suggest_id()
+            request = replace(request, new_id=suggested, generate=False)
         check_request(request, self.store.participants(), self.store.path)
         if request.resume_id is not None:
             return self._summary(request.resume_id, new=False)
@@ -279,15 +318,19 @@ class StudyFlow(SessionFlow):
     # ------------------------------------------------------------------ participants
     def _setup_scene(self) -> Scene:
         self._shown_setup = True
-        return SetupScene(self.ctx, StoreDirectory(self.ledger, self.config))
+        return SetupScene(self.ctx, StoreDirectory(self.ledger, self.config, self.request.kind))
 
     def _summary(self, participant_id: str, *, new: bool) -> Scene:
-        preview = preview_participant(self.ledger, self.config, participant_id, new=new)
+        if not new:
+            check_resumable(self.store.participant(participant_id), self.request.kind)
+        preview = preview_participant(self.ledger, self.config, participant_id, new=new, kind=self.request.kind)
         return SummaryScene(self.ctx, preview, can_go_back=self._shown_setup)
 
     def _begin_participant(self, preview: ParticipantPreview) -> None:
         if preview.new:
-            record = self.ledger.add_participant(preview.participant_id, wall_time=self.wall_time())
+            record = self.ledger.add_participant(
+                preview.participant_id, kind=self.request.kind, wall_time=self.wall_time()
+            )
             if record.order_id != preview.order_id:
                 raise SetupError(
                     f"participant {record.participant_id} got order #{record.order_id}, but #"
@@ -395,7 +438,12 @@ class StudyFlow(SessionFlow):
         phase was completed with the session (``session_completed``).
         """
         pid, phase, result = self.participant_id, self.phase, scene.result
-        if pid is None or phase is None or not scene.phase_done:
+        if pid is None or phase is None or result is None:
+            return
+        if isinstance(scene, ConsentScene) and result.outcome is Outcome.DECLINED:
+            self._decline(pid, result.data)
+            return
+        if not scene.phase_done:
             return
         if self._completed_with_session == phase.id:
             self.phase, self.session_id = None, None
@@ -403,11 +451,6 @@ class StudyFlow(SessionFlow):
         now = self.wall_time()
         with self.store.atomic(f"recording phase {phase.id!r} of participant {pid!r}"):
             if isinstance(scene, ConsentScene):
-                if result.outcome is Outcome.DECLINED:
-                    self.log("consent_declined", dict(result.data))
-                    self.ledger.withdraw(pid, reason="consent declined", wall_time=now)
-                    self.phase = None
-                    return
                 self.log("consent", dict(result.data))
             elif isinstance(scene, QuestionnaireScene):
                 self.ledger.record_questionnaire(
@@ -426,6 +469,16 @@ class StudyFlow(SessionFlow):
             self.ledger.complete_phase(pid, phase.id, wall_time=now)
         self.phase, self.session_id = None, None
 
+    def _decline(self, participant_id: str, data: Mapping[str, Any]) -> None:
+        """The consent form was declined: the participant is withdrawn (reason ``consent_declined``), in one transaction.
+
+        The consent phase stays begun, not completed: nothing of the plan is done.
+        """
+        with self.store.atomic(f"recording that participant {participant_id!r} declined consent"):
+            self.log("consent_declined", dict(data))
+            self.ledger.withdraw(participant_id, reason=DECLINED_REASON, wall_time=self.wall_time())
+        self.phase, self.declined = None, True
+
     def _withdrawn_scene(self) -> Scene:
         return MessageScene(
             self.ctx,
@@ -435,10 +488,15 @@ class StudyFlow(SessionFlow):
         )
 
 
-def describe_exit(store_path: Path, participant_id: str | None, reason: str) -> str:
-    """The line printed when ``icreate study`` ends."""
+def describe_exit(store_path: Path, participant_id: str | None, reason: str, *, declined: bool = False) -> str:
+    """The line printed when ``icreate study`` ends (``declined``: the participant declined consent in this run)."""
     if participant_id is None:
         return f"icreate study: {reason}; store {store_path}"
+    if declined:
+        return (
+            f"icreate study: participant {participant_id} declined consent and is withdrawn "
+            f"(reason {DECLINED_REASON}); store {store_path}"
+        )
     if reason == "finished":
         return f"icreate study: participant {participant_id} done; data in {store_path}"
     return (

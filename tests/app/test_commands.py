@@ -20,20 +20,29 @@ def test_with_no_arguments_the_default_study_is_created_and_the_setup_screen_ope
     assert main(["study", "--frame-limit", "2"]) == 0  # the second time the same study opens again
 
 
-def test_the_setup_screen_creates_the_suggested_participant(tmp_path, monkeypatch):
+def test_the_setup_screen_creates_the_suggested_participant_of_a_dry_run_in_its_own_store(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     log = tmp_path / "script.json"
     assert (
         main(["study", "--headless", "--script", "--time-scale", "6", "--frame-limit", "60", "--script-log", str(log)])
         == 0
     )
-    with StudyStore.open(tmp_path / "studies" / "default.sqlite", read_only=True) as store:
+    assert not (tmp_path / "studies" / "default.sqlite").exists()  # the default study stays empty of people
+    with StudyStore.open(tmp_path / "studies" / "dry-run.sqlite", read_only=True) as store:
         (participant,) = store.participants()
-        assert participant.participant_id == "P001" and participant.order_id == 0
-        assert store.phase_history("P001")[0].phase_id == "consent"
-        assert [e.kind for e in store.events("P001")][:2] == ["participant_start", "consent"]
+        assert (participant.participant_id, participant.kind, participant.order_id) == ("SCRIPT001", "scripted", 0)
+        assert store.phase_history("SCRIPT001")[0].phase_id == "consent"
+        assert [e.kind for e in store.events("SCRIPT001")][:2] == ["participant_start", "consent"]
     actions = [a[2] for a in json.loads(log.read_text())["actions"]]
     assert actions[:3] == ["create the suggested participant", "click begin", "click agree"]
+
+
+def test_a_scripted_run_is_refused_the_default_study_store(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    args = ["study", "--headless", "--script", "--store", "studies/default.sqlite", "--frame-limit", "3"]
+    assert main(args) == 2
+    assert "takes people only" in capsys.readouterr().err
+    assert not (tmp_path / "studies" / "default.sqlite").exists()
 
 
 def test_play_teaches_any_task_with_the_same_screen_and_store(tmp_path):
@@ -112,5 +121,5 @@ def test_a_generated_participant_id_and_the_order_it_gets(tmp_path):
     for _ in range(2):  # two runs, two new participants
         assert main([*argv, "--frame-limit", "40"]) == 0
     with StudyStore.open(store, read_only=True) as reader:
-        assert [(p.participant_id, p.order_id) for p in reader.participants()] == [("P001", 0), ("P002", 1)]
-        assert reader.schedule("P002").conditions == reader.allocation.order(1)
+        assert [(p.participant_id, p.order_id) for p in reader.participants()] == [("SCRIPT001", 0), ("SCRIPT002", 1)]
+        assert reader.schedule("SCRIPT002").conditions == reader.allocation.order(1)

@@ -131,7 +131,7 @@ def test_every_form_is_answered_as_the_script_answered_and_scored(finished_study
             forms.setdefault(
                 answer.form_id, {"instrument": answer.instrument, "condition": answer.condition, "answers": {}}
             )["answers"][answer.item] = answer.value
-        table = scores_table(reader)
+        table = scores_table(reader, kinds=("scripted",))  # a scripted participant is analysed only when asked
     stored = [forms[form_id] for form_id in sorted(forms)]
     assert [(f["instrument"], f["answers"]) for f in stored] == [(f["instrument"], f["answers"]) for f in scripted]
     assert len(stored) == 15
