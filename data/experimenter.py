@@ -91,14 +91,17 @@ def run_participants(args: argparse.Namespace, *, ask: Callable[[str], str | Non
         raise ValueError("--note: the note is its own text; --reason goes with --withdraw, --exclude or --erase")
     if args.yes and change != "erase":
         raise ValueError("--yes goes with --erase only")
+    asked = args.note[0] if args.note is not None else getattr(args, change)
+    with StudyStore.open(args.store, read_only=True) as reader:  # refusals before the store is opened for writing
+        participant_id = reader.participant(asked).participant_id
+        if change == "erase" and not args.yes:
+            _confirm_erase(participant_id, StudyLedger(reader).erase_counts(participant_id), ask)
     with StudyStore.open(args.store) as store:
         ledger = StudyLedger(store)
         if args.note is not None:
-            participant_id, text = args.note
-            event = ledger.note(participant_id, text)
+            event = ledger.note(participant_id, args.note[1])
             print(f"note {event.event_id} kept about {event.participant_id}")
             return 0
-        participant_id = store.participant(getattr(args, change)).participant_id
         if change == "withdraw":
             ledger.withdraw(participant_id, reason=args.reason)
             print(f"{participant_id} withdrawn ({args.reason}); nothing more is recorded for them")
@@ -106,8 +109,6 @@ def run_participants(args: argparse.Namespace, *, ask: Callable[[str], str | Non
             ledger.exclude(participant_id, reason=args.reason)
             print(f"{participant_id} excluded from the analysis ({args.reason}); their data are kept")
         else:
-            if not args.yes:
-                _confirm_erase(participant_id, ledger.erase_counts(participant_id), ask)
             deleted = ledger.erase(participant_id, reason=args.reason)
             busy = deleted.pop("wal_checkpoint_busy")
             summary = ", ".join(f"{n} {table}" for table, n in deleted.items())

@@ -72,7 +72,7 @@ def _participants(store: StudyStore) -> pd.DataFrame:
         "SELECT participant_id, kind, status, participant_index, order_id, practice_seed, created_wall FROM participants",
     )
     frame["excluded"] = frame["participant_id"].isin(exclusions)
-    frame["exclusion_reason"] = frame["participant_id"].map(exclusions).fillna("")
+    frame["exclusion_reason"] = [exclusions.get(pid, "") for pid in frame["participant_id"]]
     return frame.astype({"participant_index": "Int64", "order_id": "Int64", "practice_seed": "Int64"})
 
 

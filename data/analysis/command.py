@@ -19,6 +19,15 @@ HELP = "experimenter analysis of a study store: completeness, Table 5, statistic
 _seconds = number_type(float, "a number of seconds > 0", lambda value: math.isfinite(value) and value > 0)
 
 
+def _kinds(text: str) -> tuple[str, ...]:
+    """``--include pilot,scripted``: the participant kinds to analyse besides people."""
+    kinds = tuple(part.strip() for part in text.split(",") if part.strip())
+    unknown = [kind for kind in kinds if kind not in ("pilot", "scripted")]
+    if unknown or not kinds:
+        raise argparse.ArgumentTypeError(f"expected pilot and / or scripted, comma-separated, got {text!r}")
+    return kinds
+
+
 def default_out(store: Path) -> Path:
     """``<store folder>/<store name without suffix>-analysis``."""
     return store.with_name(f"{store.stem}-analysis")
@@ -41,6 +50,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="width of the session-time bins of the curves, in seconds (default 60)",
     )
     parser.add_argument(
+        "--include",
+        type=_kinds,
+        default=(),
+        metavar="KINDS",
+        help="also analyse these participant kinds, comma-separated: pilot, scripted (default: people only; "
+        "the report lists who was left out)",
+    )
+    parser.add_argument(
         "--last-episodes",
         type=positive_int,
         default=3,
@@ -55,7 +72,9 @@ def run(args: argparse.Namespace) -> int:
     from data.analysis.report import run_analysis
 
     out = args.out if args.out is not None else default_out(args.store)
-    files = run_analysis(args.store, out, bin_seconds=args.bin_seconds, last_episodes=args.last_episodes)
+    files = run_analysis(
+        args.store, out, bin_seconds=args.bin_seconds, last_episodes=args.last_episodes, include=args.include
+    )
     for problem in files.problems:
         print(f"icreate analyze: warning: {problem}", file=sys.stderr)
     print(f"report: {files.report}")

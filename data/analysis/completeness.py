@@ -27,6 +27,13 @@ INCOMPLETE_REASONS = {
     "interrupted": "the session was interrupted and not redone: the counts of a shortened session are not comparable",
     "running": "the session is still running (or its program never closed it): its counts are not final",
 }
+LEFT_OUT_KINDS = {
+    ParticipantKind.SIMULATED: "simulated-teacher runs are not part of the user study",
+    ParticipantKind.PILOT: "a pilot: not analysed unless asked for (icreate analyze --include pilot)",
+    ParticipantKind.SCRIPTED: "a scripted participant (a dry run): not analysed unless asked for "
+    "(icreate analyze --include scripted)",
+}
+"""Why participants of a kind that was not analysed are left out."""
 SESSION_COUNT_COLUMNS = (*OBJECTIVE_COLUMNS, "holds", "unsure", "queries_epistemic", "queries_aleatoric", "steps")
 
 
@@ -81,6 +88,14 @@ def condition_status(
     return table[columns].reset_index(drop=True)
 
 
+def analysed(participants: pd.DataFrame) -> pd.Series:
+    """Which participants the analysis takes: the ``analysed`` column of ``load_study`` (people unless pilots or
+    scripted runs were included, none excluded by the experimenter), else the people."""
+    if "analysed" in participants:
+        return participants["analysed"].astype(bool)
+    return participants["kind"] == ParticipantKind.HUMAN
+
+
 def participant_summary(participants: pd.DataFrame, status: pd.DataFrame, conditions: Sequence[str]) -> pd.DataFrame:
     """One row per human participant: index, order, status, conditions finished and the others' state.
 
@@ -98,7 +113,7 @@ def participant_summary(participants: pd.DataFrame, status: pd.DataFrame, condit
         "not_finished",
         "complete",
     ]
-    humans = participants[participants["kind"] == ParticipantKind.HUMAN]
+    humans = participants[analysed(participants)]
     rows = []
     for person in humans.itertuples(index=False):
         mine = status[status["participant_id"] == person.participant_id].sort_values("position")
@@ -148,18 +163,24 @@ def exclusions(
     """Everything stored that the analysis does not use, with the reason (columns ``EXCLUSION_COLUMNS``)."""
     rows: list[dict[str, object]] = []
     kinds = dict(zip(participants["participant_id"], participants["kind"], strict=True))
+    taken = dict(zip(participants["participant_id"], analysed(participants), strict=True))
+    excluded_because = (
+        dict(zip(participants["participant_id"], participants["exclusion_reason"], strict=True))
+        if "exclusion_reason" in participants
+        else {}
+    )
     for pid, kind in kinds.items():
-        if kind == ParticipantKind.SIMULATED:
-            n = int((sessions["participant_id"] == pid).sum())
-            rows.append(
-                {
-                    "participant_id": pid,
-                    "condition": "",
-                    "item": f"participant and its {n} session(s)",
-                    "reason": "simulated-teacher runs are not part of the user study",
-                }
-            )
-    human_sessions = sessions[sessions["participant_id"].map(kinds) == ParticipantKind.HUMAN]
+        if taken[pid]:
+            continue
+        n = int((sessions["participant_id"] == pid).sum())
+        if excluded_because.get(pid):
+            reason = f"excluded by the experimenter: {excluded_because[pid]}"
+        else:
+            reason = LEFT_OUT_KINDS.get(kind, f"a participant of kind {kind!r}: not analysed")
+        rows.append(
+            {"participant_id": pid, "condition": "", "item": f"participant and its {n} session(s)", "reason": reason}
+        )
+    human_sessions = sessions[sessions["participant_id"].map(taken).fillna(False).astype(bool)]
     practice = human_sessions[human_sessions["kind"] == "practice"]
     if not practice.empty:
         rows.append(

@@ -14,7 +14,7 @@ earlier run that this run does not produce are removed (only names this module w
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -659,9 +659,13 @@ def run_analysis(
     *,
     bin_seconds: float = DEFAULT_BIN_SECONDS,
     last_episodes: int = DEFAULT_LAST_EPISODES,
+    include: Collection[str] = (),
 ) -> ReportFiles:
-    """Open the store read-only, analyse it and write the report (raises ``NotAStoreError`` for other files)."""
+    """Open the store read-only, analyse it and write the report (raises ``NotAStoreError`` for other files).
+
+    ``include`` adds pilots and / or scripted participants to the people analysed ('pilot', 'scripted').
+    """
     bin_seconds = check_bin_seconds(bin_seconds)
     with StudyStore.open(store_path, read_only=True) as store:
-        data = load_study(store, last_episodes=last_episodes)
+        data = load_study(store, last_episodes=last_episodes, include=include)
     return write_report(analyze(data, bin_seconds=bin_seconds), directory)

@@ -10,14 +10,14 @@ are read for the completed teaching sessions that are analysed.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import pandas as pd
 
-from data.analysis.completeness import analysed_sessions, apply_exclusions, exclusions
-from data.exports import DEFAULT_LAST_EPISODES, answers_table, scores_table
+from data.analysis.completeness import analysed, analysed_sessions, apply_exclusions, exclusions
+from data.exports import ANALYSED_KINDS, DEFAULT_LAST_EPISODES, answers_table, scores_table
 from data.ledger import StudyLedger
 from data.store import StudyStore
 
@@ -55,7 +55,8 @@ class StudyData:
     questionnaires: tuple[str, ...]
     session_minutes: float | None
     participants: pd.DataFrame
-    """Every participant: participant_id, kind, participant_index, order_id, status, withdraw_reason."""
+    """Every participant: participant_id, kind, participant_index, order_id, status, withdraw_reason,
+    exclusion_reason (the experimenter's, "" if none) and analysed (of a kind analysed and not excluded)."""
     sessions: pd.DataFrame
     """Every session: session_id, participant_id, kind, condition, position, attempt, status."""
     phases: pd.DataFrame
@@ -81,8 +82,9 @@ class StudyData:
     """Why parts of the analysis cannot be made (no configuration, no participants...)."""
 
 
-def _participants(store: StudyStore) -> pd.DataFrame:
+def _participants(store: StudyStore, kinds: Collection[str] = ANALYSED_KINDS) -> pd.DataFrame:
     reasons = {e.participant_id: str(e.payload.get("reason", "")) for e in store.events(kind="withdrawn")}
+    excluded = StudyLedger(store).exclusions()
     rows = [
         {
             "participant_id": p.participant_id,
@@ -91,10 +93,21 @@ def _participants(store: StudyStore) -> pd.DataFrame:
             "order_id": p.order_id,
             "status": p.status,
             "withdraw_reason": reasons.get(p.participant_id, "") if p.status == "withdrawn" else "",
+            "exclusion_reason": excluded.get(p.participant_id, ""),
+            "analysed": p.kind in kinds and p.participant_id not in excluded,
         }
         for p in store.participants()
     ]
-    columns = ["participant_id", "kind", "participant_index", "order_id", "status", "withdraw_reason"]
+    columns = [
+        "participant_id",
+        "kind",
+        "participant_index",
+        "order_id",
+        "status",
+        "withdraw_reason",
+        "exclusion_reason",
+        "analysed",
+    ]
     frame = pd.DataFrame(rows, columns=columns)
     return frame.astype({"participant_index": "Int64", "order_id": "Int64"})
 
@@ -108,7 +121,7 @@ def _sessions(store: StudyStore) -> pd.DataFrame:
 def _phases(store: StudyStore, participants: pd.DataFrame) -> pd.DataFrame:
     ledger = StudyLedger(store)
     rows = []
-    for pid in participants.loc[participants["kind"] == "human", "participant_id"]:
+    for pid in participants.loc[analysed(participants), "participant_id"]:
         history = store.phase_history(pid)
         for phase in ledger.plan(pid):
             attempts = [a for a in history if a.phase_id == phase.id]
@@ -147,19 +160,35 @@ def _problems(store: StudyStore, participants: pd.DataFrame) -> tuple[str, ...]:
             f"{store.path} holds no study configuration (a store of simulated-teacher runs): "
             "the analysis needs a user-study store created with a StudyConfig",
         )
-    if not (participants["kind"] == "human").any():
+    if not analysed(participants).any():
+        left_out = participants[~analysed(participants) & (participants["kind"] != "simulated")]
+        if not left_out.empty:
+            return (f"the study has no participants to analyse ({len(left_out)} left out: see the exclusions)",)
         return ("the study has no participants yet",)
     return ()
 
 
-def load_study(store: StudyStore, *, last_episodes: int = DEFAULT_LAST_EPISODES) -> StudyData:
-    """Everything the analysis needs of ``store`` (open it with ``StudyStore.open(path, read_only=True)``)."""
-    participants = _participants(store)
+def load_study(
+    store: StudyStore, *, last_episodes: int = DEFAULT_LAST_EPISODES, include: Collection[str] = ()
+) -> StudyData:
+    """Everything the analysis needs of ``store`` (open it with ``StudyStore.open(path, read_only=True)``).
+
+    People are analysed; ``include`` adds pilots and / or scripted participants
+    ('pilot', 'scripted'). Participants the experimenter excluded are never
+    analysed; everyone left out is listed in ``exclusions`` with the reason.
+    """
+    unknown = sorted(set(include) - {"pilot", "scripted"})
+    if unknown:
+        raise ValueError(f"--include: expected pilot and / or scripted, got {', '.join(unknown)}")
+    kinds = (*ANALYSED_KINDS, *include)
+    participants = _participants(store, kinds)
     sessions = _sessions(store)
     config = store.config
     phases = _phases(store, participants)  # human participants exist only in a store with a configuration
     forms = _forms(store)
-    scores = scores_table(store, last_episodes=last_episodes)
+    scores = scores_table(store, last_episodes=last_episodes, kinds=kinds)
+    scores = scores[scores["participant_id"].isin(participants.loc[participants["analysed"], "participant_id"])]
+    scores = scores.reset_index(drop=True)
     measures = apply_exclusions(scores)
     used = analysed_sessions(measures)
     ids = [int(s) for s in used["session_id"]]
