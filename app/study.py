@@ -215,6 +215,7 @@ def preview_participant(
             phase_label(plan[0], config),
             False,
             "active",
+            kind,
         )
     record = ledger.store.participant(participant_id)
     schedule = ledger.schedule(record.participant_id)
@@ -232,6 +233,7 @@ def preview_participant(
         "-" if current is None else phase_label(current, config),
         progress.redoing,
         record.status,
+        record.kind,
     )
 
 

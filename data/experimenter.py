@@ -94,6 +94,7 @@ def run_participants(args: argparse.Namespace, *, ask: Callable[[str], str | Non
     asked = args.note[0] if args.note is not None else getattr(args, change)
     with StudyStore.open(args.store, read_only=True) as reader:  # refusals before the store is opened for writing
         participant_id = reader.participant(asked).participant_id
+        StudyLedger(reader).check_change(participant_id, change or "note")
         if change == "erase" and not args.yes:
             _confirm_erase(participant_id, StudyLedger(reader).erase_counts(participant_id), ask)
     with StudyStore.open(args.store) as store:

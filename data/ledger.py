@@ -257,8 +257,7 @@ class StudyLedger:
         participant, state = self._to_write(participant_id)
         pid = participant.participant_id
         _require_reason(reason, "withdraw")
-        if participant.status in ("withdrawn", "erased"):
-            raise StoreStateError(f"{_who(pid)} is {participant.status} already; nothing was changed")
+        self.check_change(pid, "withdraw")
         after = withdraw(state)
         event = EventRecord("withdrawn", self.store.now(wall_time), participant_id=pid, payload={"reason": reason})
         self.store.set_participant_status(pid, "withdrawn", event=event)
@@ -266,13 +265,29 @@ class StudyLedger:
 
     # ------------------------------------------------------------------ the experimenter's records
 
+    def check_change(self, participant_id: str, change: str) -> None:
+        """Refuse (``StoreStateError``) a change the participant's record does not allow; works read-only too.
+
+        ``change`` is 'withdraw' (not once withdrawn or erased), 'exclude' (once),
+        'note' (not once erased) or 'erase' (once).
+        """
+        participant = self.store.participant(participant_id)
+        pid, status = participant.participant_id, participant.status
+        if change == "withdraw" and status in ("withdrawn", "erased"):
+            raise StoreStateError(f"{_who(pid)} is {status} already; nothing was changed")
+        if change == "exclude" and pid in self.exclusions():
+            raise StoreStateError(f"{_who(pid)} is excluded already ({self.exclusions()[pid]!r}); nothing was changed")
+        if change in ("note", "erase") and status == "erased":
+            raise StoreStateError(f"{_who(pid)} was erased already; nothing was changed")
+        if change not in ("withdraw", "exclude", "note", "erase"):
+            raise RecordError(f"expected a change of withdraw, exclude, note or erase, got {change!r}")
+
     def exclude(self, participant_id: str, *, reason: str, wall_time: float | None = None) -> EventRecord:
         """Mark a participant as excluded from the analysis (an ``excluded`` event); their data stay as they are."""
         participant = self._to_write(participant_id)[0]
         pid = participant.participant_id
         _require_reason(reason, "exclude")
-        if pid in self.exclusions():
-            raise StoreStateError(f"{_who(pid)} is excluded already ({self.exclusions()[pid]!r}); nothing was changed")
+        self.check_change(pid, "exclude")
         event = EventRecord("excluded", self.store.now(wall_time), participant_id=pid, payload={"reason": reason})
         return replace(event, event_id=self.store.log_event(event))
 
@@ -283,6 +298,7 @@ class StudyLedger:
     def note(self, participant_id: str, text: str, *, wall_time: float | None = None) -> EventRecord:
         """Keep an experimenter's note about a participant (an ``experimenter_note`` event)."""
         pid = self._to_write(participant_id)[0].participant_id
+        self.check_change(pid, "note")
         if not isinstance(text, str) or not text.strip():
             raise RecordError(f"a note about {_who(pid)}: expected some text, got {text!r}")
         event = EventRecord("experimenter_note", self.store.now(wall_time), participant_id=pid, payload={"text": text})
@@ -301,8 +317,7 @@ class StudyLedger:
         participant = self._to_write(participant_id)[0]
         pid = participant.participant_id
         _require_reason(reason, "erase")
-        if participant.status == "erased":
-            raise StoreStateError(f"{_who(pid)} was erased already; nothing was changed")
+        self.check_change(pid, "erase")
         counts = self.erase_counts(pid)
         event = EventRecord(
             "erased",

@@ -38,6 +38,8 @@ class ParticipantPreview:
     redoing: bool
     """The next phase had been started and restarts from its beginning."""
     status: str
+    kind: str = "human"
+    """'human', or 'pilot' / 'scripted' (numbered apart from people, not analysed by default)."""
 
 
 class SummaryScene(PageScene):
@@ -49,7 +51,9 @@ class SummaryScene(PageScene):
         super().__init__(ctx)
         self.preview = preview
         self.can_go_back = can_go_back
-        self.title = f"Participant {preview.participant_id}" + (" (new)" if preview.new else " (returning)")
+        state = "new" if preview.new else "returning"
+        kind = "" if preview.kind == "human" else f", {preview.kind}"
+        self.title = f"Participant {preview.participant_id} ({state}{kind})"
         self.focus = "begin"
 
     def button_specs(self) -> list[tuple[str, str, bool]]:
@@ -75,7 +79,8 @@ class SummaryScene(PageScene):
         draw_line(
             surface,
             fonts,
-            f"Participant index {p.participant_index} - condition order #{p.order_id}",
+            f"{'Participant' if p.kind == 'human' else p.kind.capitalize()} index {p.participant_index} - "
+            f"condition order #{p.order_id}",
             (rect.left, y),
             theme.BODY,
             theme.MUTED,

@@ -60,10 +60,12 @@ def test_withdraw_exclude_and_note_keep_the_reason_and_are_listed(study, capsys)
         (["--note", "P001", "x", "--reason", "y"], "--reason goes with"),
         (["--exclude", "P009", "--reason", "x"], "no participant 'P009'"),
         (["--yes"], "--reason and --yes go with"),
+        (["--exclude", "P002", "--reason", "again"], "'P002' is excluded already"),
     ],
 )
 def test_refused_changes_say_why_and_change_nothing(study, capsys, monkeypatch, args, message):
     monkeypatch.setattr("sys.stdin", io.StringIO("P001\n"))  # not a terminal
+    assert main(["participants", str(study), "--exclude", "P002", "--reason", "first"]) == 0
     with StudyStore.open(study, read_only=True) as store:
         before = len(store.events())
     assert main(["participants", str(study), *args]) == 2
