@@ -59,7 +59,8 @@ class PlayFlow(SessionFlow):
             self.participant_id = self.store.participant(self.request.participant_id).participant_id
         except UnknownRecordError:
             ledger = StudyLedger(self.store)
-            added = ledger.add_participant(self.request.participant_id, wall_time=self.wall_time())
+            kind = "scripted" if self.settings.script is not None else "human"  # a script is never filed as a person
+            added = ledger.add_participant(self.request.participant_id, kind=kind, wall_time=self.wall_time())
             self.participant_id = added.participant_id
 
     def first_scene(self) -> Scene:

@@ -546,7 +546,9 @@ def _method(analysis: Analysis) -> list[str]:
         "",
         "- Data: the latest completed teaching session of each participant x condition and the latest form of each "
         "questionnaire (`data.exports.scores_table`); sessions that were not completed give no counts or "
-        "performance; simulated participants and practice are not analysed (see Excluded data).",
+        "performance; simulated participants, practice, participants the experimenter excluded and, unless "
+        "included (`--include pilot,scripted`), pilots and scripted participants are not analysed (see Excluded "
+        "data).",
         "- Scores: SUS (Brooke 1996) 0-100; acceptance (Van der Laan et al. 1997) Usefulness and Satisfying -2..+2; "
         "raw TLX (Hart 2006) six scales 0-100 and their plain mean.",
         "- Wilcoxon method per pair: exact null distribution without ties or zero differences (n ≤ 50), exhaustive "

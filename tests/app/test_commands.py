@@ -75,6 +75,7 @@ def test_play_teaches_any_task_with_the_same_screen_and_store(tmp_path):
     )
     with StudyStore.open(store_path, read_only=True) as store:
         (session,) = store.sessions("demo")
+        assert store.participant("demo").kind == "scripted"  # a script playing is never filed as a person
         assert (session.task, session.condition, session.status, session.seed) == ("cartpole", "EAQPR", "completed", 4)
         assert session.settings["mode"] == "play"
         steps = store.steps(session.session_id)
