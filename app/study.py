@@ -323,8 +323,6 @@ class StudyFlow(SessionFlow):
         return SetupScene(self.ctx, StoreDirectory(self.ledger, self.config, self.request.kind))
 
     def _summary(self, participant_id: str, *, new: bool) -> Scene:
-        if not new:
-            check_resumable(self.store.participant(participant_id), self.request.kind)
         preview = preview_participant(self.ledger, self.config, participant_id, new=new, kind=self.request.kind)
         return SummaryScene(self.ctx, preview, can_go_back=self._shown_setup)
 

@@ -5,7 +5,10 @@ participants and moves them through the phase plan by the rules of
 ``study_protocol.progress``, writing through the store.
 
 ``data.exports`` (pandas) is imported on demand, so that writing processes do
-not pay for pandas: ``from data.exports import scores_table, write_exports``.
+not pay for pandas: ``from data.exports import scores_table, write_exports``; so
+are ``data.export_records`` (every record as long tables, ``icreate export``),
+``data.roster`` (the experimenter's list of participants) and
+``data.experimenter`` (the ``icreate participants`` and ``icreate export`` commands).
 """
 
 from data.errors import (

@@ -55,6 +55,9 @@ EVENT_KINDS = (
     "session_interrupted",
     "withdrawn",
     "store_opened",
+    "excluded",
+    "experimenter_note",
+    "erased",
 )
 """Event kinds the project writes; any lower-case snake_case kind is accepted."""
 COMPRESS_ABOVE_BYTES = 4096
@@ -436,18 +439,19 @@ def summarize_episode(
 
 @dataclass(frozen=True, slots=True)
 class ParticipantRecord:
-    """A participant: a person of the user study, or a simulated teacher's runs ("sim")."""
+    """A participant: a person of the user study, a pilot, the app's scripted participant, or a simulated
+    teacher's runs ("sim")."""
 
     participant_id: str
     kind: str
-    """'human' or 'simulated'."""
+    """'human', 'pilot', 'scripted' or 'simulated'."""
     created_wall: float
     participant_index: int | None = None
-    """0-based registration index of a human participant (selects the order); None for simulated."""
+    """0-based registration index among the participants of the same kind (selects the order); None for simulated."""
     order_id: int | None = None
     practice_seed: int | None = None
     status: str = ParticipantStatus.ACTIVE
-    """'active', 'withdrawn' or 'finished'."""
+    """'active', 'withdrawn', 'finished' or 'erased'."""
 
     def __post_init__(self) -> None:
         _check_text("ParticipantRecord", "participant_id", self.participant_id)
