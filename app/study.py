@@ -151,21 +151,21 @@ class StoreDirectory:
         self.kind = kind
         """The kind of this run's participants: only they are listed, and a new one gets this kind."""
         store = ledger.store
-        self.humans = [p for p in store.participants() if p.kind == kind]
+        self.listed = [p for p in store.participants() if p.kind == kind]
         self._ids = [p.participant_id for p in store.participants()]
         who = {"human": "participant(s)", "pilot": "pilot(s)", "scripted": "scripted participant(s)"}[kind]
         self.study_lines = (
             f"Study '{config.name}' (seed {config.seed}) - store {store.path}",
             f"Task {config.task}; conditions {', '.join(config.conditions)}; practice {config.practice_minutes:g} min; "
             f"sessions {config.session_minutes:g} min; questionnaires {', '.join(config.questionnaires)}",
-            f"{len(self.humans)} {who} so far",
+            f"{len(self.listed)} {who} so far",
         )
         self._checked: dict[str, tuple[bool, str]] = {}
 
     def suggest_id(self) -> str:
         taken = {i.casefold() for i in self._ids}
         prefix = ID_PREFIXES[self.kind]
-        number = len(self.humans) + 1
+        number = len(self.listed) + 1
         while f"{prefix}{number:03d}".casefold() in taken:
             number += 1
         return f"{prefix}{number:03d}"
@@ -184,7 +184,7 @@ class StoreDirectory:
 
     def participants(self) -> tuple[ParticipantLine, ...]:
         lines = []
-        for participant in self.humans:
+        for participant in self.listed:
             current = self.ledger.progress(participant.participant_id).current
             lines.append(
                 ParticipantLine(
