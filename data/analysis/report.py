@@ -14,7 +14,7 @@ earlier run that this run does not produce are removed (only names this module w
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -546,7 +546,9 @@ def _method(analysis: Analysis) -> list[str]:
         "",
         "- Data: the latest completed teaching session of each participant x condition and the latest form of each "
         "questionnaire (`data.exports.scores_table`); sessions that were not completed give no counts or "
-        "performance; simulated participants and practice are not analysed (see Excluded data).",
+        "performance; simulated participants, practice, participants the experimenter excluded and, unless "
+        "included (`--include pilot,scripted`), pilots and scripted participants are not analysed (see Excluded "
+        "data).",
         "- Scores: SUS (Brooke 1996) 0-100; acceptance (Van der Laan et al. 1997) Usefulness and Satisfying -2..+2; "
         "raw TLX (Hart 2006) six scales 0-100 and their plain mean.",
         "- Wilcoxon method per pair: exact null distribution without ties or zero differences (n ≤ 50), exhaustive "
@@ -659,9 +661,13 @@ def run_analysis(
     *,
     bin_seconds: float = DEFAULT_BIN_SECONDS,
     last_episodes: int = DEFAULT_LAST_EPISODES,
+    include: Collection[str] = (),
 ) -> ReportFiles:
-    """Open the store read-only, analyse it and write the report (raises ``NotAStoreError`` for other files)."""
+    """Open the store read-only, analyse it and write the report (raises ``NotAStoreError`` for other files).
+
+    ``include`` adds pilots and / or scripted participants to the people analysed ('pilot', 'scripted').
+    """
     bin_seconds = check_bin_seconds(bin_seconds)
     with StudyStore.open(store_path, read_only=True) as store:
-        data = load_study(store, last_episodes=last_episodes)
+        data = load_study(store, last_episodes=last_episodes, include=include)
     return write_report(analyze(data, bin_seconds=bin_seconds), directory)
