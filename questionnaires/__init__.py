@@ -1,4 +1,8 @@
-"""SUS, raw NASA-TLX and the Van der Laan acceptance scale: items as data, validation, scoring.
+"""SUS, raw NASA-TLX, the Van der Laan acceptance scale and the study's other forms: items as data, validation, scoring.
+
+Beside the three rating scales, the built-in forms are a demographics and prior
+experience form, a comment after each session, a ranking of the conditions met
+and an open question at the end (free text, single choice, number and ranking items).
 
 Forms live as versioned data files in ``questionnaires/instruments``; they are
 loaded into frozen ``Instrument`` values, answers are checked with
@@ -13,14 +17,21 @@ from questionnaires.errors import (
     UnknownInstrumentError,
 )
 from questionnaires.instrument import (
+    Answer,
     BipolarResponse,
+    FreeTextResponse,
     Instrument,
     Item,
     ItemTransform,
     LikertResponse,
+    NumberResponse,
+    RankingResponse,
+    RankOption,
     Response,
+    SingleChoiceResponse,
     Subscale,
     TickScaleResponse,
+    with_ranking_options,
 )
 from questionnaires.library import InstrumentLibrary, builtin_instrument
 from questionnaires.loading import instrument_from_mapping, load_instrument, parse_instrument
@@ -38,6 +49,13 @@ from questionnaires.validation import CheckedAnswers, answer_problem, check_answ
 
 __all__ = [
     "ACCEPTANCE",
+    "Answer",
+    "FreeTextResponse",
+    "NumberResponse",
+    "RankOption",
+    "RankingResponse",
+    "SingleChoiceResponse",
+    "with_ranking_options",
     "SUS",
     "TLX",
     "TLX_SCALES",

@@ -5,11 +5,23 @@ instructions, the stem, each item's text, its left/right anchors and response
 kind) and everything the generic scorer needs (a per-item affine transform and
 subscales that sum or average item scores) lives in these types. They are built
 from the data files in ``questionnaires/instruments`` by ``questionnaires.loading``.
+
+Response kinds and the answer each takes (``Answer``):
+
+- ``likert``, ``tick_scale``, ``bipolar`` (SUS, TLX, acceptance): an int;
+- ``single_choice``: an int, the 1-based position of the option chosen;
+- ``number``: an int between ``minimum`` and ``maximum``;
+- ``free_text``: a str (``""`` when an optional item is left empty), or None for
+  "prefer not to say" where the item offers it; never scored;
+- ``ranking``: a tuple of option ids in rank order (rank 1 first), each option
+  exactly once; never scored by a subscale. Its options may be named in the file
+  or filled at run time (``options_from = "conditions"``: the conditions the
+  participant met, under the labels shown to them; ``with_ranking_options``).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import ClassVar, Literal
 
 Aggregate = Literal["sum", "mean"]
@@ -94,12 +106,146 @@ class BipolarResponse(_Boxes):
         return f"a box position between 1 (left) and {self.n_boxes} (right)"
 
 
-Response = LikertResponse | TickScaleResponse | BipolarResponse
+@dataclass(frozen=True, slots=True)
+class SingleChoiceResponse:
+    """One of ``options`` (labels), answered with its 1-based position (an age band, a frequency)."""
+
+    options: tuple[str, ...]
+
+    kind: ClassVar[str] = "single_choice"
+
+    @property
+    def values(self) -> range:
+        """The answers this response accepts."""
+        return range(1, len(self.options) + 1)
+
+    def expected(self) -> str:
+        """What a valid answer is, in words (for error messages)."""
+        return f"an option number between 1 and {len(self.options)}"
+
+    def accepts(self, value: int) -> bool:
+        """Whether ``value`` (already known to be an int) is a valid answer."""
+        return 1 <= value <= len(self.options)
+
+    def label(self, value: int) -> str:
+        """The option chosen by answer ``value``."""
+        return self.options[value - 1]
+
+
+@dataclass(frozen=True, slots=True)
+class NumberResponse:
+    """A whole number typed in, between ``minimum`` and ``maximum`` (both included)."""
+
+    minimum: int
+    maximum: int
+
+    kind: ClassVar[str] = "number"
+
+    @property
+    def values(self) -> range:
+        """The answers this response accepts."""
+        return range(self.minimum, self.maximum + 1)
+
+    def expected(self) -> str:
+        """What a valid answer is, in words (for error messages)."""
+        return f"a whole number between {self.minimum} and {self.maximum}"
+
+    def accepts(self, value: int) -> bool:
+        """Whether ``value`` (already known to be an int) is a valid answer."""
+        return self.minimum <= value <= self.maximum
+
+
+@dataclass(frozen=True, slots=True)
+class FreeTextResponse:
+    """Text typed in, at most ``max_length`` characters; never scored."""
+
+    max_length: int = 500
+    optional: bool = False
+    """The item may be left empty (stored as ``""``)."""
+    decline_label: str = ""
+    """When not empty, a choice beside the field ("Prefer not to say") that answers None instead of text."""
+
+    kind: ClassVar[str] = "free_text"
+    values: ClassVar[tuple[int, ...]] = ()
+    """No box or tick to choose: free text has no integer answers."""
+
+    def expected(self) -> str:
+        """What a valid answer is, in words (for error messages)."""
+        what = f"text of at most {self.max_length} characters"
+        what += " (may be empty)" if self.optional else " (not empty)"
+        if self.decline_label:
+            what += f", or None for {self.decline_label!r}"
+        return what
+
+
+@dataclass(frozen=True, slots=True)
+class RankOption:
+    """One entry of a ranking: the id stored (a condition code) and the label the participant saw."""
+
+    id: str
+    label: str
+
+
+RANKING_SOURCES = ("conditions",)
+"""Where a ranking's options may come from at run time."""
+
+
+@dataclass(frozen=True, slots=True)
+class RankingResponse:
+    """Put every option in order, each rank used exactly once; the answer is the option ids, rank 1 first."""
+
+    options: tuple[RankOption, ...] = ()
+    options_from: str = ""
+    """``"conditions"``: the options are filled at run time (``with_ranking_options``); "" when the file names them."""
+
+    kind: ClassVar[str] = "ranking"
+    values: ClassVar[tuple[int, ...]] = ()
+
+    @property
+    def option_ids(self) -> tuple[str, ...]:
+        """The ids of the options, in the order they are first shown."""
+        return tuple(option.id for option in self.options)
+
+    def label(self, option_id: str) -> str:
+        """The label shown for ``option_id``."""
+        for option in self.options:
+            if option.id == option_id:
+                return option.label
+        raise KeyError(f"no ranking option {option_id!r} (options: {', '.join(self.option_ids)})")
+
+    def expected(self) -> str:
+        """What a valid answer is, in words (for error messages)."""
+        if not self.options:
+            return f"a ranking whose options are filled in first (options from {self.options_from!r})"
+        return f"each of {', '.join(self.option_ids)} exactly once, in rank order (rank 1 first)"
+
+
+Response = (
+    LikertResponse | TickScaleResponse | BipolarResponse | SingleChoiceResponse | NumberResponse
+    | FreeTextResponse | RankingResponse
+)
 RESPONSE_KINDS: dict[str, type] = {
-    LikertResponse.kind: LikertResponse,
-    TickScaleResponse.kind: TickScaleResponse,
-    BipolarResponse.kind: BipolarResponse,
+    kind.kind: kind
+    for kind in (
+        LikertResponse,
+        TickScaleResponse,
+        BipolarResponse,
+        SingleChoiceResponse,
+        NumberResponse,
+        FreeTextResponse,
+        RankingResponse,
+    )
 }
+INTEGER_KINDS = frozenset(
+    kind.kind
+    for kind in (LikertResponse, TickScaleResponse, BipolarResponse, SingleChoiceResponse, NumberResponse)
+)
+"""Kinds answered with one int: the ones a subscale can score (free text and rankings are not)."""
+SCALE_KINDS = frozenset(kind.kind for kind in (LikertResponse, TickScaleResponse, BipolarResponse))
+"""The published rating scales, whose items carry a left and a right anchor."""
+
+Answer = int | str | None | tuple[str, ...]
+"""One item's answer: an int (scales, choices, numbers), text or None (free text), option ids (a ranking)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -137,6 +283,11 @@ class Item:
     """How an answer becomes the item's score."""
     label: str = ""
     """A short heading drawn above the item (the TLX scale names); may be empty."""
+
+    @property
+    def kind(self) -> str:
+        """The response kind (``"likert"``, ``"free_text"``, ``"ranking"``...)."""
+        return self.response.kind
 
 
 @dataclass(frozen=True, slots=True)
@@ -190,6 +341,11 @@ class Instrument:
                 return item
         raise KeyError(f"{self.key} has no item {item_id!r}; items are {', '.join(self.item_ids)}")
 
+    @property
+    def scored(self) -> bool:
+        """Whether the instrument has scores (demographics, comments and rankings have none)."""
+        return bool(self.subscales)
+
     def subscale(self, subscale_id: str) -> Subscale:
         """The subscale with id ``subscale_id``."""
         for subscale in self.subscales:
@@ -197,3 +353,24 @@ class Instrument:
                 return subscale
         ids = ", ".join(s.id for s in self.subscales)
         raise KeyError(f"{self.key} has no subscale {subscale_id!r}; subscales are {ids}")
+
+
+def with_ranking_options(instrument: Instrument, options: tuple[RankOption, ...]) -> Instrument:
+    """``instrument`` with the options of its run-time ranking items filled in (e.g. the conditions met).
+
+    The data file (``source_text``) stays the same, so the store keeps one form
+    for every participant; the options each participant ranked are in their answers.
+    """
+    if len({option.id for option in options}) != len(options) or len(options) < 2:
+        raise ValueError(f"{instrument.key}: expected at least two distinct ranking options, got {options!r}")
+    items = []
+    filled = False
+    for item in instrument.items:
+        response = item.response
+        if isinstance(response, RankingResponse) and response.options_from:
+            item = replace(item, response=replace(response, options=tuple(options)))
+            filled = True
+        items.append(item)
+    if not filled:
+        raise ValueError(f"{instrument.key}: expected a ranking item with options_from, got none")
+    return replace(instrument, items=tuple(items))

@@ -9,6 +9,16 @@ overrides fields of the default response, and the name of a ``transform``;
 ``[scoring.transforms]`` (name -> ``{factor, offset}``) and ``[[scoring.subscales]]``
 (``id``, ``label``, ``items``, ``aggregate`` = sum | mean, ``multiplier``, ``range``).
 
+The forms a study needs beside the rating scales use four more response kinds
+(anchors are optional for them, and ``[scoring]`` may be left out when nothing is scored):
+
+- ``"single_choice"`` with ``options`` = a list of at least two distinct labels;
+- ``"number"`` with integer ``minimum`` < ``maximum``;
+- ``"free_text"`` with ``max_length`` (1-5000, default 500), ``optional`` (may be
+  left empty) and ``decline_label`` (e.g. "Prefer not to say"); never scored;
+- ``"ranking"`` with either ``options`` = a list of ``{id, label}`` tables or
+  ``options_from = "conditions"`` (filled at run time); never scored by a subscale.
+
 Every problem raises ``InstrumentFileError`` naming the file and the field, e.g.
 ``sus-1.toml: field 'items[3].transform': unknown transform 'postive'``. The
 declared range of each subscale must equal the range its items can produce, so a
@@ -28,13 +38,21 @@ from common.checks import kind_of
 from questionnaires.errors import InstrumentFileError
 from questionnaires.instrument import (
     IDENTITY,
+    INTEGER_KINDS,
+    RANKING_SOURCES,
     RESPONSE_KINDS,
+    SCALE_KINDS,
     BipolarResponse,
+    FreeTextResponse,
     Instrument,
     Item,
     ItemTransform,
     LikertResponse,
+    NumberResponse,
+    RankingResponse,
+    RankOption,
     Response,
+    SingleChoiceResponse,
     Subscale,
     TickScaleResponse,
 )
@@ -42,6 +60,7 @@ from questionnaires.scoring import score_bounds
 
 SCHEMA_VERSION = 1
 _MISSING = object()
+MAX_TEXT_LENGTH = 5000
 
 
 class _Table:
@@ -143,12 +162,63 @@ def _response(fields: Mapping[str, Any], where: str, file: str) -> Response:
                 f"got minimum {minimum}, maximum {maximum}",
             )
         response = TickScaleResponse(minimum=minimum, maximum=maximum, step=step)
-    else:
+    elif kind == BipolarResponse.kind:
         response = BipolarResponse(
             n_boxes=_positive_int(table, "n_boxes", 5, minimum=2), mirrored=table.get("mirrored", bool, False)
         )
+    elif kind == SingleChoiceResponse.kind:
+        response = SingleChoiceResponse(options=_labels(table, "options"))
+    elif kind == NumberResponse.kind:
+        minimum, maximum = table.get("minimum", int), table.get("maximum", int)
+        if maximum <= minimum:
+            raise table.error("maximum", f"expected maximum > minimum, got minimum {minimum}, maximum {maximum}")
+        response = NumberResponse(minimum=minimum, maximum=maximum)
+    elif kind == FreeTextResponse.kind:
+        max_length = table.get("max_length", int, 500)
+        if not 1 <= max_length <= MAX_TEXT_LENGTH:
+            raise table.error("max_length", f"expected an integer between 1 and {MAX_TEXT_LENGTH}, got {max_length}")
+        response = FreeTextResponse(
+            max_length=max_length,
+            optional=table.get("optional", bool, False),
+            decline_label=table.text("decline_label", ""),
+        )
+    else:
+        response = _ranking(table)
     table.done()
     return response
+
+
+def _labels(table: _Table, key: str) -> tuple[str, ...]:
+    """A list of at least two distinct, non-empty labels."""
+    labels = table.get(key, list)
+    if len(labels) < 2 or not all(isinstance(label, str) and label.strip() for label in labels):
+        raise table.error(key, f"expected a list of at least two non-empty labels, got {labels!r}")
+    if len(set(labels)) != len(labels):
+        raise table.error(key, f"expected distinct labels, got {labels!r}")
+    return tuple(labels)
+
+
+def _ranking(table: _Table) -> RankingResponse:
+    """A ranking's options: named in the file, or filled at run time (``options_from``), not both."""
+    source = table.text("options_from", "")
+    entries = table.get("options", list, [])
+    if bool(source) == bool(entries):
+        raise table.error(
+            "options", "expected either options (a list of {id, label}) or options_from, exactly one of them"
+        )
+    if source:
+        if source not in RANKING_SOURCES:
+            raise table.error("options_from", f"expected one of {', '.join(RANKING_SOURCES)}, got {source!r}")
+        return RankingResponse(options_from=source)
+    options = []
+    for index, entry in enumerate(entries):
+        option = _Table(entry, table.path(f"options[{index}]"), table.file)
+        options.append(RankOption(option.text("id", non_empty=True), option.text("label", non_empty=True)))
+        option.done()
+    ids = [option.id for option in options]
+    if len(options) < 2 or len(set(ids)) != len(ids):
+        raise table.error("options", f"expected at least two options with distinct ids, got {ids}")
+    return RankingResponse(options=tuple(options))
 
 
 def _transforms(scoring: _Table) -> dict[str, ItemTransform]:
@@ -187,12 +257,19 @@ def _item(
     text = table.text("text", "")
     if not text.strip() and not isinstance(response, BipolarResponse):
         raise table.error("text", f"expected a non-empty string for a {response.kind} item, got none")
+    scale = response.kind in SCALE_KINDS  # the rating scales need both anchors; the other kinds may have none
+    if not scale and transform_name != IDENTITY.name and response.kind not in INTEGER_KINDS:
+        raise table.error("transform", f"a {response.kind} item has no score, so no transform; got {transform_name!r}")
     item = Item(
         id=item_id,
         number=number,
         text=text,
-        left_anchor=table.text("left_anchor", defaults.get("left_anchor", _MISSING), non_empty=True),
-        right_anchor=table.text("right_anchor", defaults.get("right_anchor", _MISSING), non_empty=True),
+        left_anchor=table.text(
+            "left_anchor", defaults.get("left_anchor", _MISSING if scale else ""), non_empty=scale
+        ),
+        right_anchor=table.text(
+            "right_anchor", defaults.get("right_anchor", _MISSING if scale else ""), non_empty=scale
+        ),
         response=response,
         transform=transforms[transform_name],
         label=table.text("label", ""),
@@ -209,6 +286,8 @@ def _subscale(table: _Table, items: Mapping[str, Item]) -> Subscale:
     for item_id in item_ids:
         if item_id not in items:
             raise table.error("items", f"unknown item {item_id!r} (items: {', '.join(items)})")
+        if items[item_id].kind not in INTEGER_KINDS:
+            raise table.error("items", f"item {item_id!r} is a {items[item_id].kind} item, which has no score")
     if len(set(item_ids)) != len(item_ids):
         raise table.error("items", f"expected distinct item ids, got {item_ids}")
     aggregate = table.text("aggregate")
@@ -251,7 +330,7 @@ def instrument_from_mapping(data: Mapping[str, Any], file: str = "<memory>") -> 
     defaults = top.table("defaults", {})
     anchors = {key: defaults.text(key) for key in ("left_anchor", "right_anchor") if key in defaults.data}
     defaults.done()
-    scoring = top.table("scoring")
+    scoring = top.table("scoring", {})
     transforms = _transforms(scoring)
     items = [
         _item(entry, number, default_response, anchors, transforms)
@@ -262,7 +341,7 @@ def instrument_from_mapping(data: Mapping[str, Any], file: str = "<memory>") -> 
         if item.id in by_id:
             raise InstrumentFileError(file, f"items[{item.number - 1}].id", f"duplicate item id {item.id!r}")
         by_id[item.id] = item
-    subscales = [_subscale(entry, by_id) for entry in scoring.tables("subscales")]
+    subscales = [_subscale(entry, by_id) for entry in scoring.tables("subscales")] if "subscales" in scoring.data else []
     if len({s.id for s in subscales}) != len(subscales):
         raise scoring.error("subscales", f"expected distinct subscale ids, got {[s.id for s in subscales]}")
     scoring.done()

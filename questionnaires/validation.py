@@ -1,9 +1,12 @@
 """Check a participant's answers against a form: every item required, each value in its format.
 
 SUS boxes are integers 1-5, TLX ticks multiples of 5 in 0-100, acceptance boxes
-positions 1-5 (left to right, whether or not the item is mirrored). Booleans and
+positions 1-5 (left to right, whether or not the item is mirrored), a single
+choice the position of its option, a number an integer in its range. Booleans and
 floats are refused even when they look integral (a 37.0 or True is a coding bug
-upstream, not an answer).
+upstream, not an answer). Free text is a str within its length (empty only where
+the item is optional; None only where it offers "prefer not to say"); a ranking
+is a list or tuple of its option ids in rank order, each exactly once.
 
 This is the one place answers are checked: ``check_answers`` returns a
 ``CheckedAnswers``, which the app's forms hand on and the study store trusts
@@ -17,29 +20,78 @@ from dataclasses import dataclass, field
 from numbers import Integral
 
 from questionnaires.errors import AnswerError
-from questionnaires.instrument import Instrument, Item
+from questionnaires.instrument import Answer, FreeTextResponse, Instrument, Item, RankingResponse
 
-Answers = Mapping[str, int] | Sequence[int]
+Answers = Mapping[str, object] | Sequence[object]
+
+
+def _text_problem(response: FreeTextResponse, value: object) -> str | None:
+    expected = response.expected()
+    if value is None:
+        return None if response.decline_label else f"expected {expected}, got None"
+    if not isinstance(value, str):
+        return f"expected {expected}, got {value!r}"
+    if len(value) > response.max_length:
+        return f"expected {expected}, got {len(value)} characters"
+    if "\x00" in value:
+        return f"expected {expected}, got text with a NUL character"
+    if not response.optional and not value.strip():
+        return f"expected {expected}, got {value!r}"
+    return None
+
+
+def _ranking_problem(response: RankingResponse, value: object) -> str | None:
+    expected = response.expected()
+    if not response.options:
+        return f"expected {expected}, got a ranking of options never shown"
+    if isinstance(value, str | bytes) or not isinstance(value, Sequence):
+        return f"expected {expected}, got {value!r}"
+    given = list(value)
+    wanted = response.option_ids
+    if sorted(map(str, given)) == sorted(wanted) and all(isinstance(v, str) for v in given):
+        return None
+    missing = [o for o in wanted if o not in given]
+    twice = sorted({str(v) for v in given if given.count(v) > 1})
+    unknown = [v for v in given if v not in wanted]
+    details = [f"{', '.join(missing)} missing"] if missing else []
+    details += [f"{', '.join(twice)} more than once"] if twice else []
+    details += [f"unknown {', '.join(map(repr, unknown))}"] if unknown else []
+    return f"expected {expected}, got {given!r} ({'; '.join(details)})"
 
 
 def answer_problem(item: Item, value: object) -> str | None:
     """Why ``value`` is not a valid answer to ``item`` ("expected ..., got ..."), or None if it is."""
-    expected = item.response.expected()
+    response = item.response
+    if isinstance(response, FreeTextResponse):
+        return _text_problem(response, value)
+    if isinstance(response, RankingResponse):
+        return _ranking_problem(response, value)
+    expected = response.expected()
     if isinstance(value, bool) or not isinstance(value, Integral):
         return f"expected {expected}, got {value!r}"
-    if not item.response.accepts(int(value)):
+    if not response.accepts(int(value)):
         return f"expected {expected}, got {int(value)}"
     return None
 
 
-def validate_answer(instrument: Instrument, item_id: str, value: object) -> int:
-    """The answer to one item as an int; raises ``AnswerError`` if the item is unknown or the value invalid."""
+def _normalised(item: Item, value: object) -> Answer:
+    """A valid answer in its one stored form: int, str or None, or a tuple of option ids."""
+    if isinstance(item.response, FreeTextResponse):
+        return value  # type: ignore[return-value]
+    if isinstance(item.response, RankingResponse):
+        return tuple(value)  # type: ignore[arg-type]
+    return int(value)  # type: ignore[call-overload]
+
+
+def validate_answer(instrument: Instrument, item_id: str, value: object) -> Answer:
+    """The answer to one item (an int for scales); raises ``AnswerError`` if the item is unknown or the value invalid."""
     if item_id not in instrument.item_ids:
         raise AnswerError(instrument.key, ((item_id, f"unknown item (items: {', '.join(instrument.item_ids)})"),))
-    problem = answer_problem(instrument.item(item_id), value)
+    item = instrument.item(item_id)
+    problem = answer_problem(item, value)
     if problem:
         raise AnswerError(instrument.key, ((item_id, problem),))
-    return int(value)  # type: ignore[call-overload]
+    return _normalised(item, value)
 
 
 def as_answer_mapping(instrument: Instrument, answers: Answers) -> Mapping[str, object]:
@@ -58,8 +110,8 @@ def as_answer_mapping(instrument: Instrument, answers: Answers) -> Mapping[str, 
     return dict(zip(instrument.item_ids, answers, strict=True))
 
 
-def validate_answers(instrument: Instrument, answers: Answers) -> dict[str, int]:
-    """All answers of a form, checked, as ``{item_id: int}`` in form order.
+def validate_answers(instrument: Instrument, answers: Answers) -> dict[str, Answer]:
+    """All answers of a form, checked, as ``{item_id: answer}`` in form order (ints for the scales).
 
     Raises one ``AnswerError`` listing every missing, unknown or invalid item.
     """
@@ -77,20 +129,20 @@ def validate_answers(instrument: Instrument, answers: Answers) -> dict[str, int]
             problems.append((str(item_id), f"unknown item (items: {', '.join(instrument.item_ids)})"))
     if problems:
         raise AnswerError(instrument.key, tuple(problems))
-    return {item.id: int(mapping[item.id]) for item in instrument.items}  # type: ignore[call-overload]
+    return {item.id: _normalised(item, mapping[item.id]) for item in instrument.items}
 
 
 @dataclass(frozen=True, slots=True, eq=False)
-class CheckedAnswers(Mapping[str, int]):
-    """A completed form whose answers passed ``validate_answers``: item id -> int, in form order.
+class CheckedAnswers(Mapping[str, Answer]):
+    """A completed form whose answers passed ``validate_answers``: item id -> answer, in form order.
 
     Build it with ``check_answers``. It compares equal to a dict of the same
     answers (it is a read-only mapping).
     """
 
     instrument: Instrument = field(repr=False)
-    values: tuple[int, ...]
-    """One value per item of ``instrument``, in form order."""
+    values: tuple[Answer, ...]
+    """One value per item of ``instrument``, in form order (see ``questionnaires.instrument.Answer``)."""
 
     def __post_init__(self) -> None:
         if len(self.values) != len(self.instrument.items):
@@ -99,7 +151,7 @@ class CheckedAnswers(Mapping[str, int]):
                 (("*", f"expected {len(self.instrument.items)} checked values in form order, got {len(self.values)}"),),
             )
 
-    def __getitem__(self, item_id: str) -> int:
+    def __getitem__(self, item_id: str) -> Answer:
         if item_id not in self.instrument.item_ids:
             raise KeyError(item_id)
         return self.values[self.instrument.item_ids.index(item_id)]

@@ -80,7 +80,7 @@ def test_a_new_instrument_is_just_a_data_file(tmp_path):
     write(tmp_path, "trust-2.toml", TRUST_FORM)
     write(tmp_path, "trust-1.toml", TRUST_FORM.replace('version = "2"', 'version = "1"'))
     library = InstrumentLibrary.builtin().merged(InstrumentLibrary.from_directory(tmp_path))
-    assert library.ids() == {"sus", "tlx", "acceptance", "trust"}
+    assert library.ids() == {"sus", "tlx", "acceptance", "demographics", "session_comment", "ranking", "open_question", "trust"}
     assert library.versions("trust") == ("1", "2")
     trust = library.get("trust")
     assert trust.key == "trust-2"
@@ -124,7 +124,7 @@ def test_versions_are_ordered_numerically(tmp_path):
         (
             ('kind = "likert"', 'kind = "slider"'),
             "items[0].response.kind",
-            "expected one of bipolar, likert, tick_scale, got 'slider'",
+            "expected one of bipolar, free_text, likert, number, ranking, single_choice, tick_scale, got 'slider'",
         ),
         (('id = "suspicious"', 'id = "reliable"'), "items[1].id", "duplicate item id 'reliable'"),
         (

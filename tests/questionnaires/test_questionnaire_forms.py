@@ -37,9 +37,10 @@ ACCEPTANCE_ITEMS = (
 )
 
 
-def test_the_builtin_library_holds_the_three_instruments_of_the_user_study():
+def test_the_builtin_library_holds_the_three_instruments_of_the_user_study_and_its_other_forms():
     library = InstrumentLibrary.builtin()
-    assert library.ids() == {"sus", "tlx", "acceptance"}
+    assert library.ids() == {"sus", "tlx", "acceptance", "demographics", "session_comment", "ranking", "open_question"}
+    assert [i for i in sorted(library.ids()) if library.get(i).scored] == ["acceptance", "sus", "tlx"]
     assert [library.get(i).key for i in ("sus", "tlx", "acceptance")] == ["sus-1", "tlx-1", "acceptance-1"]
 
 
