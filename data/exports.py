@@ -169,6 +169,8 @@ def _scores(store: StudyStore, forms: pd.DataFrame) -> pd.DataFrame:
     for form_id, form in forms[forms["form_id"].isin(latest)].groupby("form_id"):
         first = form.iloc[0]
         instrument = library.get(first["instrument"], first["version"])
+        if not instrument.scored:  # demographics, comments, rankings: answers only, no score
+            continue
         answers = dict(zip(form["item"], form["value"].astype(int), strict=True))
         for subscale, value in score(instrument, answers).items():
             rows.append(

@@ -512,6 +512,42 @@ class AnswerRecord:
     """All items submitted together share a form id (assigned by the store)."""
 
 
+TEXT_ANSWER_KINDS = ("free_text", "ranking")
+
+
+@dataclass(frozen=True, slots=True)
+class TextAnswerRecord:
+    """One free-text or ranking item of a submitted form (table ``text_answers``, see ``data.schema``).
+
+    ``kind`` 'free_text': ``text`` is what was typed ('' when left empty, None for
+    "prefer not to say"). ``kind`` 'ranking': ``text`` is the JSON array of
+    ``{"option", "label"}`` in rank order; ``ranking`` gives it as (option, label) pairs.
+    """
+
+    participant_id: str
+    instrument: str
+    version: str
+    item: str
+    kind: str
+    text: str | None
+    wall_time: float
+    condition: str | None = None
+    phase_id: str | None = None
+    attempt: int = 1
+    session_id: int | None = None
+    form_id: int | None = None
+
+    def __post_init__(self) -> None:
+        _check_choice("TextAnswerRecord", "kind", self.kind, TEXT_ANSWER_KINDS)
+
+    @property
+    def ranking(self) -> tuple[tuple[str, str], ...]:
+        """(option id, label shown) in rank order, rank 1 first (a ranking item only)."""
+        if self.kind != "ranking" or self.text is None:
+            raise ValueError(f"item {self.item!r} of {self.instrument} is a {self.kind} answer, not a ranking")
+        return tuple((entry["option"], entry["label"]) for entry in json.loads(self.text))
+
+
 @dataclass(frozen=True, slots=True)
 class EventRecord:
     """Something that happened: consent, a declined consent, pause, resume, a redone phase, window close..."""

@@ -14,6 +14,26 @@ FORMS_INDEX_NAME = "forms_one_per_phase_attempt"
 FORMS_INDEX = f"CREATE UNIQUE INDEX {FORMS_INDEX_NAME} ON forms (participant_id, phase_id, attempt)"
 """One form per phase attempt (forms outside a phase, with phase_id NULL, are not limited)."""
 
+TEXT_ANSWERS_NAME = "text_answers"
+TEXT_ANSWERS = """CREATE TABLE text_answers (
+    form_id   INTEGER NOT NULL REFERENCES forms (form_id),
+    item      TEXT NOT NULL,
+    kind      TEXT NOT NULL CHECK (kind IN ('free_text','ranking')),
+    text      TEXT CHECK (kind = 'free_text' OR (text IS NOT NULL AND json_valid(text))),
+    wall_time REAL NOT NULL,
+    PRIMARY KEY (form_id, item)
+) WITHOUT ROWID"""
+"""The answers that are not one integer, beside ``answers`` (which keeps the int answers of the same forms).
+
+- ``kind = 'free_text'``: ``text`` is what the participant typed, verbatim (UTF-8,
+  newlines kept); ``''`` for an optional item left empty; NULL for "prefer not to say".
+- ``kind = 'ranking'``: ``text`` is a JSON array in rank order (rank 1 first) of
+  ``{"option": <id>, "label": <shown>}``, e.g. ``[{"option": "EQ", "label": "Teaching session 2"}, ...]``:
+  the id is the condition code, the label what the participant saw; every option once.
+
+Version 1 gained this table later; a store made before gets it when opened for writing
+(readers of such a store see no text answers)."""
+
 _FEEDBACK = "'correction','reward','punishment','hold','unsure'"
 _CAUSES = "'epistemic','aleatoric','both'"
 
@@ -163,6 +183,8 @@ CREATE TABLE answers (
     wall_time REAL NOT NULL,
     PRIMARY KEY (form_id, item)
 ) WITHOUT ROWID;
+
+{TEXT_ANSWERS};
 
 CREATE TABLE events (
     event_id       INTEGER PRIMARY KEY,

@@ -105,10 +105,20 @@ from data.records import (
     PhaseAttempt,
     SessionRecord,
     StepRecord,
+    TextAnswerRecord,
     to_json,
 )
-from data.schema import APPLICATION_ID, FORMS_INDEX, FORMS_INDEX_NAME, SCHEMA_VERSION, TABLES
-from questionnaires import CheckedAnswers, Instrument, InstrumentLibrary, parse_instrument
+from data.schema import (
+    APPLICATION_ID,
+    FORMS_INDEX,
+    FORMS_INDEX_NAME,
+    SCHEMA_VERSION,
+    TABLES,
+    TEXT_ANSWERS,
+    TEXT_ANSWERS_NAME,
+)
+from questionnaires import CheckedAnswers, Instrument, InstrumentLibrary, RankingResponse, parse_instrument
+from questionnaires.instrument import INTEGER_KINDS
 from study_protocol import (
     AllocationTable,
     ParticipantSchedule,
@@ -401,6 +411,7 @@ def _stored_config(text: str) -> StudyConfig:
         known_conditions=study.get("conditions", ()),
         known_tasks={study.get("task", "")},
         known_questionnaires=study.get("questionnaires", ()),
+        known_forms=[name for names in dict(study.get("forms", {})).values() for name in names],
     )
 
 
@@ -458,6 +469,15 @@ def _item_times(form: str, items: tuple[str, ...], given: Mapping[str, Any], def
             f"item_times: expected times of items of the {form} form ({', '.join(items)}), got {unknown}"
         )
     return {item: _unix_time(f"item_times[{item!r}]", given[item]) if item in given else default for item in items}
+
+
+def _text_answer(instrument: Instrument, item_id: str, value: Any) -> tuple[str, str | None]:
+    """(kind, text) of a checked free-text or ranking answer as ``text_answers`` stores it (``data.schema``)."""
+    response = instrument.item(item_id).response
+    if isinstance(response, RankingResponse):
+        entries = [{"option": option, "label": response.label(option)} for option in value]
+        return "ranking", json.dumps(entries, ensure_ascii=False)
+    return "free_text", value
 
 
 class _WalSyncer:
@@ -721,6 +741,7 @@ class StudyStore:
         """What opening for writing does: mark the sessions a crash left running as interrupted, log the opening."""
         now = self._clock()
         stored_twice = self._add_form_index()
+        self._add_text_answers_table()
         for session_id in sorted(self._running):
             with self._transaction(f"marking session {session_id} interrupted"):
                 self._mark_interrupted(session_id)
@@ -762,6 +783,18 @@ class StudyStore:
             )
             return [r[0] for r in rows]
         return []
+
+    def _has_text_answers_table(self) -> bool:
+        row = self._connection.execute(
+            "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?", (TEXT_ANSWERS_NAME,)
+        ).fetchone()
+        return row is not None
+
+    def _add_text_answers_table(self) -> None:
+        """Give a store made before free-text and ranking answers existed their table (nothing else changes)."""
+        if not self._has_text_answers_table():
+            with self._transaction("adding the table of free-text and ranking answers"):
+                self._connection.execute(TEXT_ANSWERS)
 
     @property
     def read_only(self) -> bool:
@@ -1304,13 +1337,15 @@ class StudyStore:
         phase_id: str | None = None,
         attempt: int = 1,
         session_id: int | None = None,
-    ) -> tuple[AnswerRecord, ...]:
+    ) -> tuple[AnswerRecord | TextAnswerRecord, ...]:
         """Store a completed form, every raw answer with its time, in one transaction.
 
         ``answers`` were checked by ``questionnaires.check_answers`` and are trusted;
         the form itself is saved with the first answers to it. Which phase, condition
         and session the form belongs to is the ledger's (``StudyLedger.record_questionnaire``).
         ``item_times`` may give the time each item was answered (default: ``wall_time``).
+        Int answers go to ``answers``, free text and rankings to ``text_answers``
+        (their representation: ``data.schema.TEXT_ANSWERS``); the records come back in form order.
         """
         self._require_writable()
         if not isinstance(answers, CheckedAnswers):
@@ -1337,24 +1372,21 @@ class StudyStore:
                     f"the {instrument.key} form of participant {pid!r} cannot be stored: {error}"
                 ) from error
             form_id = int(cursor.lastrowid)
+            integers = {item: value for item, value in answers.items() if instrument.item(item).kind in INTEGER_KINDS}
+            texts = {item: _text_answer(instrument, item, value) for item, value in answers.items() if item not in integers}
             connection.executemany(
                 "INSERT INTO answers (form_id, item, value, wall_time) VALUES (?, ?, ?, ?)",
-                [(form_id, item, value, times[item]) for item, value in answers.items()],
+                [(form_id, item, value, times[item]) for item, value in integers.items()],
             )
+            connection.executemany(
+                "INSERT INTO text_answers (form_id, item, kind, text, wall_time) VALUES (?, ?, ?, ?, ?)",
+                [(form_id, item, kind, text, times[item]) for item, (kind, text) in texts.items()],
+            )
+        where = (condition, phase_id, attempt, session_id, form_id)
         return tuple(
-            AnswerRecord(
-                pid,
-                instrument.id,
-                instrument.version,
-                item,
-                value,
-                times[item],
-                condition,
-                phase_id,
-                attempt,
-                session_id,
-                form_id,
-            )
+            AnswerRecord(pid, instrument.id, instrument.version, item, value, times[item], *where)
+            if item in integers
+            else TextAnswerRecord(pid, instrument.id, instrument.version, item, *texts[item], times[item], *where)
             for item, value in answers.items()
         )
 
@@ -1386,6 +1418,26 @@ class StudyStore:
         }
         rows.sort(key=lambda r: (r[10], item_order[(r[1], r[2])][r[3]]))
         return tuple(AnswerRecord(*row) for row in rows)
+
+    def text_answers(self, participant_id: str | None = None) -> tuple[TextAnswerRecord, ...]:
+        """Every stored free-text and ranking answer (of one participant when given), by form then form order."""
+        self._require_open()
+        if not self._has_text_answers_table():  # a store made before them, read-only
+            return ()
+        sql = (
+            "SELECT f.participant_id, f.instrument, f.version, t.item, t.kind, t.text, t.wall_time, f.condition, "
+            "f.phase_id, f.attempt, f.session_id, f.form_id FROM text_answers t JOIN forms f USING (form_id)"
+        )
+        params: tuple[Any, ...] = ()
+        if participant_id is not None:
+            sql, params = sql + " WHERE f.participant_id = ?", (self.participant(participant_id).participant_id,)
+        rows = self._connection.execute(sql, params).fetchall()
+        item_order = {
+            (instrument.id, instrument.version): {item: n for n, item in enumerate(instrument.item_ids)}
+            for instrument in self.stored_instruments().instruments
+        }
+        rows.sort(key=lambda r: (r[11], item_order[(r[1], r[2])][r[3]]))
+        return tuple(TextAnswerRecord(*row) for row in rows)
 
     # ------------------------------------------------------------------ events
 

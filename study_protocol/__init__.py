@@ -7,9 +7,13 @@ recorded, and the app renders ``Progress.current``.
 
 from study_protocol.config import (
     DEFAULT_CONDITIONS,
+    DEFAULT_FORMS,
     DEFAULT_QUESTIONNAIRES,
     DEFAULT_TASKS,
+    FORM_POSITIONS,
+    NO_FORMS,
     PAPER_CONDITIONS,
+    FormPlan,
     StudyConfig,
     check_config,
     config_as_dict,
@@ -48,6 +52,7 @@ from study_protocol.participants import (
 )
 from study_protocol.phases import Phase, PhaseKind, find_phase, phase_plan
 from study_protocol.progress import (
+    FORM_PHASE_KINDS,
     SESSION_PHASE_KINDS,
     Progress,
     advance,
@@ -63,14 +68,19 @@ from study_protocol.progress import (
 
 __all__ = [
     "DEFAULT_CONDITIONS",
+    "DEFAULT_FORMS",
     "DEFAULT_QUESTIONNAIRES",
     "DEFAULT_TASKS",
+    "FORM_PHASE_KINDS",
+    "FORM_POSITIONS",
+    "NO_FORMS",
     "PAPER_CONDITIONS",
     "PARTICIPANT_ID_RULE",
     "SESSION_PHASE_KINDS",
     "AllocationTable",
     "ConfigError",
     "DuplicateParticipantError",
+    "FormPlan",
     "ParticipantIdError",
     "ParticipantSchedule",
     "Phase",

@@ -15,6 +15,15 @@ holds one ``[study]`` table::
     questionnaires = ["sus", "tlx", "acceptance"]
     break_minutes = 0
     # decision_rate_hz = 10   (omit to use the task's own rate)
+    forms = { after_consent = [], before_practice = ["demographics"], after_session = ["session_comment"], end = ["ranking", "open_question"] }
+
+``forms`` places the study's other forms (instrument ids, in order) at four
+positions of the plan (``FORM_POSITIONS``): after the consent, before the
+practice (after the instructions), after each session (after its
+questionnaires) and at the end. A file without ``forms`` (written before forms
+existed) runs none, so a store made from it keeps its plan; the defaults (and so
+a newly written default file) run the four forms above. A ranking of the
+conditions runs only at the end, when every condition has been met.
 
 Condition and task names are checked against sets the caller injects (the
 learner and tasks packages own the real lists; this package must not import
@@ -41,6 +50,45 @@ DEFAULT_CONDITIONS = frozenset(PAPER_CONDITIONS)
 DEFAULT_TASKS = frozenset({"cartpole", "skiing", "pong", "enduro"})
 DEFAULT_QUESTIONNAIRES = ("sus", "tlx", "acceptance")
 DEFAULT_SEED = 20240611
+FORM_POSITIONS = ("after_consent", "before_practice", "after_session", "end")
+"""Where in the plan a form may run (see ``FormPlan``)."""
+
+
+@dataclass(frozen=True, slots=True)
+class FormPlan:
+    """Which forms (instrument ids, in order) run where in every participant's plan."""
+
+    after_consent: tuple[str, ...] = ()
+    """Right after the consent, before the instructions."""
+    before_practice: tuple[str, ...] = ()
+    """After the instructions, before the practice (before the first session when there is no practice)."""
+    after_session: tuple[str, ...] = ()
+    """After each teaching session's questionnaires, about that session's condition."""
+    end: tuple[str, ...] = ()
+    """After the last session, before the end screen."""
+
+    def at(self, position: str) -> tuple[str, ...]:
+        """The forms of ``position`` (one of ``FORM_POSITIONS``)."""
+        if position not in FORM_POSITIONS:
+            raise ValueError(f"unknown form position {position!r} (known: {', '.join(FORM_POSITIONS)})")
+        return getattr(self, position)
+
+    @property
+    def all(self) -> tuple[str, ...]:
+        """Every form of the plan, by position."""
+        return tuple(form for position in FORM_POSITIONS for form in self.at(position))
+
+
+NO_FORMS = FormPlan()
+"""What a configuration file without ``forms`` runs: none (the plan of stores made before forms existed)."""
+DEFAULT_FORMS = FormPlan(
+    before_practice=("demographics",),
+    after_session=("session_comment",),
+    end=("ranking", "open_question"),
+)
+"""The forms of a new study: demographics and prior experience, a comment after each session, the final
+ranking of the conditions and an open question."""
+RANKING_POSITIONS = ("end",)
 
 
 @dataclass(frozen=True, slots=True)
@@ -65,6 +113,8 @@ class StudyConfig:
     """A break between one condition's questionnaires and the next session (0 = none)."""
     decision_rate_hz: float | None = None
     """Agent decisions per second; None keeps the task's own rate."""
+    forms: FormPlan = DEFAULT_FORMS
+    """The other forms and where they run (a file without ``forms`` runs none: ``NO_FORMS``)."""
 
     @property
     def n_conditions(self) -> int:
@@ -110,12 +160,15 @@ def config_from_mapping(
     known_conditions: Collection[str] | None = None,
     known_tasks: Collection[str] | None = None,
     known_questionnaires: Collection[str] | None = None,
+    known_forms: Collection[str] | None = None,
 ) -> StudyConfig:
     """Check the ``[study]`` table's fields and build the configuration (missing fields take defaults).
 
     ``known_conditions`` extends the paper's five conditions (pass
     ``learner.CONDITIONS`` from the entry point); ``known_tasks`` replaces the
-    default task names; ``known_questionnaires`` defaults to the built-in instruments.
+    default task names; ``known_questionnaires`` defaults to the built-in scored
+    instruments and ``known_forms`` to every built-in one (a missing ``forms`` table
+    means no forms, see the module docstring).
     """
     unknown_top = sorted(set(data) - {"study"})
     if unknown_top:
@@ -134,7 +187,8 @@ def config_from_mapping(
     if known_questionnaires is None:
         from questionnaires import InstrumentLibrary
 
-        known_questionnaires = InstrumentLibrary.builtin().ids()
+        library = InstrumentLibrary.builtin()  # the scored ones; the other forms go under ``forms``
+        known_questionnaires = frozenset(i for i in library.ids() if library.get(i).scored)
     defaults = default_config()
     values: dict[str, Any] = {}
 
@@ -176,7 +230,57 @@ def config_from_mapping(
     values["decision_rate_hz"] = (
         None if rate is None else _number(file, key("decision_rate_hz"), rate, minimum=0, strict=True)
     )
+    values["forms"] = _forms(file, key("forms"), study.get("forms"), values["questionnaires"], known_forms)
     return StudyConfig(**values)
+
+
+def _forms(
+    file: str, key: str, value: Any, questionnaires: tuple[str, ...], known: Collection[str] | None
+) -> FormPlan:
+    """The ``forms`` table: a list of instrument ids per position; absent: no forms (``NO_FORMS``)."""
+    if value is None:
+        return NO_FORMS
+    if not isinstance(value, Mapping):
+        raise ConfigError(
+            file, key, f"expected a table of positions ({', '.join(FORM_POSITIONS)}), got {kind_of(value)} {value!r}"
+        )
+    unknown = sorted(set(value) - set(FORM_POSITIONS))
+    if unknown:
+        raise ConfigError(file, f"{key}.{unknown[0]}", f"unknown position (known positions: {', '.join(FORM_POSITIONS)})")
+    library = None
+    if known is None:
+        from questionnaires import InstrumentLibrary
+
+        library = InstrumentLibrary.builtin()
+        known = library.ids()
+    placed: dict[str, tuple[str, ...]] = {}
+    for position in FORM_POSITIONS:
+        names = value.get(position, [])
+        if isinstance(names, list) and not names:
+            placed[position] = ()
+            continue
+        where = f"{key}.{position}"
+        placed[position] = _names(file, where, names, known, "form")
+        if position == "after_session":
+            both = [name for name in placed[position] if name in questionnaires]
+            if both:
+                raise ConfigError(
+                    file, where, f"{', '.join(both)} runs after each session already (study.questionnaires); list it once"
+                )
+        if library is not None and position not in RANKING_POSITIONS:
+            ranked = [name for name in placed[position] if _ranks_conditions(library.get(name))]
+            if ranked:
+                raise ConfigError(
+                    file,
+                    where,
+                    f"{', '.join(ranked)} ranks the conditions met, so it runs only at "
+                    f"{' or '.join(RANKING_POSITIONS)}, not at {position!r}",
+                )
+    return FormPlan(**placed)
+
+
+def _ranks_conditions(instrument: Any) -> bool:
+    return any(getattr(item.response, "options_from", "") == "conditions" for item in instrument.items)
 
 
 def parse_config(text: str, file: str = "<memory>", **known: Collection[str] | None) -> StudyConfig:
@@ -199,6 +303,8 @@ def load_config(path: str | Path, **known: Collection[str] | None) -> StudyConfi
 
 
 def _toml_value(value: Any) -> str:
+    if isinstance(value, FormPlan):
+        return "{ " + ", ".join(f"{p} = {_toml_value(value.at(p))}" for p in FORM_POSITIONS) + " }"
     if isinstance(value, tuple | list):
         return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     if isinstance(value, str):
@@ -235,7 +341,9 @@ def write_default_config(path: str | Path) -> Path:
 
 def config_as_dict(config: StudyConfig) -> dict[str, Any]:
     """The fields as plain JSON-ready values (tuples become lists)."""
-    return {name: list(v) if isinstance(v, tuple) else v for name, v in asdict(config).items()}
+    values = {name: list(v) if isinstance(v, tuple) else v for name, v in asdict(config).items()}
+    values["forms"] = {position: list(config.forms.at(position)) for position in FORM_POSITIONS}
+    return values
 
 
 def config_hash(config: StudyConfig) -> str:

@@ -5,6 +5,11 @@ environment for five minutes, then for each system (in their counterbalanced
 order) teach for ten minutes and immediately answer the questionnaires. Here:
 consent, instructions, practice, then per condition a teaching session and one
 phase per questionnaire, an optional break between conditions, and the end.
+The study's other forms (``StudyConfig.forms``) are phases of kind ``FORM`` at
+their positions: after the consent (``form-after_consent-<id>``), before the
+practice (``form-before_practice-<id>``), after each session's questionnaires
+(``form-<position>-<condition>-<id>``, about that condition) and before the end
+(``form-end-<id>``).
 """
 
 from __future__ import annotations
@@ -25,6 +30,8 @@ class PhaseKind(StrEnum):
     PRACTICE = "practice"
     SESSION = "session"
     QUESTIONNAIRE = "questionnaire"
+    FORM = "form"
+    """A form that is not one of the scored questionnaires: demographics, a comment, the ranking."""
     BREAK = "break"
     END = "end"
 
@@ -41,16 +48,21 @@ class Phase:
     position: int | None = None
     """1-based position of that condition in the participant's order."""
     instrument: str | None = None
-    """Instrument id of a questionnaire phase."""
+    """Instrument id of a questionnaire or form phase."""
     minutes: float | None = None
     """Planned length of a practice, session or break phase."""
     seed: int | None = None
     """Seed of a practice or session phase."""
 
 
+def _forms(config: StudyConfig, position: str) -> list[Phase]:
+    return [Phase(f"form-{position}-{name}", PhaseKind.FORM, instrument=name) for name in config.forms.at(position)]
+
+
 def phase_plan(config: StudyConfig, schedule: ParticipantSchedule) -> tuple[Phase, ...]:
     """Every phase of one participant, in order."""
-    plan = [Phase("consent", PhaseKind.CONSENT), Phase("instructions", PhaseKind.INSTRUCTIONS)]
+    plan = [Phase("consent", PhaseKind.CONSENT), *_forms(config, "after_consent"), Phase("instructions", PhaseKind.INSTRUCTIONS)]
+    plan.extend(_forms(config, "before_practice"))
     if config.practice_minutes > 0:
         plan.append(Phase("practice", PhaseKind.PRACTICE, minutes=config.practice_minutes, seed=schedule.practice_seed))
     for position, (condition, seed) in enumerate(zip(schedule.conditions, schedule.seeds, strict=True), start=1):
@@ -74,8 +86,19 @@ def phase_plan(config: StudyConfig, schedule: ParticipantSchedule) -> tuple[Phas
             )
             for instrument in config.questionnaires
         )
+        plan.extend(
+            Phase(
+                f"form-{position}-{condition}-{instrument}",
+                PhaseKind.FORM,
+                condition=condition,
+                position=position,
+                instrument=instrument,
+            )
+            for instrument in config.forms.after_session
+        )
         if config.break_minutes > 0 and position < len(schedule.conditions):
             plan.append(Phase(f"break-{position}", PhaseKind.BREAK, position=position, minutes=config.break_minutes))
+    plan.extend(_forms(config, "end"))
     plan.append(Phase("end", PhaseKind.END))
     return tuple(plan)
 

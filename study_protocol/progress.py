@@ -25,6 +25,8 @@ from study_protocol.phases import Phase, PhaseKind, find_phase
 
 SESSION_PHASE_KINDS = (PhaseKind.PRACTICE, PhaseKind.SESSION)
 """The phases in which a session (the participant's practice or a teaching session) runs."""
+FORM_PHASE_KINDS = (PhaseKind.QUESTIONNAIRE, PhaseKind.FORM)
+"""The phases that store one form: the scored questionnaires and the other forms."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -146,13 +148,13 @@ def require_questionnaire_phase(
     condition: str | None = None,
     who: str = "the participant",
 ) -> Phase:
-    """The current, begun questionnaire phase ``phase_id``, which must administer ``instrument``.
+    """The current, begun questionnaire or form phase ``phase_id``, which must administer ``instrument``.
 
     ``condition``, when given, must be the one the phase is about.
     """
     action = "answer a questionnaire in"
     phase = require_current(state, phase_id, action, who=who)
-    if phase.kind is not PhaseKind.QUESTIONNAIRE or phase.instrument != instrument:
+    if phase.kind not in FORM_PHASE_KINDS or phase.instrument != instrument:
         raise PhaseError(f"phase {phase_id!r} does not administer {instrument!r}")
     require_begun(state, phase_id, action, who=who)
     if condition is not None and condition != phase.condition:

@@ -12,12 +12,13 @@ import itertools
 import os
 import shutil
 import subprocess
+from dataclasses import replace
 
 import pytest
 
 import data.store
 from data import StepRecord, StudyLedger, StudyStore
-from study_protocol import PhaseKind, default_config
+from study_protocol import NO_FORMS, PhaseKind, default_config
 
 SUS_NEUTRAL = {f"q{i}": 3 for i in range(1, 11)}
 SUS_BEST = {f"q{i}": (5 if i % 2 else 1) for i in range(1, 11)}
@@ -80,7 +81,7 @@ def store_path(tmp_path):
 
 @pytest.fixture
 def store(store_path):
-    with StudyStore.create(store_path, default_config(), clock=FakeClock()) as opened:
+    with StudyStore.create(store_path, replace(default_config(), forms=NO_FORMS), clock=FakeClock()) as opened:
         yield opened
 
 

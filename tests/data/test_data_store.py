@@ -26,7 +26,7 @@ from data import (
     identity_lock_path_for,
     lock_path_for,
 )
-from study_protocol import DuplicateParticipantError, ParticipantIdError, config_hash, default_config
+from study_protocol import NO_FORMS, DuplicateParticipantError, ParticipantIdError, config_hash, default_config
 
 TABLES = {
     "metadata",
@@ -41,6 +41,7 @@ TABLES = {
     "instruments",
     "forms",
     "answers",
+    "text_answers",
     "events",
 }
 
@@ -49,11 +50,11 @@ def test_a_new_store_holds_the_schema_config_orders_and_provenance(store, store_
     names = {r[0] for r in store.connection.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
     assert names == TABLES
     assert store.connection.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
-    assert store.config == default_config()
+    assert store.config == replace(default_config(), forms=NO_FORMS)  # the store fixture's: the paper's protocol
     assert store.allocation.n_orders == 10
     metadata = store.metadata()
     assert metadata["schema_version"] == "1"
-    assert metadata["config_hash"] == config_hash(default_config())
+    assert metadata["config_hash"] == config_hash(store.config)
     assert metadata["package_version"] == "0.1.0"
     assert len(metadata["git_commit"]) in (0, 40)
     orders = store.connection.execute(

@@ -5,7 +5,10 @@ from dataclasses import replace
 import pytest
 
 from study_protocol import (
+    DEFAULT_FORMS,
+    NO_FORMS,
     ConfigError,
+    FormPlan,
     StudyConfig,
     check_config,
     config_hash,
@@ -51,9 +54,9 @@ def test_every_field_round_trips_through_toml():
     assert parse_config(config_to_toml(config)) == config
 
 
-def test_missing_fields_take_the_defaults():
+def test_missing_fields_take_the_defaults_but_a_file_without_forms_runs_none():
     config = parse_config("[study]\nseed = 3\nsession_minutes = 8\n")
-    assert config == replace(default_config(), seed=3, session_minutes=8.0)
+    assert config == replace(default_config(), seed=3, session_minutes=8.0, forms=NO_FORMS)
 
 
 def test_a_known_conditions_argument_extends_the_paper_conditions():
@@ -136,3 +139,41 @@ def test_the_config_hash_is_stable_and_sensitive_to_every_field():
         replace(default_config(), decision_rate_hz=10.0),
     ]
     assert len({base, *map(config_hash, changed)}) == 4
+
+
+FORMS_TOML = '[study]\nforms = { before_practice = ["demographics"], after_session = ["session_comment"], end = ["ranking"] }\n'
+
+
+def test_forms_are_placed_by_position_and_written_back_unchanged():
+    config = parse_config(FORMS_TOML)
+    assert config.forms == FormPlan(before_practice=("demographics",), after_session=("session_comment",), end=("ranking",))
+    assert config.forms.all == ("demographics", "session_comment", "ranking")
+    assert parse_config(config_to_toml(config)) == config
+    assert parse_config(config_to_toml(default_config())).forms == DEFAULT_FORMS
+    assert DEFAULT_FORMS.all == ("demographics", "session_comment", "ranking", "open_question")
+
+
+@pytest.mark.parametrize(
+    "forms, field, problem",
+    [
+        ('{ before_session = ["demographics"] }', "study.forms.before_session", "unknown position (known positions: "
+         "after_consent, before_practice, after_session, end)"),
+        ('{ end = ["demografics"] }', "study.forms.end", "unknown form 'demografics' (known: acceptance, demographics,"),
+        ('{ end = ["open_question", "open_question"] }', "study.forms.end", "open_question more than once"),
+        ('{ after_session = ["sus"] }', "study.forms.after_session", "sus runs after each session already"),
+        ('{ before_practice = ["ranking"] }', "study.forms.before_practice", "ranks the conditions met, so it runs "
+         "only at end, not at 'before_practice'"),
+        ('["demographics"]', "study.forms", "expected a table of positions"),
+        ('{ end = "ranking" }', "study.forms.end", "expected a non-empty list of form names"),
+    ],
+)
+def test_bad_forms_are_refused_naming_the_position(forms, field, problem):
+    with pytest.raises(ConfigError) as caught:
+        parse_config(f"[study]\nforms = {forms}\n", "study.toml")
+    assert caught.value.field == field
+    assert problem in caught.value.problem
+
+
+def test_the_scored_questionnaires_and_the_other_forms_are_kept_apart():
+    with pytest.raises(ConfigError, match=r"unknown questionnaire 'session_comment' \(known: acceptance, sus, tlx\)"):
+        parse_config('[study]\nquestionnaires = ["sus", "session_comment"]\n')

@@ -5,6 +5,8 @@ from dataclasses import replace
 import pytest
 
 from study_protocol import (
+    NO_FORMS,
+    FormPlan,
     PhaseError,
     PhaseKind,
     Progress,
@@ -23,12 +25,13 @@ from study_protocol import (
     withdraw,
 )
 
-CONFIG = default_config()
+CONFIG = replace(default_config(), forms=NO_FORMS)
+"""The paper's protocol alone (no other forms), as a configuration file written before forms existed."""
 SCHEDULE = participant_schedule(CONFIG, 0)
 PLAN = phase_plan(CONFIG, SCHEDULE)
 
 
-def test_the_default_plan_of_participant_0():
+def test_the_paper_plan_of_participant_0():
     ids = [phase.id for phase in PLAN]
     assert ids[:4] == ["consent", "instructions", "practice", "session-1-PL"]
     assert ids[4:8] == [
@@ -41,7 +44,50 @@ def test_the_default_plan_of_participant_0():
     assert len(PLAN) == 3 + 5 * 4 + 1
     kinds = [phase.kind for phase in PLAN]
     assert kinds.count(PhaseKind.SESSION) == 5 and kinds.count(PhaseKind.QUESTIONNAIRE) == 15
-    assert PhaseKind.BREAK not in kinds
+    assert PhaseKind.BREAK not in kinds and PhaseKind.FORM not in kinds
+
+
+def test_the_default_plan_adds_demographics_a_comment_per_session_the_ranking_and_an_open_question():
+    plan = phase_plan(default_config(), SCHEDULE)
+    ids = [phase.id for phase in plan]
+    assert ids[:5] == ["consent", "instructions", "form-before_practice-demographics", "practice", "session-1-PL"]
+    assert ids[5:10] == [
+        "questionnaire-1-PL-sus",
+        "questionnaire-1-PL-tlx",
+        "questionnaire-1-PL-acceptance",
+        "form-1-PL-session_comment",
+        "session-2-EQ",
+    ]
+    assert ids[-3:] == ["form-end-ranking", "form-end-open_question", "end"]
+    assert len(plan) == 4 + 5 * 5 + 3
+    kinds = [phase.kind for phase in plan]
+    assert kinds.count(PhaseKind.QUESTIONNAIRE) == 15 and kinds.count(PhaseKind.FORM) == 1 + 5 + 2
+    comment = find_phase(plan, "form-3-EAQPR-session_comment")
+    assert (comment.instrument, comment.condition, comment.position) == ("session_comment", "EAQPR", 3)
+
+
+def test_forms_run_at_every_position_and_a_config_without_forms_has_the_plan_of_before():
+    config = replace(
+        CONFIG,
+        conditions=("AQ", "EQ"),
+        questionnaires=("sus",),
+        practice_minutes=0,
+        forms=FormPlan(after_consent=("open_question",), before_practice=("demographics",), end=("ranking",)),
+    )
+    plan = phase_plan(config, participant_schedule(config, 0))
+    assert [p.id for p in plan] == [
+        "consent",
+        "form-after_consent-open_question",
+        "instructions",
+        "form-before_practice-demographics",
+        "session-1-AQ",
+        "questionnaire-1-AQ-sus",
+        "session-2-EQ",
+        "questionnaire-2-EQ-sus",
+        "form-end-ranking",
+        "end",
+    ]
+    assert [p.kind for p in PLAN].count(PhaseKind.FORM) == 0
 
 
 def test_sessions_carry_condition_position_minutes_and_seed():
@@ -57,7 +103,9 @@ def test_sessions_carry_condition_position_minutes_and_seed():
 
 
 def test_breaks_sit_between_conditions_and_practice_can_be_dropped():
-    config = replace(CONFIG, conditions=("AQ", "EQ"), questionnaires=("sus",), break_minutes=2, practice_minutes=0)
+    config = replace(
+        CONFIG, conditions=("AQ", "EQ"), questionnaires=("sus",), break_minutes=2, practice_minutes=0, forms=NO_FORMS
+    )
     plan = phase_plan(config, participant_schedule(config, 1))
     assert [p.id for p in plan] == [
         "consent",

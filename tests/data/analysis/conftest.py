@@ -13,14 +13,14 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from data import EpisodeRecord, SessionRecord, StepRecord, StudyLedger, StudyStore
-from study_protocol import PAPER_CONDITIONS, PhaseKind, default_config
+from study_protocol import NO_FORMS, PAPER_CONDITIONS, PhaseKind, default_config
 
 CONDITIONS = PAPER_CONDITIONS
 SUS_ITEMS = [f"q{n}" for n in range(1, 11)]
@@ -158,7 +158,9 @@ def build_study(path, people=(*COMPLETE, STOPPED, WITHDRAWN), *, simulated=True)
     superseded: dict = {}
     index: dict = {}
     ticks = itertools.count()
-    with StudyStore.create(path, default_config(), clock=lambda: 1e9 + next(ticks), sync_interval_s=None) as store:
+    with StudyStore.create(
+        path, replace(default_config(), forms=NO_FORMS), clock=lambda: 1e9 + next(ticks), sync_interval_s=None
+    ) as store:
         ledger = StudyLedger(store)
         for pid in people:
             record = ledger.add_participant(pid)
