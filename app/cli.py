@@ -321,7 +321,7 @@ def _add_app_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _app_settings(args: argparse.Namespace, *, decision_rate: float | None = None, consent: str | None = None):
+def _app_settings(args: argparse.Namespace, *, decision_rate: float | None = None, texts=None):
     from app.settings import AppSettings, DisplaySettings, LiveSettings, RunSettings, ScriptSettings
     from learner.settings import make_settings
 
@@ -348,7 +348,7 @@ def _app_settings(args: argparse.Namespace, *, decision_rate: float | None = Non
         script=ScriptSettings(seed=args.script_seed, mistake_rate=args.mistake_rate) if args.script else None,
         screenshot_dir=args.screenshots,
         screenshot_after_frames=args.screenshot_after,
-        consent_text=consent,
+        **({"texts": texts} if texts is not None else {}),
     )
 
 
@@ -371,7 +371,18 @@ def _add_study(parser: argparse.ArgumentParser) -> None:
     who.add_argument("--participant", metavar="ID", help="start a new participant with this id")
     who.add_argument("--new-participant", action="store_true", help="start a new participant with the next free id")
     who.add_argument("--resume", metavar="ID", help="continue a participant where they stopped")
-    parser.add_argument("--consent-text", type=Path, help="a text file with the consent form to show")
+    parser.add_argument(
+        "--consent-text", type=Path, help="a text file with the consent form to show (the same as --text consent=FILE)"
+    )
+    parser.add_argument(
+        "--text",
+        action="append",
+        default=[],
+        metavar="NAME=FILE",
+        help="replace a participant-facing text with this file, a template like the built-in one (NAME: consent, "
+        "practice_instructions, teaching_instructions, end, withdrawn; placeholders such as {sessions} and "
+        "{session_minutes}: see app/texts.py); repeatable",
+    )
     _add_app_options(parser)
 
 
@@ -389,12 +400,31 @@ def _read_text(path: Path, flag: str) -> str:
         ) from None
 
 
+def _study_texts(args: argparse.Namespace):
+    """The study's texts: the built-in templates, with the files of ``--consent-text`` and ``--text`` in place."""
+    from app.texts import TEMPLATE_NAMES, StudyTexts
+
+    files: dict[str, tuple[Path, str]] = {}
+    if args.consent_text:
+        files["consent"] = (args.consent_text, "--consent-text")
+    for pair in args.text:
+        name, sep, file = pair.partition("=")
+        if not sep or not file:
+            raise ValueError(f"--text: expected NAME=FILE such as consent=my-consent.txt, got {pair!r}")
+        if name not in TEMPLATE_NAMES:
+            raise ValueError(f"--text: unknown text {name!r}; the texts are {', '.join(TEMPLATE_NAMES)}")
+        if name in files:
+            raise ValueError(f"--text: the {name} text is given twice ({files[name][0]} and {file})")
+        files[name] = (Path(file), f"--text {name}")
+    overrides = {name: (_read_text(path, flag), str(path)) for name, (path, flag) in files.items()}
+    return StudyTexts.with_overrides(overrides)
+
+
 def _run_study(args: argparse.Namespace) -> int:
     from app.runner import run_study
     from app.study import ParticipantRequest, describe_exit
 
-    consent = _read_text(args.consent_text, "--consent-text") if args.consent_text else None
-    settings = _app_settings(args, consent=consent)
+    settings = _app_settings(args, texts=_study_texts(args))
     request = ParticipantRequest(new_id=args.participant, generate=args.new_participant, resume_id=args.resume)
     run = run_study(settings, store_path=args.store, config_path=args.config, request=request)
     _finish_app_run(run, args)

@@ -16,6 +16,10 @@ same input layer as a real keyboard and mouse.
 - Forms: it answers every item in order, with the mouse (clicking the box or
   tick) or the keyboard (Tab to the item, digits or arrows and Enter), sometimes
   changes one answer from the review page, then submits; it keeps its answers.
+  Free text it types a word at a time (now and then a wrong letter it erases),
+  leaves an optional comment empty about half the time, and may tick "prefer not
+  to say"; a ranking it puts in a random order by dragging entries with the mouse
+  or by picking them up with Enter and moving them with Up / Down.
 - Every other screen: it reads, then presses the way forward (I agree, Start,
   Continue, Begin).
 """
@@ -44,7 +48,7 @@ from app.scenes.teaching import TeachingScene
 from app.settings import KeyBindings, ScriptSettings
 from common.vocabulary import FeedbackKind
 from learner import Correction, Evaluation, Feedback, Hold
-from questionnaires import TickScaleResponse
+from questionnaires import FreeTextResponse, NumberResponse, RankingResponse, TickScaleResponse
 from session import ScriptedTeacher
 from tasks import Task
 
@@ -58,6 +62,34 @@ def tap(name: str, *, mod: int = 0) -> list[pygame.event.Event]:
     """Press and release a key."""
     text = name if len(name) == 1 else ""
     return [key_event(pygame.KEYDOWN, name, mod=mod, text=text), key_event(pygame.KEYUP, name, mod=mod)]
+
+
+def type_text(text: str) -> list[pygame.event.Event]:
+    """Key presses that type ``text`` (the characters travel as the events' text, as a keyboard sends them)."""
+    events = []
+    for char in text:
+        key = "space" if char == " " else "a"  # the key's name is not read in a text field, its character is
+        events += [key_event(pygame.KEYDOWN, key, text=char), key_event(pygame.KEYUP, key)]
+    return events
+
+
+def drag(start: tuple[int, int], end: tuple[int, int]) -> list[pygame.event.Event]:
+    """Press the left button at ``start``, move to ``end`` with it held, release."""
+    return [
+        pygame.event.Event(pygame.MOUSEMOTION, pos=start, rel=(0, 0), buttons=(0, 0, 0)),
+        pygame.event.Event(pygame.MOUSEBUTTONDOWN, pos=start, button=1),
+        pygame.event.Event(pygame.MOUSEMOTION, pos=end, rel=(0, end[1] - start[1]), buttons=(1, 0, 0)),
+        pygame.event.Event(pygame.MOUSEBUTTONUP, pos=end, button=1),
+    ]
+
+
+COMMENTS = (
+    "It asked for help quite often.",
+    "The agent learnt to turn through the gates.",
+    "Hard to tell when it wanted a correction.",
+    "Felt quicker than the one before.",
+)
+GENDERS = ("woman", "man", "non-binary")
 
 
 def click(pos: tuple[int, int]) -> list[pygame.event.Event]:
@@ -231,11 +263,23 @@ class ScriptedParticipant:
         return tap(self.keys.unsure)
 
     # ------------------------------------------------------------------ forms
-    def _plan_answer(self, scene: QuestionnaireScene, item_id: str) -> int:
+    def _plan_answer(self, scene: QuestionnaireScene, item_id: str) -> Any:
         answers = self._state.setdefault("answers", {})
         if item_id not in answers:
-            values = list(scene.instrument.item(item_id).response.values)
-            answers[item_id] = int(self.rng.choice(values))
+            response = scene.instrument.item(item_id).response
+            if isinstance(response, FreeTextResponse):
+                if response.decline_label and self.rng.random() < 0.25:
+                    answers[item_id] = None
+                elif response.optional:
+                    answers[item_id] = "" if self.rng.random() < 0.5 else str(self.rng.choice(COMMENTS))
+                else:
+                    answers[item_id] = str(self.rng.choice(GENDERS))
+                answers[item_id] = answers[item_id] if answers[item_id] is None else answers[item_id][: response.max_length]
+            elif isinstance(response, RankingResponse):
+                answers[item_id] = tuple(str(o) for o in self.rng.permutation(list(response.option_ids)))
+            else:
+                values = list(response.values)
+                answers[item_id] = int(self.rng.choice(values))
         return answers[item_id]
 
     def _form(self, scene: QuestionnaireScene, now: float) -> list[pygame.event.Event]:
@@ -243,8 +287,9 @@ class ScriptedParticipant:
         s = self.settings
         state = self._state
         if form.on_review:
-            if "changed" not in state and self.rng.random() < s.review_change_probability:
-                item_id = str(self.rng.choice(list(scene.instrument.item_ids)))
+            scales = [i for i in scene.instrument.item_ids if scene.instrument.item(i).response.values]
+            if "changed" not in state and scales and self.rng.random() < s.review_change_probability:
+                item_id = str(self.rng.choice(scales))
                 values = [v for v in scene.instrument.item(item_id).response.values if v != form.answers[item_id]]
                 state["answers"][item_id] = int(self.rng.choice(values))
                 state["changed"] = item_id
@@ -252,20 +297,24 @@ class ScriptedParticipant:
                 self._note(now, f"change {item_id} from the review")
                 return click(scene.review_targets()[item_id])
             state.setdefault("changed", None)
-            self.record.forms.append(
-                {"instrument": scene.instrument.id, "answers": dict(state["answers"]), "changed": state["changed"]}
-            )
+            answers = {k: list(v) if isinstance(v, tuple) else v for k, v in state["answers"].items()}
+            self.record.forms.append({"instrument": scene.instrument.id, "answers": answers, "changed": state["changed"]})
             return self._press(scene, "submit", now)
         page = [item.id for item in form.page_items]
-        planned = state.get("answers", {})
-        todo = [i for i in page if i not in form.answers or (i in planned and form.answers[i] != planned[i])]
+        planned = {i: self._plan_answer(scene, i) for i in page}
+        todo = [i for i in page if i not in form.answers or form.answers[i] != planned[i]]
         if not todo:
             key = "review" if form.complete else "next"
             return self._press(scene, key, now)
         item_id = todo[0]
-        value = self._plan_answer(scene, item_id)
+        value = planned[item_id]
         self._wait(now, self.reaction() + 0.3)
         use_mouse = state.setdefault(f"mouse:{item_id}", bool(self.rng.random() < s.mouse_share))
+        response = scene.instrument.item(item_id).response
+        if isinstance(response, FreeTextResponse | NumberResponse):
+            return self._type_answer(scene, item_id, value, use_mouse, now)
+        if isinstance(response, RankingResponse):
+            return self._rank(scene, item_id, list(value), use_mouse, now)
         if use_mouse:
             self._note(now, f"click {item_id}={value}")
             return click(scene.item_targets()[item_id][value])
@@ -283,3 +332,71 @@ class ScriptedParticipant:
         number = list(item.response.values).index(value) + 1
         self._note(now, f"key {number} for {item_id}")
         return tap(str(number))
+
+    # ------------------------------------------------------------------ typed answers and rankings
+    def _focus(self, scene: QuestionnaireScene, item_id: str, use_mouse: bool, target: int = 0) -> list[pygame.event.Event]:
+        """Events that give ``item_id`` the focus (a click on its field, or Tab); [] when it has it."""
+        if scene.focused_item == item_id and (target == 0) != scene.decline_focus:
+            return []
+        if use_mouse and target == 0:
+            return click(scene.item_targets()[item_id][0])
+        return tap("tab")
+
+    def _type_answer(
+        self, scene: QuestionnaireScene, item_id: str, value: Any, use_mouse: bool, now: float
+    ) -> list[pygame.event.Event]:
+        """Type a free text or number a word at a time (or tick "prefer not to say"), fixing what is wrong."""
+        form = scene.form
+        if value is None:  # prefer not to say
+            if use_mouse:
+                self._note(now, f"tick {item_id} prefer not to say")
+                return click(scene.item_targets()[item_id][1])
+            focus = self._focus(scene, item_id, use_mouse, target=1)
+            if focus:
+                return focus
+            self._note(now, f"keys {item_id} prefer not to say")
+            return tap("return")
+        if form.declined(item_id):  # changed its mind: un-tick
+            return click(scene.item_targets()[item_id][1])
+        focus = self._focus(scene, item_id, use_mouse)
+        if focus:
+            return focus
+        wanted, typed = str(value), form.text(item_id)
+        if not wanted.startswith(typed):
+            self._note(now, f"erase in {item_id}")
+            return tap("backspace")
+        rest = wanted[len(typed) :]
+        word = rest[: rest.find(" ", 1) if rest.find(" ", 1) > 0 else len(rest)]
+        if word and not self._state.get(f"slip:{item_id}") and self.rng.random() < 0.3:
+            self._state[f"slip:{item_id}"] = True  # one wrong letter, erased at the next look
+            word = word + "x"
+        self._note(now, f"type {word!r} in {item_id}")
+        return type_text(word)
+
+    def _rank(
+        self, scene: QuestionnaireScene, item_id: str, wanted: list[str], use_mouse: bool, now: float
+    ) -> list[pygame.event.Event]:
+        """Bring the ranking into the wanted order one entry at a time (a drag, or Enter / Up / Down / Enter)."""
+        order = scene.form.order(item_id)
+        wrong = [rank for rank in range(len(wanted)) if order[rank] != wanted[rank]]
+        if use_mouse and wrong:
+            rank = wrong[0]
+            rows = scene.item_targets()[item_id]
+            self._note(now, f"drag {wanted[rank]} to rank {rank + 1}")
+            return drag(rows[order.index(wanted[rank])], rows[rank])
+        focus = self._focus(scene, item_id, False)
+        if focus:
+            return focus
+        cursor, grabbed = scene.ranking_cursor(item_id), scene.grabbed == item_id
+        self._wait(now, 0.2)
+        if not wrong:  # the order shown is the one wanted: pick up and put down to keep it
+            self._note(now, f"keep the order of {item_id}")
+            return tap("return")
+        rank = wrong[0]
+        source = order.index(wanted[rank])
+        if grabbed:
+            return tap("up") if cursor > rank else tap("return")
+        if cursor != source:
+            return tap("down" if source > cursor else "up")
+        self._note(now, f"pick up {wanted[rank]} to move it to rank {rank + 1}")
+        return tap("return")

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any, Literal, get_args
 
 from app.errors import AppError, BindingError
+from app.texts import StudyTexts
 from common.checks import (
     require_at_least,
     require_fractions,
@@ -267,5 +268,5 @@ class AppSettings:
     """Save the first frame of every new screen (``Scene.screenshot_tags``) as PNG here."""
     screenshot_after_frames: int = 1
     """Take a screen's picture once it has been shown for this many frames."""
-    consent_text: str | None = None
-    """The consent form's text; None uses the built-in text (``app.texts.DEFAULT_CONSENT``)."""
+    texts: StudyTexts = field(default_factory=StudyTexts)
+    """The participant-facing templates: the built-in ones, or the study's own files (``app.texts``)."""

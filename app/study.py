@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from app import texts
 from app.errors import SetupError
 from app.flow import SessionFlow
 from app.live.practice import PracticePlan, PracticeSession
@@ -37,9 +38,9 @@ from app.scenes.practice import PracticeScene
 from app.scenes.questionnaire import QuestionnaireScene
 from app.scenes.setup import ParticipantLine, SetupScene
 from app.scenes.summary import ParticipantPreview, SummaryScene
-from app.texts import DEFAULT_CONSENT
+from app.widgets.keycaps import key_label
 from data import ParticipantRecord, StudyLedger
-from questionnaires import builtin_instrument
+from questionnaires import Instrument, RankOption, builtin_instrument, with_ranking_options
 from study_protocol import (
     DuplicateParticipantError,
     Phase,
@@ -105,9 +106,27 @@ def phase_label(phase: Phase, config: StudyConfig) -> str:
         return f"teaching session {phase.position} of {n} ({phase.condition}, {phase.minutes:g} min)"
     if phase.kind is PhaseKind.QUESTIONNAIRE:
         return f"{phase.instrument} questionnaire after session {phase.position} ({phase.condition})"
+    if phase.kind is PhaseKind.FORM:
+        where = f"after session {phase.position} ({phase.condition})" if phase.condition else form_position(phase)
+        return f"{phase.instrument} form, {where.replace('_', ' ')}"
     if phase.kind is PhaseKind.BREAK:
         return f"break after session {phase.position}"
     return str(phase.kind)
+
+
+def form_position(phase: Phase) -> str:
+    """Where a form phase runs (``StudyConfig.forms``): its id is ``form-<position>-<instrument>`` or, after a
+    session, ``form-<session>-<condition>-<instrument>``."""
+    return "after_session" if phase.condition else phase.id.split("-")[1]
+
+
+def ranking_options(plan: Sequence[Phase]) -> tuple[RankOption, ...]:
+    """The conditions of a participant's teaching sessions, named as the participant saw them ("Teaching session 2")."""
+    return tuple(
+        RankOption(phase.condition, texts.session_label(phase.position))
+        for phase in plan
+        if phase.kind is PhaseKind.SESSION and phase.condition is not None and phase.position is not None
+    )
 
 
 class StoreDirectory:
@@ -214,6 +233,17 @@ class StudyFlow(SessionFlow):
         self._shown_setup = False
         self._completed_with_session: str | None = None
         """The phase completed together with its session (``session_completed``), not to be completed again."""
+        self.texts = self.settings.texts
+        self.text_values = texts.study_values(
+            conditions=config.n_conditions,
+            session_minutes=config.session_minutes,
+            practice_minutes=config.practice_minutes,
+            questionnaire_titles=[builtin_instrument(q).title for q in config.questionnaires],
+            other_forms=list(config.forms.all),
+            task=self.task.name,
+            keys={role: key_label(name) for role, name in self.settings.keys.feedback_keys().items()},
+        )
+        """The value of every placeholder of the study's texts (``app.texts.PLACEHOLDERS``)."""
 
     # ------------------------------------------------------------------ the loop's interface
     def first_scene(self) -> Scene:
@@ -305,6 +335,7 @@ class StudyFlow(SessionFlow):
                 "next_phase": preview.next_phase,
             },
         )
+        self.log("study_texts", self.texts.record(self.text_values))
 
     # ------------------------------------------------------------------ phases
     def _phase_scene(self) -> Scene:
@@ -318,16 +349,16 @@ class StudyFlow(SessionFlow):
                 return self._withdrawn_scene()
             return MessageScene(
                 self.ctx,
-                "Nothing left to do",
+                texts.FINISHED_TITLE,
                 f"Participant {pid} has completed every phase of the study.",
                 name="finished",
             )
         self.ledger.begin_phase(pid, phase.id, wall_time=self.wall_time())
         kind = phase.kind
         if kind is PhaseKind.CONSENT:
-            return ConsentScene(self.ctx, self.settings.consent_text or DEFAULT_CONSENT)
+            return ConsentScene(self.ctx, self.texts.text("consent", self.text_values))
         if kind is PhaseKind.INSTRUCTIONS:
-            return InstructionsScene(self.ctx, self.task)
+            return InstructionsScene(self.ctx, self.task, self.texts.text("teaching_instructions", self.text_values))
         if kind is PhaseKind.PRACTICE:
             return self._practice_scene(phase)
         if kind is PhaseKind.SESSION:
@@ -336,15 +367,31 @@ class StudyFlow(SessionFlow):
             instrument = builtin_instrument(phase.instrument)
             number = self.config.questionnaires.index(phase.instrument) + 1
             return QuestionnaireScene(self.ctx, instrument, number=number, total=len(self.config.questionnaires))
+        if kind is PhaseKind.FORM:
+            return self._form_scene(phase)
         if kind is PhaseKind.BREAK:
             return BreakScene(self.ctx, phase.minutes or 0.0, phase.position or 0, self.config.n_conditions)
         self.ledger.complete_phase(pid, phase.id, wall_time=self.wall_time())
-        return MessageScene(
+        return MessageScene(self.ctx, texts.END_TITLE, self.texts.text("end", self.text_values), name="end")
+
+    def _form_instrument(self, phase: Phase) -> Instrument:
+        """The form of a form phase; a ranking of the conditions gets the participant's sessions as its options."""
+        instrument = builtin_instrument(phase.instrument)
+        ranks_conditions = any(getattr(i.response, "options_from", "") == "conditions" for i in instrument.items)
+        if ranks_conditions:
+            instrument = with_ranking_options(instrument, ranking_options(self.ledger.plan(self.participant_id)))
+        return instrument
+
+    def _form_scene(self, phase: Phase) -> Scene:
+        position = form_position(phase)
+        forms = self.config.forms.at(position)
+        heading = texts.form_heading(position, session=phase.position, sessions=self.config.n_conditions)
+        return QuestionnaireScene(
             self.ctx,
-            "Thank you!",
-            "The study is complete. Thank you very much for taking part.\n\n"
-            "Please tell the experimenter that you have finished.",
-            name="end",
+            self._form_instrument(phase),
+            number=forms.index(phase.instrument) + 1,
+            total=len(forms),
+            heading=heading,
         )
 
     def _decision_rate(self) -> float:
@@ -366,7 +413,8 @@ class StudyFlow(SessionFlow):
         session_id = self.ledger.start_phase_session(
             self.participant_id, phase.id, wall_time=self.wall_time(), settings=plan.record()
         )
-        return PracticeScene(self.ctx, PracticeSession(plan, self.recorder(session_id)))
+        instructions = self.texts.text("practice_instructions", self.text_values)
+        return PracticeScene(self.ctx, PracticeSession(plan, self.recorder(session_id)), instructions)
 
     def _teaching_scene(self, phase: Phase) -> Scene:
         plan = self.teaching_plan(phase.condition, phase.seed or 0, phase.minutes, self._decision_rate())
@@ -428,10 +476,7 @@ class StudyFlow(SessionFlow):
 
     def _withdrawn_scene(self) -> Scene:
         return MessageScene(
-            self.ctx,
-            "Thank you",
-            "You chose not to take part. Nothing more will be asked and no further data are recorded.",
-            name="withdrawn",
+            self.ctx, texts.WITHDRAWN_TITLE, self.texts.text("withdrawn", self.text_values), name="withdrawn"
         )
 
 

@@ -11,7 +11,7 @@ import pygame
 from app import theme
 from app.scenes.base import Outcome, SceneContext
 from app.scenes.pages import PageScene
-from app.texts import TEACHING_INSTRUCTIONS
+from app.texts import DEFAULT_TEMPLATES
 from app.widgets.keycaps import action_rows, draw_legend, feedback_rows
 from app.widgets.smiley import draw_smiley
 from app.widgets.text import draw_line, draw_paragraph, paragraph_height
@@ -24,9 +24,12 @@ class InstructionsScene(PageScene):
     name = "instructions"
     title = "Instructions"
 
-    def __init__(self, ctx: SceneContext, task: Task) -> None:
+    def __init__(self, ctx: SceneContext, task: Task, teaching: str | None = None) -> None:
         super().__init__(ctx)
         self.task = task
+        keys = {f"{role}_key": name.upper() for role, name in ctx.keys.feedback_keys().items()}
+        self.teaching = teaching or DEFAULT_TEMPLATES["teaching_instructions"].format(**keys)
+        """The teaching instructions, filled in from the study (``app.texts``)."""
 
     def on_button(self, key: str) -> None:
         self.finish(Outcome.DONE)
@@ -57,8 +60,8 @@ class InstructionsScene(PageScene):
         )
         draw_line(surface, fonts, "Teaching", right.topleft, theme.BODY, theme.ACCENT, bold=True)
         text_rect = pygame.Rect(right.left, right.top + 36, right.width, 200)
-        draw_paragraph(surface, fonts, TEACHING_INSTRUCTIONS, text_rect, theme.SMALL)
-        legend_top = text_rect.top + paragraph_height(fonts, TEACHING_INSTRUCTIONS, right.width, theme.SMALL) + 8
+        draw_paragraph(surface, fonts, self.teaching, text_rect, theme.SMALL)
+        legend_top = text_rect.top + paragraph_height(fonts, self.teaching, right.width, theme.SMALL) + 8
         bottom = draw_legend(surface, fonts, feedback_rows(self.ctx.keys), (right.left, legend_top), row_height=40)
         draw_smiley(surface, (right.left + 17, bottom + 14), 16)
         draw_line(

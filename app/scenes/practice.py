@@ -11,7 +11,7 @@ from app.scenes.base import SceneContext
 from app.scenes.breaks import clock_text
 from app.scenes.game_layout import draw_banner, draw_card, draw_game, draw_header
 from app.scenes.game_scene import GameScene
-from app.texts import PRACTICE_INSTRUCTIONS
+from app.texts import DEFAULT_TEMPLATES
 from app.widgets.button import Button
 from app.widgets.keycaps import action_rows, draw_legend
 from app.widgets.text import draw_line, draw_paragraph
@@ -23,9 +23,12 @@ class PracticeScene(GameScene):
     name = "practice"
     context = InputContext.CONTROL
 
-    def __init__(self, ctx: SceneContext, session: PracticeSession) -> None:
+    def __init__(self, ctx: SceneContext, session: PracticeSession, instructions: str | None = None) -> None:
         super().__init__(ctx, session)
         self.session: PracticeSession = session
+        minutes = f"{session.plan.minutes:g} minutes"
+        self.instructions = instructions or DEFAULT_TEMPLATES["practice_instructions"].format(practice_minutes=minutes)
+        """The practice instructions, filled in from the study (``app.texts``)."""
         # self.view: 'intro', 'running' or 'complete'
 
     def suspend(self) -> None:
@@ -77,7 +80,7 @@ class PracticeScene(GameScene):
         y = draw_paragraph(
             surface,
             fonts,
-            f"{task.description} {PRACTICE_INSTRUCTIONS}",
+            f"{task.description} {self.instructions}",
             pygame.Rect(column.left, column.top + 44, column.width, 220),
             theme.BODY,
         )
