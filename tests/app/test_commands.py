@@ -31,7 +31,7 @@ def test_the_setup_screen_creates_the_suggested_participant(tmp_path, monkeypatc
         (participant,) = store.participants()
         assert participant.participant_id == "P001" and participant.order_id == 0
         assert store.phase_history("P001")[0].phase_id == "consent"
-        assert [e.kind for e in store.events("P001")][:2] == ["participant_start", "consent"]
+        assert [e.kind for e in store.events("P001")][:3] == ["participant_start", "study_texts", "consent"]
     actions = [a[2] for a in json.loads(log.read_text())["actions"]]
     assert actions[:3] == ["create the suggested participant", "click begin", "click agree"]
 
