@@ -457,6 +457,22 @@ def _run_play(args: argparse.Namespace) -> int:
     return run.exit_status
 
 
+def _add_screenshots(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", type=Path, default=Path("docs/screenshots"), help="folder of the PNGs (default docs/screenshots)")
+    parser.add_argument("--config", type=Path, help="study configuration whose texts and forms are shown (default: the defaults)")
+
+
+def _run_screenshots(args: argparse.Namespace) -> int:
+    from app.locations import read_config
+    from app.screenshots import render_form_screens
+    from study_protocol import check_config, default_config
+
+    config = read_config(args.config) if args.config else check_config(default_config())
+    for name, path in render_form_screens(args.out, config).items():
+        print(f"{name}: {path}")
+    return 0
+
+
 COMMANDS: list[Command] = [
     Command("simulate", "learning runs with a simulated teacher", _add_simulate, _run_simulate),
     Command("reproduce", "reproduce a table or figure of the paper", _add_reproduce, _run_reproduce),
@@ -467,6 +483,12 @@ COMMANDS: list[Command] = [
         _run_study,
     ),
     Command("play", "free teaching with the study's screen and keys, without the protocol", _add_play, _run_play),
+    Command(
+        "screenshots",
+        "save PNGs of the consent and the forms' screens (demographics, comment, ranking, open question), headless",
+        _add_screenshots,
+        _run_screenshots,
+    ),
     Command(
         "analyze",
         "experimenter analysis of a study store: completeness, Table 5, statistics, figures",

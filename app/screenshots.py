@@ -37,3 +37,122 @@ class ScreenshotTaker:
                 path = self.directory / f"{tag}.png"
                 pygame.image.save(surface, str(path))
                 self.saved[tag] = path
+
+
+# ---------------------------------------------------------------------- the forms' screens, in chosen states
+FORM_SCREENS = ("consent", "demographics", "session-comment", "ranking", "open-question")
+"""The screens ``render_form_screens`` saves (``<name>.png``)."""
+
+
+def _context(size: tuple[int, int]):
+    from app.scenes.base import SceneContext
+    from app.settings import KeyBindings
+    from app.theme import FontBook
+
+    return SceneContext(size=size, fonts=FontBook(), keys=KeyBindings(), wall_time=lambda: 0.0, journal=lambda *_: None)
+
+
+def _typed(scene, text: str) -> None:
+    from app.intents import TextTyped
+
+    for char in text:
+        scene.handle(TextTyped(char))
+
+
+def form_scenes(config, size: tuple[int, int] = (1280, 720)) -> dict[str, object]:
+    """The consent (its text filled from ``config``) and the new forms, entered and answered part way, by name.
+
+    The states are reached with intents, as a participant's keys and clicks would.
+    """
+    from app import texts
+    from app.intents import Choose, Confirm, FocusNext, Navigate, PointerPressed
+    from app.scenes.consent import ConsentScene
+    from app.scenes.questionnaire import QuestionnaireScene
+    from app.study import ranking_options
+    from questionnaires import builtin_instrument, with_ranking_options
+    from study_protocol import participant_schedule, phase_plan
+
+    ctx = _context(size)
+    values = texts.study_values(
+        conditions=config.n_conditions,
+        session_minutes=config.session_minutes,
+        practice_minutes=config.practice_minutes,
+        questionnaire_titles=[builtin_instrument(q).title for q in config.questionnaires],
+        other_forms=list(config.forms.all),
+        task=config.task,
+        keys={"reward": "R", "punish": "F", "hold": "H", "unsure": "U"},
+    )
+    consent = ConsentScene(ctx, texts.StudyTexts().text("consent", values))
+    consent.enter()
+    consent.focus = "agree"
+
+    demographics = QuestionnaireScene(
+        ctx, builtin_instrument("demographics"), number=1, total=1, heading=texts.form_heading("before_practice")
+    )
+    demographics.enter()
+    demographics.handle(PointerPressed(demographics.item_targets()["age_band"][2]))
+    demographics.handle(FocusNext())
+    _typed(demographics, "woman")
+    demographics.handle(FocusNext())
+    demographics.handle(FocusNext())
+    demographics.handle(Navigate(1, 0))
+    demographics.handle(Navigate(1, 0))  # the cursor on "Monthly", not yet an answer
+
+    comment = QuestionnaireScene(
+        ctx,
+        builtin_instrument("session_comment"),
+        number=1,
+        total=1,
+        heading=texts.form_heading("after_session", session=2, sessions=config.n_conditions),
+    )
+    comment.enter()
+    comment.handle(FocusNext())
+    _typed(comment, "It asked for help often at first, then less. The smiley was easy to miss while I corrected it.")
+
+    plan = phase_plan(config, participant_schedule(config, 0))
+    ranking = QuestionnaireScene(
+        ctx,
+        with_ranking_options(builtin_instrument("ranking"), ranking_options(plan)),
+        number=1,
+        total=len(config.forms.end) or 1,
+        heading=texts.form_heading("end"),
+    )
+    ranking.enter()
+    ranking.handle(FocusNext())
+    ranking.handle(Choose(3))  # session 1 to rank 3
+    ranking.handle(Navigate(0, 1))
+    ranking.handle(Navigate(0, 1))  # the highlight on rank 5
+    ranking.handle(Confirm())  # picked up, being moved
+    ranking.handle(Navigate(0, -1))
+
+    question = QuestionnaireScene(ctx, builtin_instrument("open_question"), number=2, total=2, heading=texts.form_heading("end"))
+    question.enter()
+    question.handle(FocusNext())
+    return {
+        "consent": consent,
+        "demographics": demographics,
+        "session-comment": comment,
+        "ranking": ranking,
+        "open-question": question,
+    }
+
+
+def render_form_screens(directory: str | Path, config, size: tuple[int, int] = (1280, 720)) -> dict[str, Path]:
+    """Draw ``form_scenes`` headless and save each as ``<directory>/<name>.png`` (files of those names replaced)."""
+    from app.runner import use_dummy_drivers
+
+    use_dummy_drivers()
+    pygame.display.init()
+    pygame.font.init()
+    try:
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        surface = pygame.Surface(size)
+        saved = {}
+        for name, scene in form_scenes(config, size).items():
+            scene.draw(surface)
+            saved[name] = directory / f"{name}.png"
+            pygame.image.save(surface, str(saved[name]))
+        return saved
+    finally:
+        pygame.quit()

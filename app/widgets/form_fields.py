@@ -129,8 +129,8 @@ class TextBox:
         pygame.draw.rect(surface, edge, self.rect, width=3 if focused else 1, border_radius=8)
         step = fonts.line_height(theme.BODY)
         top = self.rect.top + 10
-        if not text:
-            draw_line(surface, fonts, placeholder, (self.rect.left + 14, top), theme.BODY, theme.MUTED)
+        if not text:  # the placeholder stands after the caret
+            draw_line(surface, fonts, placeholder, (self.rect.left + 20, top), theme.BODY, theme.MUTED)
             last = pygame.Rect(self.rect.left + 14, top, 0, step)
         else:
             colour = theme.DISABLED if disabled else theme.TEXT

@@ -4,6 +4,8 @@
 keys, text and the mouse into them and draws them without changing anything.
 """
 
+from dataclasses import replace
+
 import numpy as np
 import pygame
 import pytest
@@ -265,3 +267,23 @@ def test_every_page_of_the_new_forms_fits_the_window(ctx):
             scene.form.page = page
             bottom = max(layout.rect.bottom for layout in scene.page_layout())
             assert bottom < ctx.size[1] - 100, (form.id, page)  # above the buttons
+
+
+def test_the_screenshot_scenes_show_what_their_names_say(display):
+    from app.screenshots import FORM_SCREENS, form_scenes
+    from study_protocol import default_config
+
+    scenes = form_scenes(replace(default_config(), conditions=("PL", "EQ", "AQ"), session_minutes=5))
+    assert tuple(scenes) == FORM_SCREENS
+    assert "three teaching sessions of about 5 minutes each" in scenes["consent"].body
+    assert scenes["demographics"].form.answers == {"age_band": 2, "gender": "woman"}
+    assert scenes["session-comment"].form.text("comment").startswith("It asked for help")
+    ranking = scenes["ranking"]
+    assert ranking.grabbed == "conditions" and not ranking.form.on_review
+    assert [o.label for o in ranking.instrument.items[0].response.options] == [
+        "Teaching session 1",
+        "Teaching session 2",
+        "Teaching session 3",
+    ]
+    for scene in scenes.values():
+        scene.draw(display)
