@@ -14,7 +14,9 @@ template and of the text filled in, and the consent event keeps the SHA-256 of
 the consent text agreed to (``text_sha256``).
 
 The short strings (buttons, hints, headings of the forms) are the constants and
-small functions below.
+small functions below; the scenes take them from here (the teaching scene's
+cards and the experimenter's dialogs, which the participant sees only in
+passing, still have theirs in ``app.scenes.teaching`` and ``app.scenes.overlays``).
 """
 
 from __future__ import annotations
@@ -77,6 +79,30 @@ DEFAULT_TEMPLATES: dict[str, str] = {
 }
 
 # ---------------------------------------------------------------------- short strings
+CONSENT_TITLE = "Information and consent"
+AGREE = "I agree"
+DECLINE = "I do not agree"
+INSTRUCTIONS_TITLE = "Instructions"
+GAME_KEYS_HEADING = "Keys of the game (practice and corrections)"
+TEACHING_HEADING = "Teaching"
+SMILEY_LEGEND = "in the dark window: the agent asks for your help"
+START = "Start"
+CONTINUE = "Continue"
+CLOSE = "Close"
+BACK = "Back"
+NEXT = "Next"
+REVIEW = "Review answers"
+SUBMIT = "Submit"
+REVIEW_PAGE = "Review"
+ABOUT_SYSTEM = "the system you just taught"
+REVIEW_INSTRUCTIONS = "Check your answers. Click an answer (or select it and press Enter) to change it, then Submit."
+PRACTICE_HEADER = "Practice: play the game yourself"
+YOU_PLAY = "You play"
+NEW_EPISODE = "New episode"
+PRACTICE_INTRO = ("Practice", "Play the game yourself for a few minutes. Press Start when ready.")
+PRACTICE_COMPLETE = ("Practice complete", "Well done. Press Continue.")
+BREAK_TITLE = "Break"
+BREAK_OVER = "0:00 - continue when you are ready"
 END_TITLE = "Thank you!"
 WITHDRAWN_TITLE = "Thank you"
 FINISHED_TITLE = "Nothing left to do"
@@ -104,6 +130,33 @@ OTHER_FORM_PHRASES = {
 """How the consent text mentions each of the other forms ("We will also ask you to ...")."""
 
 _NUMBERS = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve")
+
+
+def unanswered_message(numbers: str) -> str:
+    """The warning on a page with unanswered items (their numbers)."""
+    return f"Please answer every item (unanswered: {numbers})."
+
+
+def answered_count(answered: int, total: int) -> str:
+    """The count under a form."""
+    return f"{answered} of {total} answered"
+
+
+def page_of(page: int, pages: int) -> str:
+    """Where in a form the participant is."""
+    return f"Page {page} of {pages}"
+
+
+def time_left(clock: str) -> str:
+    """The practice's clock."""
+    return f"Time left {clock}"
+
+
+def break_text(position: int, total: int) -> str:
+    """The break page's text."""
+    return (
+        f"You have finished {position} of {total} teaching sessions. Take a short break; continue when you are ready."
+    )
 
 
 def questionnaire_heading(number: int, total: int, about: str) -> str:

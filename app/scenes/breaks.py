@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pygame
 
-from app import theme
+from app import texts, theme
 from app.scenes.base import Outcome, SceneContext
 from app.scenes.pages import PageScene
 from app.widgets.text import draw_line, draw_paragraph
@@ -20,7 +20,7 @@ class BreakScene(PageScene):
     """The break after condition ``position``."""
 
     name = "break"
-    title = "Break"
+    title = texts.BREAK_TITLE
 
     def __init__(self, ctx: SceneContext, minutes: float, position: int, total: int) -> None:
         super().__init__(ctx)
@@ -37,12 +37,9 @@ class BreakScene(PageScene):
         self.finish(Outcome.DONE, break_seconds=round(self.elapsed, 3))
 
     def draw_body(self, surface: pygame.Surface, rect: pygame.Rect) -> None:
-        text = (
-            f"You have finished {self.position} of {self.total} teaching sessions. Take a short break; "
-            "continue when you are ready."
-        )
+        text = texts.break_text(self.position, self.total)
         y = draw_paragraph(surface, self.ctx.fonts, text, rect, theme.BODY)
-        label = clock_text(self.remaining_s) if self.remaining_s > 0 else "0:00 - continue when you are ready"
+        label = clock_text(self.remaining_s) if self.remaining_s > 0 else texts.BREAK_OVER
         draw_line(
             surface,
             self.ctx.fonts,

@@ -9,6 +9,7 @@ SHA-256 of the text that was shown.
 
 from __future__ import annotations
 
+from app import texts
 from app.intents import Cancel, Intent
 from app.scenes.base import Outcome, SceneContext
 from app.scenes.pages import PageScene
@@ -19,7 +20,7 @@ class ConsentScene(PageScene):
     """The consent form."""
 
     name = "consent"
-    title = "Information and consent"
+    title = texts.CONSENT_TITLE
 
     def __init__(self, ctx: SceneContext, text: str) -> None:
         super().__init__(ctx)
@@ -27,7 +28,7 @@ class ConsentScene(PageScene):
         self.escapes = 0
 
     def button_specs(self) -> list[tuple[str, str, bool]]:
-        return [("decline", "I do not agree", False), ("agree", "I agree", True)]
+        return [("decline", texts.DECLINE, False), ("agree", texts.AGREE, True)]
 
     def on_intent(self, intent: Intent) -> None:
         if isinstance(intent, Cancel):

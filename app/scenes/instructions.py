@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pygame
 
-from app import theme
+from app import texts, theme
 from app.scenes.base import Outcome, SceneContext
 from app.scenes.pages import PageScene
 from app.texts import DEFAULT_TEMPLATES
@@ -22,7 +22,7 @@ class InstructionsScene(PageScene):
     """The task, the practice keys and the teaching keys."""
 
     name = "instructions"
-    title = "Instructions"
+    title = texts.INSTRUCTIONS_TITLE
 
     def __init__(self, ctx: SceneContext, task: Task, teaching: str | None = None) -> None:
         super().__init__(ctx)
@@ -45,7 +45,7 @@ class InstructionsScene(PageScene):
         draw_line(
             surface,
             fonts,
-            "Keys of the game (practice and corrections)",
+            texts.GAME_KEYS_HEADING,
             left.topleft,
             theme.BODY,
             theme.ACCENT,
@@ -58,7 +58,7 @@ class InstructionsScene(PageScene):
             (left.left, left.top + 38),
             row_height=42,
         )
-        draw_line(surface, fonts, "Teaching", right.topleft, theme.BODY, theme.ACCENT, bold=True)
+        draw_line(surface, fonts, texts.TEACHING_HEADING, right.topleft, theme.BODY, theme.ACCENT, bold=True)
         text_rect = pygame.Rect(right.left, right.top + 36, right.width, 200)
         draw_paragraph(surface, fonts, self.teaching, text_rect, theme.SMALL)
         legend_top = text_rect.top + paragraph_height(fonts, self.teaching, right.width, theme.SMALL) + 8
@@ -67,7 +67,7 @@ class InstructionsScene(PageScene):
         draw_line(
             surface,
             fonts,
-            "in the dark window: the agent asks for your help",
+            texts.SMILEY_LEGEND,
             (right.left + 48, bottom + 14),
             theme.SMALL,
             anchor="midleft",

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import pygame
 
-from app import theme
+from app import texts, theme
 from app.intents import Cancel, Intent
 from app.scenes.base import ButtonScene, Outcome, SceneContext
 from app.widgets.button import Button, button_row
@@ -31,7 +31,7 @@ class PageScene(ButtonScene):
 
     def button_specs(self) -> list[tuple[str, str, bool]]:
         """(key, label, primary) of the buttons, left to right."""
-        return [("continue", "Continue", True)]
+        return [("continue", texts.CONTINUE, True)]
 
     def buttons(self) -> list[Button]:
         width, height = self.ctx.size
@@ -59,7 +59,7 @@ class MessageScene(PageScene):
         title: str,
         body: str,
         *,
-        button: str = "Close",
+        button: str = texts.CLOSE,
         outcome: Outcome = Outcome.DONE,
         confirm_close: bool = False,
         name: str = "message",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pygame
 
-from app import theme
+from app import texts, theme
 from app.intents import InputContext, Intent
 from app.live.practice import PracticeSession, PracticeState
 from app.scenes.base import SceneContext
@@ -43,9 +43,9 @@ class PracticeScene(GameScene):
     def buttons(self) -> list[Button]:
         card = self.layout.card(660, 300)
         if self.view == "intro":
-            return [self.layout.card_button("start", "Start", card)]
+            return [self.layout.card_button("start", texts.START, card)]
         if self.view == "complete":
-            return [self.layout.card_button("continue", "Continue", card)]
+            return [self.layout.card_button("continue", texts.CONTINUE, card)]
         return []
 
     def on_intent(self, intent: Intent) -> None:
@@ -70,13 +70,13 @@ class PracticeScene(GameScene):
             surface,
             fonts,
             layout,
-            "Practice: play the game yourself",
-            f"Time left {clock_text(self.session.remaining_s)}",
+            texts.PRACTICE_HEADER,
+            texts.time_left(clock_text(self.session.remaining_s)),
         )
         game_rect = draw_game(surface, layout, self.image)
         column = layout.column
         task = self.session.plan.task
-        draw_line(surface, fonts, "You play", column.topleft, theme.HEADING, theme.ACCENT, bold=True)
+        draw_line(surface, fonts, texts.YOU_PLAY, column.topleft, theme.HEADING, theme.ACCENT, bold=True)
         y = draw_paragraph(
             surface,
             fonts,
@@ -92,12 +92,10 @@ class PracticeScene(GameScene):
             active=frozenset(self.held_keys),
         )
         if self.view == "running" and self.session.state is PracticeState.BETWEEN_EPISODES:
-            draw_banner(surface, fonts, game_rect, "New episode")
+            draw_banner(surface, fonts, game_rect, texts.NEW_EPISODE)
         if self.view in ("intro", "complete"):
             title, body = (
-                ("Practice", "Play the game yourself for a few minutes. Press Start when ready.")
-                if self.view == "intro"
-                else ("Practice complete", "Well done. Press Continue.")
+                texts.PRACTICE_INTRO if self.view == "intro" else texts.PRACTICE_COMPLETE
             )
             card = layout.card(660, 300)
             draw_card(surface, fonts, card, title, body, None, focused=False, hovered=False)

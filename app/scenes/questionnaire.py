@@ -137,7 +137,7 @@ class QuestionnaireScene(ButtonScene):
         *,
         number: int,
         total: int,
-        about: str = "the system you just taught",
+        about: str = texts.ABOUT_SYSTEM,
         heading: str | None = None,
     ) -> None:
         super().__init__(ctx)
@@ -291,15 +291,15 @@ class QuestionnaireScene(ButtonScene):
         width, height = self.ctx.size
         specs: list[tuple[str, str, bool]] = []
         if self.form.on_review:
-            specs = [("back", "Back", False), ("submit", "Submit", True)]
+            specs = [("back", texts.BACK, False), ("submit", texts.SUBMIT, True)]
         else:
             if self.form.page > 0:
-                specs.append(("back", "Back", False))
+                specs.append(("back", texts.BACK, False))
             last = self.form.page == len(self.form.pages) - 1
             if last or self.form.complete:
-                specs.append(("review", "Review answers", True))
+                specs.append(("review", texts.REVIEW, True))
             else:
-                specs.append(("next", "Next", True))
+                specs.append(("next", texts.NEXT, True))
         return button_row(specs, right=width - MARGIN, y=height - 84, fonts=self.ctx.fonts)
 
     def button_enabled(self, key: str) -> bool:
@@ -332,7 +332,7 @@ class QuestionnaireScene(ButtonScene):
 
     def _warn_missing(self, missing: tuple[str, ...]) -> None:
         numbers = ", ".join(str(self.instrument.item(i).number) for i in missing)
-        self.message = f"Please answer every item (unanswered: {numbers})."
+        self.message = texts.unanswered_message(numbers)
         page_ids = self.form.pages[self.form.page] if not self.form.on_review else ()
         if missing and missing[0] in page_ids:
             self.item_focus = page_ids.index(missing[0])
@@ -573,11 +573,11 @@ class QuestionnaireScene(ButtonScene):
         draw_line(surface, fonts, self.heading, (MARGIN, 26), theme.SMALL, theme.MUTED)
         draw_line(surface, fonts, self.instrument.title, (MARGIN, 50), theme.TITLE, bold=True)
         pages = len(form.pages)
-        where = "Review" if form.on_review else f"Page {form.page + 1} of {pages}"
+        where = texts.REVIEW_PAGE if form.on_review else texts.page_of(form.page + 1, pages)
         draw_line(surface, fonts, where, (width - MARGIN, 60), theme.BODY, theme.MUTED, anchor="midright")
         pygame.draw.line(surface, theme.PANEL_EDGE, (MARGIN, 100), (width - MARGIN, 100), 2)
         instructions = (
-            "Check your answers. Click an answer (or select it and press Enter) to change it, then Submit."
+            texts.REVIEW_INSTRUCTIONS
             if form.on_review
             else self.instrument.instructions
         )
@@ -599,7 +599,7 @@ class QuestionnaireScene(ButtonScene):
             draw_line(
                 surface,
                 fonts,
-                f"{answered} of {len(self.instrument.items)} answered",
+                texts.answered_count(answered, len(self.instrument.items)),
                 (MARGIN, height - 58),
                 theme.SMALL,
                 theme.MUTED,
