@@ -16,7 +16,8 @@ Protocol. ``add_participant`` fixes a person's order and seeds at registration;
 ``begin_phase`` / ``complete_phase`` keep the plan order (a completed phase is
 never begun again; beginning one begun before records a ``phase_redone`` event
 and interrupts its running sessions); ``start_phase_session`` and
-``record_questionnaire`` file sessions and forms under the current phase;
+``record_questionnaire`` file sessions and forms (the questionnaires and the
+other forms alike) under the current phase;
 ``withdraw`` ends the participation.
 """
 
@@ -286,7 +287,9 @@ class StudyLedger:
     ) -> tuple[AnswerRecord, ...]:
         """Store a completed form: every raw answer, in one transaction.
 
-        ``instrument`` is an ``Instrument`` or the id of a built-in one;
+        ``instrument`` is an ``Instrument`` or the id of a built-in one (a ranking of
+        the conditions needs the ``Instrument`` with its options filled in,
+        ``questionnaires.with_ranking_options``);
         ``answers`` are checked by ``questionnaires.check_answers`` unless they come
         checked (``CheckedAnswers``). With ``phase_id`` (a questionnaire phase that
         is current and begun) the condition and attempt come from the plan, and the

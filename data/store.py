@@ -8,7 +8,9 @@ begun or completed, and which questionnaire belongs where are the study
 ledger's (``data.ledger.StudyLedger``), which applies the rules of
 ``study_protocol.progress`` and writes through the record-level methods here.
 Questionnaire answers arrive checked (``questionnaires.CheckedAnswers``); the
-store checks them no further.
+store checks them no further. Int answers (scales, choices, numbers) go to
+``answers``, free text and rankings to ``text_answers`` (``data.schema.TEXT_ANSWERS``
+says how), both in the form's one transaction.
 
 Records are append-only: rows are inserted and never deleted; the only updates
 are status changes (a session ends or is interrupted, a phase attempt is
