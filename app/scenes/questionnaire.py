@@ -401,7 +401,8 @@ class QuestionnaireScene(ButtonScene):
                 self._move_focus(intent.dy)
             elif self.item_focus is not None and not form.on_review:
                 item = form.page_items[self.item_focus]
-                form.move_cursor(item.id, intent.dx, now())
+                if item.response.values:  # a text, number or ranking has no cursor to move sideways
+                    form.move_cursor(item.id, intent.dx, now())
             elif self.focus is not None:
                 self._move_focus(intent.dx)
             return

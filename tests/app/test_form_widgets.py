@@ -287,3 +287,17 @@ def test_the_screenshot_scenes_show_what_their_names_say(display):
     ]
     for scene in scenes.values():
         scene.draw(display)
+
+
+def test_every_key_on_every_new_kind_of_item_is_taken_without_an_error(ctx):
+    """Left / Right, digits, Enter, Tab, text and Backspace on each item of the new forms, in every state."""
+    intents = [Navigate(1, 0), Navigate(-1, 0), Navigate(0, 1), Navigate(0, -1), Choose(9), Choose(2), Confirm()]
+    intents += [FocusNext(), FocusNext(backward=True), TextTyped("z"), Erase()]
+    for form in (builtin_instrument("demographics"), ranking_form(), builtin_instrument("session_comment")):
+        scene = QuestionnaireScene(ctx, form, number=1, total=1)
+        scene.enter()
+        for first in intents:
+            for second in intents:
+                scene.handle(first)
+                scene.handle(second)
+        assert not scene.form.on_review or scene.form.complete
