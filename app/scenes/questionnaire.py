@@ -74,6 +74,8 @@ MATRIX_WIDTH = 400
 MATRIX_HEADER = 44
 """The column labels above a matrix page: the two anchors and the box numbers."""
 NUMBER_WIDTH = 160
+REVIEW_LINE = 26
+"""The height of each further entry of a ranking on the review."""
 TYPED_KINDS = ("number", "text")
 """Items read as typed text while focused."""
 _WIDGET_KINDS = {"single_choice": "choice", "number": "number", "free_text": "text", "ranking": "ranking"}
@@ -282,8 +284,10 @@ class QuestionnaireScene(ButtonScene):
         top = TOP + 16
         available = self.ctx.size[1] - FOOTER - top
         height = min(44, available // max(len(self.instrument.items), 1))
-        for index, item in enumerate(self.instrument.items):
-            rows.append((item, pygame.Rect(MARGIN - 16, top + index * height, self.content_width + 32, height - 4)))
+        for item in self.instrument.items:
+            extra = REVIEW_LINE * (len(item.response.options) - 1) if isinstance(item.response, RankingResponse) else 0
+            rows.append((item, pygame.Rect(MARGIN - 16, top, self.content_width + 32, height - 4 + extra)))
+            top += height + extra
         return rows
 
     # ------------------------------------------------------------------ buttons
@@ -755,7 +759,18 @@ class QuestionnaireScene(ButtonScene):
             answer = self.form.answers.get(item.id)
             mini = pygame.Rect(rect.right - 420, rect.centery - 12, 300, 24)
             response = item.response
-            if _kind(item) in _WIDGET_KINDS.values():  # the answer in words beside a shorter question
+            if isinstance(response, RankingResponse):  # the ranking one entry a line, beside the question
+                first = rect.top + 20
+                question = fit(fonts, text, theme.SMALL, 440)
+                draw_line(surface, fonts, question, (MARGIN, first), theme.SMALL, anchor="midleft")
+                order = self.form.order(item.id)
+                entries = [f"{rank}. {response.label(o)}" for rank, o in enumerate(order, start=1)]
+                answered = item.id in self.form.answers
+                shown_entries = entries if answered else [texts.UNANSWERED]
+                for line, entry in enumerate(shown_entries):
+                    where = (MARGIN + 460, first + line * REVIEW_LINE)
+                    draw_line(surface, fonts, entry, where, theme.SMALL, theme.ACCENT, anchor="midleft")
+            elif _kind(item) in _WIDGET_KINDS.values():  # the answer in words beside a shorter question
                 question = fit(fonts, text, theme.SMALL, 440)
                 draw_line(surface, fonts, question, (MARGIN, rect.centery), theme.SMALL, anchor="midleft")
                 shown = fit(fonts, self.review_answer(item), theme.SMALL, rect.right - 100 - (MARGIN + 460))
