@@ -12,7 +12,7 @@ from app import texts, theme
 from app.scenes.base import Outcome, SceneContext
 from app.scenes.pages import PageScene
 from app.texts import DEFAULT_TEMPLATES
-from app.widgets.keycaps import action_rows, draw_legend, feedback_rows
+from app.widgets.keycaps import action_rows, draw_legend, feedback_rows, key_label
 from app.widgets.smiley import draw_smiley
 from app.widgets.text import draw_line, draw_paragraph, paragraph_height
 from tasks import Task
@@ -27,7 +27,7 @@ class InstructionsScene(PageScene):
     def __init__(self, ctx: SceneContext, task: Task, teaching: str | None = None) -> None:
         super().__init__(ctx)
         self.task = task
-        keys = {f"{role}_key": name.upper() for role, name in ctx.keys.feedback_keys().items()}
+        keys = {f"{role}_key": key_label(name) for role, name in ctx.keys.feedback_keys().items()}
         self.teaching = teaching or DEFAULT_TEMPLATES["teaching_instructions"].format(**keys)
         """The teaching instructions, filled in from the study (``app.texts``)."""
 

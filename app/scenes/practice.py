@@ -26,7 +26,7 @@ class PracticeScene(GameScene):
     def __init__(self, ctx: SceneContext, session: PracticeSession, instructions: str | None = None) -> None:
         super().__init__(ctx, session)
         self.session: PracticeSession = session
-        minutes = f"{session.plan.minutes:g} minutes"
+        minutes = texts.minutes(session.plan.minutes)
         self.instructions = instructions or DEFAULT_TEMPLATES["practice_instructions"].format(practice_minutes=minutes)
         """The practice instructions, filled in from the study (``app.texts``)."""
         # self.view: 'intro', 'running' or 'complete'
