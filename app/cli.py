@@ -458,8 +458,12 @@ def _run_play(args: argparse.Namespace) -> int:
 
 
 def _add_screenshots(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", type=Path, default=Path("docs/screenshots"), help="folder of the PNGs (default docs/screenshots)")
-    parser.add_argument("--config", type=Path, help="study configuration whose texts and forms are shown (default: the defaults)")
+    parser.add_argument(
+        "--out", type=Path, default=Path("docs/screenshots"), help="folder of the PNGs (default docs/screenshots)"
+    )
+    parser.add_argument(
+        "--config", type=Path, help="study configuration whose texts and forms are shown (default: the defaults)"
+    )
 
 
 def _run_screenshots(args: argparse.Namespace) -> int:

@@ -125,7 +125,9 @@ def form_scenes(config, size: tuple[int, int] = (1280, 720)) -> dict[str, object
     ranking.handle(Confirm())  # picked up, being moved
     ranking.handle(Navigate(0, -1))
 
-    question = QuestionnaireScene(ctx, builtin_instrument("open_question"), number=2, total=2, heading=texts.form_heading("end"))
+    question = QuestionnaireScene(
+        ctx, builtin_instrument("open_question"), number=2, total=2, heading=texts.form_heading("end")
+    )
     question.enter()
     question.handle(FocusNext())
     return {

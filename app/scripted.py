@@ -274,7 +274,9 @@ class ScriptedParticipant:
                     answers[item_id] = "" if self.rng.random() < 0.5 else str(self.rng.choice(COMMENTS))
                 else:
                     answers[item_id] = str(self.rng.choice(GENDERS))
-                answers[item_id] = answers[item_id] if answers[item_id] is None else answers[item_id][: response.max_length]
+                answers[item_id] = (
+                    answers[item_id] if answers[item_id] is None else answers[item_id][: response.max_length]
+                )
             elif isinstance(response, RankingResponse):
                 answers[item_id] = tuple(str(o) for o in self.rng.permutation(list(response.option_ids)))
             else:
@@ -298,7 +300,9 @@ class ScriptedParticipant:
                 return click(scene.review_targets()[item_id])
             state.setdefault("changed", None)
             answers = {k: list(v) if isinstance(v, tuple) else v for k, v in state["answers"].items()}
-            self.record.forms.append({"instrument": scene.instrument.id, "answers": answers, "changed": state["changed"]})
+            self.record.forms.append(
+                {"instrument": scene.instrument.id, "answers": answers, "changed": state["changed"]}
+            )
             return self._press(scene, "submit", now)
         page = [item.id for item in form.page_items]
         planned = {i: self._plan_answer(scene, i) for i in page}
@@ -334,7 +338,9 @@ class ScriptedParticipant:
         return tap(str(number))
 
     # ------------------------------------------------------------------ typed answers and rankings
-    def _focus(self, scene: QuestionnaireScene, item_id: str, use_mouse: bool, target: int = 0) -> list[pygame.event.Event]:
+    def _focus(
+        self, scene: QuestionnaireScene, item_id: str, use_mouse: bool, target: int = 0
+    ) -> list[pygame.event.Event]:
         """Events that give ``item_id`` the focus (a click on its field, or Tab); [] when it has it."""
         if scene.focused_item == item_id and (target == 0) != scene.decline_focus:
             return []

@@ -257,7 +257,9 @@ class StudyTexts:
             raise TextTemplateError(f"unknown text {unknown[0]!r}; the texts are {', '.join(TEMPLATE_NAMES)}")
         return cls(
             tuple(
-                TextTemplate(name, *overrides[name]) if name in overrides else TextTemplate(name, DEFAULT_TEMPLATES[name])
+                TextTemplate(name, *overrides[name])
+                if name in overrides
+                else TextTemplate(name, DEFAULT_TEMPLATES[name])
                 for name in TEMPLATE_NAMES
             )
         )

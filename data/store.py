@@ -1375,7 +1375,9 @@ class StudyStore:
                 ) from error
             form_id = int(cursor.lastrowid)
             integers = {item: value for item, value in answers.items() if instrument.item(item).kind in INTEGER_KINDS}
-            texts = {item: _text_answer(instrument, item, value) for item, value in answers.items() if item not in integers}
+            texts = {
+                item: _text_answer(instrument, item, value) for item, value in answers.items() if item not in integers
+            }
             connection.executemany(
                 "INSERT INTO answers (form_id, item, value, wall_time) VALUES (?, ?, ?, ?)",
                 [(form_id, item, value, times[item]) for item, value in integers.items()],

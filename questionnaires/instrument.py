@@ -221,8 +221,13 @@ class RankingResponse:
 
 
 Response = (
-    LikertResponse | TickScaleResponse | BipolarResponse | SingleChoiceResponse | NumberResponse
-    | FreeTextResponse | RankingResponse
+    LikertResponse
+    | TickScaleResponse
+    | BipolarResponse
+    | SingleChoiceResponse
+    | NumberResponse
+    | FreeTextResponse
+    | RankingResponse
 )
 RESPONSE_KINDS: dict[str, type] = {
     kind.kind: kind
@@ -237,8 +242,7 @@ RESPONSE_KINDS: dict[str, type] = {
     )
 }
 INTEGER_KINDS = frozenset(
-    kind.kind
-    for kind in (LikertResponse, TickScaleResponse, BipolarResponse, SingleChoiceResponse, NumberResponse)
+    kind.kind for kind in (LikertResponse, TickScaleResponse, BipolarResponse, SingleChoiceResponse, NumberResponse)
 )
 """Kinds answered with one int: the ones a subscale can score (free text and rankings are not)."""
 SCALE_KINDS = frozenset(kind.kind for kind in (LikertResponse, TickScaleResponse, BipolarResponse))

@@ -264,9 +264,7 @@ def _item(
         id=item_id,
         number=number,
         text=text,
-        left_anchor=table.text(
-            "left_anchor", defaults.get("left_anchor", _MISSING if scale else ""), non_empty=scale
-        ),
+        left_anchor=table.text("left_anchor", defaults.get("left_anchor", _MISSING if scale else ""), non_empty=scale),
         right_anchor=table.text(
             "right_anchor", defaults.get("right_anchor", _MISSING if scale else ""), non_empty=scale
         ),
@@ -341,7 +339,9 @@ def instrument_from_mapping(data: Mapping[str, Any], file: str = "<memory>") -> 
         if item.id in by_id:
             raise InstrumentFileError(file, f"items[{item.number - 1}].id", f"duplicate item id {item.id!r}")
         by_id[item.id] = item
-    subscales = [_subscale(entry, by_id) for entry in scoring.tables("subscales")] if "subscales" in scoring.data else []
+    subscales = (
+        [_subscale(entry, by_id) for entry in scoring.tables("subscales")] if "subscales" in scoring.data else []
+    )
     if len({s.id for s in subscales}) != len(subscales):
         raise scoring.error("subscales", f"expected distinct subscale ids, got {[s.id for s in subscales]}")
     scoring.done()

@@ -234,9 +234,7 @@ def config_from_mapping(
     return StudyConfig(**values)
 
 
-def _forms(
-    file: str, key: str, value: Any, questionnaires: tuple[str, ...], known: Collection[str] | None
-) -> FormPlan:
+def _forms(file: str, key: str, value: Any, questionnaires: tuple[str, ...], known: Collection[str] | None) -> FormPlan:
     """The ``forms`` table: a list of instrument ids per position; absent: no forms (``NO_FORMS``)."""
     if value is None:
         return NO_FORMS
@@ -246,7 +244,9 @@ def _forms(
         )
     unknown = sorted(set(value) - set(FORM_POSITIONS))
     if unknown:
-        raise ConfigError(file, f"{key}.{unknown[0]}", f"unknown position (known positions: {', '.join(FORM_POSITIONS)})")
+        raise ConfigError(
+            file, f"{key}.{unknown[0]}", f"unknown position (known positions: {', '.join(FORM_POSITIONS)})"
+        )
     library = None
     if known is None:
         from questionnaires import InstrumentLibrary
@@ -265,7 +265,9 @@ def _forms(
             both = [name for name in placed[position] if name in questionnaires]
             if both:
                 raise ConfigError(
-                    file, where, f"{', '.join(both)} runs after each session already (study.questionnaires); list it once"
+                    file,
+                    where,
+                    f"{', '.join(both)} runs after each session already (study.questionnaires); list it once",
                 )
         if library is not None and position not in RANKING_POSITIONS:
             ranked = [name for name in placed[position] if _ranks_conditions(library.get(name))]

@@ -61,7 +61,11 @@ def _forms(config: StudyConfig, position: str) -> list[Phase]:
 
 def phase_plan(config: StudyConfig, schedule: ParticipantSchedule) -> tuple[Phase, ...]:
     """Every phase of one participant, in order."""
-    plan = [Phase("consent", PhaseKind.CONSENT), *_forms(config, "after_consent"), Phase("instructions", PhaseKind.INSTRUCTIONS)]
+    plan = [
+        Phase("consent", PhaseKind.CONSENT),
+        *_forms(config, "after_consent"),
+        Phase("instructions", PhaseKind.INSTRUCTIONS),
+    ]
     plan.extend(_forms(config, "before_practice"))
     if config.practice_minutes > 0:
         plan.append(Phase("practice", PhaseKind.PRACTICE, minutes=config.practice_minutes, seed=schedule.practice_seed))

@@ -94,9 +94,7 @@ class PracticeScene(GameScene):
         if self.view == "running" and self.session.state is PracticeState.BETWEEN_EPISODES:
             draw_banner(surface, fonts, game_rect, texts.NEW_EPISODE)
         if self.view in ("intro", "complete"):
-            title, body = (
-                texts.PRACTICE_INTRO if self.view == "intro" else texts.PRACTICE_COMPLETE
-            )
+            title, body = texts.PRACTICE_INTRO if self.view == "intro" else texts.PRACTICE_COMPLETE
             card = layout.card(660, 300)
             draw_card(surface, fonts, card, title, body, None, focused=False, hovered=False)
             self.draw_buttons(surface)

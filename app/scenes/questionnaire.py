@@ -181,6 +181,7 @@ class QuestionnaireScene(ButtonScene):
         if self.item_focus is None or self.form.on_review:
             return None
         return self.form.page_items[self.item_focus]
+
     # ------------------------------------------------------------------ layout
     def _header_extra(self) -> int:
         text = self.instrument.instructions
@@ -263,7 +264,9 @@ class QuestionnaireScene(ButtonScene):
         response = item.response
         width = self.content_width
         if isinstance(response, SingleChoiceResponse):
-            return ItemLayout(item, rect, ChoiceRow(response.options, pygame.Rect(MARGIN, top, width, 0), self.ctx.fonts))
+            return ItemLayout(
+                item, rect, ChoiceRow(response.options, pygame.Rect(MARGIN, top, width, 0), self.ctx.fonts)
+            )
         if isinstance(response, RankingResponse):
             box = pygame.Rect(MARGIN, top, min(width, 720), len(response.options) * ROW_HEIGHT)
             return ItemLayout(item, rect, RankingList(len(response.options), box))
@@ -581,11 +584,7 @@ class QuestionnaireScene(ButtonScene):
         where = texts.REVIEW_PAGE if form.on_review else texts.page_of(form.page + 1, pages)
         draw_line(surface, fonts, where, (width - MARGIN, 60), theme.BODY, theme.MUTED, anchor="midright")
         pygame.draw.line(surface, theme.PANEL_EDGE, (MARGIN, 100), (width - MARGIN, 100), 2)
-        instructions = (
-            texts.REVIEW_INSTRUCTIONS
-            if form.on_review
-            else self.instrument.instructions
-        )
+        instructions = texts.REVIEW_INSTRUCTIONS if form.on_review else self.instrument.instructions
         y = draw_paragraph(
             surface, fonts, instructions, pygame.Rect(MARGIN, 114, self.content_width, 80), theme.BODY, theme.TEXT
         )
@@ -692,7 +691,12 @@ class QuestionnaireScene(ButtonScene):
         item = layout.item
         width = self.content_width
         draw_paragraph(
-            surface, fonts, self._item_text(item), pygame.Rect(MARGIN, layout.rect.top + 4, width, 80), theme.BODY, spacing=1.0
+            surface,
+            fonts,
+            self._item_text(item),
+            pygame.Rect(MARGIN, layout.rect.top + 4, width, 80),
+            theme.BODY,
+            spacing=1.0,
         )
         widget, form = layout.scale, self.form
         if isinstance(widget, ChoiceRow):
@@ -701,10 +705,19 @@ class QuestionnaireScene(ButtonScene):
             response = item.response
             labels = [response.label(option) for option in form.order(item.id)]  # type: ignore[union-attr]
             cursor = self.ranking_cursor(item.id)
-            widget.draw(surface, fonts, labels, cursor=cursor, grabbed=self.grabbed == item.id or bool(self._drag), focused=focused)
+            widget.draw(
+                surface,
+                fonts,
+                labels,
+                cursor=cursor,
+                grabbed=self.grabbed == item.id or bool(self._drag),
+                focused=focused,
+            )
             if item.id not in form.answers:
                 hint = texts.RANKING_NOT_ANSWERED
-                draw_line(surface, fonts, hint, (widget.rect.right + 24, widget.rect.top + 10), theme.SMALL, theme.MUTED)
+                draw_line(
+                    surface, fonts, hint, (widget.rect.right + 24, widget.rect.top + 10), theme.SMALL, theme.MUTED
+                )
         elif isinstance(widget, TextBox):
             declined = form.declined(item.id)
             placeholder = texts.NUMBER_PLACEHOLDER if item.kind == "number" else texts.TEXT_PLACEHOLDER
@@ -719,7 +732,15 @@ class QuestionnaireScene(ButtonScene):
             if item.kind == "number":
                 response = item.response
                 hint = texts.number_hint(response.minimum, response.maximum)  # type: ignore[union-attr]
-                draw_line(surface, fonts, hint, (widget.rect.right + 16, widget.rect.centery), theme.SMALL, theme.MUTED, anchor="midleft")
+                draw_line(
+                    surface,
+                    fonts,
+                    hint,
+                    (widget.rect.right + 16, widget.rect.centery),
+                    theme.SMALL,
+                    theme.MUTED,
+                    anchor="midleft",
+                )
             if layout.decline is not None:
                 layout.decline.draw(surface, fonts, checked=declined, focused=focused and self.decline_focus)
 
@@ -774,7 +795,9 @@ class QuestionnaireScene(ButtonScene):
                 question = fit(fonts, text, theme.SMALL, 440)
                 draw_line(surface, fonts, question, (MARGIN, rect.centery), theme.SMALL, anchor="midleft")
                 shown = fit(fonts, self.review_answer(item), theme.SMALL, rect.right - 100 - (MARGIN + 460))
-                draw_line(surface, fonts, shown, (MARGIN + 460, rect.centery), theme.SMALL, theme.ACCENT, anchor="midleft")
+                draw_line(
+                    surface, fonts, shown, (MARGIN + 460, rect.centery), theme.SMALL, theme.ACCENT, anchor="midleft"
+                )
             else:
                 shown = fit(fonts, text, theme.SMALL, 620)
                 draw_line(surface, fonts, shown, (MARGIN, rect.centery), theme.SMALL, anchor="midleft")
@@ -787,7 +810,13 @@ class QuestionnaireScene(ButtonScene):
             if isinstance(response, BipolarResponse):
                 _draw_anchors(surface, fonts, item, mini, gap=10, size=theme.TINY, colour=theme.MUTED, right=False)
             draw_line(
-                surface, fonts, texts.CHANGE, (rect.right - 16, rect.centery), theme.TINY, theme.ACCENT, anchor="midright"
+                surface,
+                fonts,
+                texts.CHANGE,
+                (rect.right - 16, rect.centery),
+                theme.TINY,
+                theme.ACCENT,
+                anchor="midright",
             )
 
     def screenshot_tags(self) -> tuple[str, ...]:

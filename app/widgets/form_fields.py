@@ -121,7 +121,14 @@ class TextBox:
         return wrapped[-self.lines :]
 
     def draw(
-        self, surface: pygame.Surface, fonts: FontBook, text: str, *, focused: bool, placeholder: str = "", disabled: bool = False
+        self,
+        surface: pygame.Surface,
+        fonts: FontBook,
+        text: str,
+        *,
+        focused: bool,
+        placeholder: str = "",
+        disabled: bool = False,
     ) -> None:
         """The box, its text (or the greyed placeholder), the caret when focused and the characters left."""
         pygame.draw.rect(surface, theme.PANEL, self.rect, border_radius=8)
@@ -162,10 +169,16 @@ class Checkbox:
         """The box (ticked when checked) and its label; a focus ring when focused."""
         box = pygame.Rect(self.rect.left, self.rect.centery - 13, 26, 26)
         pygame.draw.rect(surface, theme.PANEL, box, border_radius=5)
-        pygame.draw.rect(surface, theme.FOCUS if focused else theme.PANEL_EDGE, box, width=3 if focused else 2, border_radius=5)
+        pygame.draw.rect(
+            surface, theme.FOCUS if focused else theme.PANEL_EDGE, box, width=3 if focused else 2, border_radius=5
+        )
         if checked:
             pygame.draw.lines(
-                surface, theme.ACCENT, False, [(box.left + 6, box.centery), (box.left + 11, box.bottom - 7), (box.right - 5, box.top + 6)], 4
+                surface,
+                theme.ACCENT,
+                False,
+                [(box.left + 6, box.centery), (box.left + 11, box.bottom - 7), (box.right - 5, box.top + 6)],
+                4,
             )
         draw_line(surface, fonts, self.label, (box.right + 10, box.centery), theme.SMALL, anchor="midleft")
 
@@ -217,8 +230,19 @@ class RankingList:
             highlighted = index == cursor and (focused or grabbed)
             edge, width = (theme.FOCUS, 3) if highlighted else (theme.PANEL_EDGE, 1)
             pygame.draw.rect(surface, edge, rect, width=width, border_radius=8)
-            draw_line(surface, fonts, f"{index + 1}.", (rect.left + 16, rect.centery), theme.BODY, theme.ACCENT, bold=True, anchor="midleft")
+            draw_line(
+                surface,
+                fonts,
+                f"{index + 1}.",
+                (rect.left + 16, rect.centery),
+                theme.BODY,
+                theme.ACCENT,
+                bold=True,
+                anchor="midleft",
+            )
             shown = fit(fonts, label, theme.BODY, rect.width - 170)
             draw_line(surface, fonts, shown, (rect.left + 60, rect.centery), theme.BODY, anchor="midleft")
             grip = "↑ ↓ moving" if lifted else "≡"
-            draw_line(surface, fonts, grip, (rect.right - 16, rect.centery), theme.SMALL, theme.MUTED, anchor="midright")
+            draw_line(
+                surface, fonts, grip, (rect.right - 16, rect.centery), theme.SMALL, theme.MUTED, anchor="midright"
+            )

@@ -153,7 +153,9 @@ def test_a_ranking_list_finds_rows_and_slots():
 
 # ---------------------------------------------------------------------- the scene
 def test_the_demographics_form_by_keyboard_and_mouse(ctx, display):
-    scene = QuestionnaireScene(ctx, builtin_instrument("demographics"), number=1, total=1, heading="Before the practice")
+    scene = QuestionnaireScene(
+        ctx, builtin_instrument("demographics"), number=1, total=1, heading="Before the practice"
+    )
     scene.enter()
     assert scene.heading == "Before the practice" and scene.context is InputContext.FORM
     targets = scene.item_targets()
@@ -257,7 +259,13 @@ def test_drawing_the_new_forms_changes_nothing(ctx, display, instrument):
     once = pixels(display)
     scene.draw(display)
     assert np.array_equal(once, pixels(display))
-    assert (dict(scene.form.answers), dict(scene.form.texts), scene.focused_item, scene.grabbed, scene.message) == before
+    assert (
+        dict(scene.form.answers),
+        dict(scene.form.texts),
+        scene.focused_item,
+        scene.grabbed,
+        scene.message,
+    ) == before
 
 
 def test_every_page_of_the_new_forms_fits_the_window(ctx):

@@ -116,7 +116,10 @@ def test_every_form_is_stored_as_the_script_answered_it(run):
     with StudyStore.open(store, read_only=True) as reader:
         schedule = reader.schedule("P001")
     positions = {c: p for p, c in enumerate(schedule.conditions, start=1)}
-    assert all(label == f"Teaching session {positions[c]}" for c, label in zip(ranking["condition"], ranking["label"], strict=True))
+    assert all(
+        label == f"Teaching session {positions[c]}"
+        for c, label in zip(ranking["condition"], ranking["label"], strict=True)
+    )
 
 
 def test_the_study_texts_are_filled_from_the_config_and_their_hashes_stored(run):
@@ -124,7 +127,9 @@ def test_the_study_texts_are_filled_from_the_config_and_their_hashes_stored(run)
     with StudyStore.open(store, read_only=True) as reader:
         consent = [e.payload for e in reader.events("P001", kind="consent")]
         recorded = [e.payload for e in reader.events("P001", kind="study_texts")]
-    shown = "Our own consent: three teaching sessions of 0.2 minutes each, one short questionnaire after each (Cartpole).\n"
+    shown = (
+        "Our own consent: three teaching sessions of 0.2 minutes each, one short questionnaire after each (Cartpole).\n"
+    )
     assert consent == [{"consent_sha256": text_sha256(shown), "phase_id": "consent"}]
     assert len(recorded) == 2  # one per start (the first run and the resumed one)
     for payload in recorded:

@@ -77,7 +77,9 @@ def test_every_builtin_template_uses_only_known_placeholders():
 def test_an_unknown_placeholder_or_a_stray_brace_is_refused_naming_the_text():
     with pytest.raises(TextTemplateError) as caught:
         StudyTexts.with_overrides({"consent": ("You teach {sesions} times.", "mine.txt")})
-    assert str(caught.value).startswith("consent text mine.txt: unknown placeholder {sesions}; expected one of {sessions}")
+    assert str(caught.value).startswith(
+        "consent text mine.txt: unknown placeholder {sesions}; expected one of {sessions}"
+    )
     with pytest.raises(TextTemplateError, match=r"end: Single '\}' encountered"):
         fill("Thanks } bye", {}, "end")
     assert fill("Literal {{braces}} and {task}", {"task": "Pong"}) == "Literal {braces} and Pong"

@@ -19,7 +19,11 @@ from questionnaires import (
 )
 
 DEMOGRAPHICS = {"age_band": 2, "gender": "woman", "video_games": 4, "robot_experience": 1, "ai_experience": 3}
-MET = (RankOption("EQ", "Teaching session 1"), RankOption("PL", "Teaching session 2"), RankOption("AQ", "Teaching session 3"))
+MET = (
+    RankOption("EQ", "Teaching session 1"),
+    RankOption("PL", "Teaching session 2"),
+    RankOption("AQ", "Teaching session 3"),
+)
 
 MIXED = """
 schema = 1
@@ -153,7 +157,12 @@ def test_numbers_and_choices_are_scored_free_text_and_rankings_are_not():
         ('"never", "sometimes", "often"', '"never", "never"', "items[1].response.options", "expected distinct labels"),
         ("minimum = 0, maximum = 80", "minimum = 5, maximum = 5", "items[0].response.maximum", "maximum > minimum"),
         ("max_length = 10", "max_length = 0", "items[2].response.max_length", "between 1 and 5000, got 0"),
-        ('{ id = "b", label = "Banana" }', '{ id = "a", label = "Again" }', "items[3].response.options", "distinct ids"),
+        (
+            '{ id = "b", label = "Banana" }',
+            '{ id = "a", label = "Again" }',
+            "items[3].response.options",
+            "distinct ids",
+        ),
         ("options = [{", 'options_from = "conditions", options = [{', "items[3].response.options", "exactly one"),
         ('items = ["hours", "often"]', 'items = ["hours", "why"]', "scoring.subscales[0].items", "which has no score"),
     ],

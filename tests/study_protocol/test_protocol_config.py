@@ -141,12 +141,16 @@ def test_the_config_hash_is_stable_and_sensitive_to_every_field():
     assert len({base, *map(config_hash, changed)}) == 4
 
 
-FORMS_TOML = '[study]\nforms = { before_practice = ["demographics"], after_session = ["session_comment"], end = ["ranking"] }\n'
+FORMS_TOML = (
+    '[study]\nforms = { before_practice = ["demographics"], after_session = ["session_comment"], end = ["ranking"] }\n'
+)
 
 
 def test_forms_are_placed_by_position_and_written_back_unchanged():
     config = parse_config(FORMS_TOML)
-    assert config.forms == FormPlan(before_practice=("demographics",), after_session=("session_comment",), end=("ranking",))
+    assert config.forms == FormPlan(
+        before_practice=("demographics",), after_session=("session_comment",), end=("ranking",)
+    )
     assert config.forms.all == ("demographics", "session_comment", "ranking")
     assert parse_config(config_to_toml(config)) == config
     assert parse_config(config_to_toml(default_config())).forms == DEFAULT_FORMS
@@ -156,13 +160,23 @@ def test_forms_are_placed_by_position_and_written_back_unchanged():
 @pytest.mark.parametrize(
     "forms, field, problem",
     [
-        ('{ before_session = ["demographics"] }', "study.forms.before_session", "unknown position (known positions: "
-         "after_consent, before_practice, after_session, end)"),
-        ('{ end = ["demografics"] }', "study.forms.end", "unknown form 'demografics' (known: acceptance, demographics,"),
+        (
+            '{ before_session = ["demographics"] }',
+            "study.forms.before_session",
+            "unknown position (known positions: after_consent, before_practice, after_session, end)",
+        ),
+        (
+            '{ end = ["demografics"] }',
+            "study.forms.end",
+            "unknown form 'demografics' (known: acceptance, demographics,",
+        ),
         ('{ end = ["open_question", "open_question"] }', "study.forms.end", "open_question more than once"),
         ('{ after_session = ["sus"] }', "study.forms.after_session", "sus runs after each session already"),
-        ('{ before_practice = ["ranking"] }', "study.forms.before_practice", "ranks the conditions met, so it runs "
-         "only at end, not at 'before_practice'"),
+        (
+            '{ before_practice = ["ranking"] }',
+            "study.forms.before_practice",
+            "ranks the conditions met, so it runs only at end, not at 'before_practice'",
+        ),
         ('["demographics"]', "study.forms", "expected a table of positions"),
         ('{ end = "ranking" }', "study.forms.end", "expected a non-empty list of form names"),
     ],
