@@ -326,7 +326,7 @@ def _add_app_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _app_settings(args: argparse.Namespace, *, decision_rate: float | None = None, consent: str | None = None):
+def _app_settings(args: argparse.Namespace, *, decision_rate: float | None = None, texts=None):
     from app.settings import AppSettings, DisplaySettings, LiveSettings, RunSettings, ScriptSettings
     from learner.settings import make_settings
 
@@ -359,7 +359,7 @@ def _app_settings(args: argparse.Namespace, *, decision_rate: float | None = Non
         else None,
         screenshot_dir=args.screenshots,
         screenshot_after_frames=args.screenshot_after,
-        consent_text=consent,
+        **({"texts": texts} if texts is not None else {}),
     )
 
 
@@ -390,7 +390,18 @@ def _add_study(parser: argparse.ArgumentParser) -> None:
     who.add_argument("--participant", metavar="ID", help="start a new participant with this id")
     who.add_argument("--new-participant", action="store_true", help="start a new participant with the next free id")
     who.add_argument("--resume", metavar="ID", help="continue a participant where they stopped")
-    parser.add_argument("--consent-text", type=Path, help="a text file with the consent form to show")
+    parser.add_argument(
+        "--consent-text", type=Path, help="a text file with the consent form to show (the same as --text consent=FILE)"
+    )
+    parser.add_argument(
+        "--text",
+        action="append",
+        default=[],
+        metavar="NAME=FILE",
+        help="replace a participant-facing text with this file, a template like the built-in one (NAME: consent, "
+        "practice_instructions, teaching_instructions, end, withdrawn; placeholders such as {sessions} and "
+        "{session_minutes}: see app/texts.py); repeatable",
+    )
     _add_app_options(parser)
 
 
@@ -408,6 +419,26 @@ def _read_text(path: Path, flag: str) -> str:
         ) from None
 
 
+def _study_texts(args: argparse.Namespace):
+    """The study's texts: the built-in templates, with the files of ``--consent-text`` and ``--text`` in place."""
+    from app.texts import TEMPLATE_NAMES, StudyTexts
+
+    files: dict[str, tuple[Path, str]] = {}
+    if args.consent_text:
+        files["consent"] = (args.consent_text, "--consent-text")
+    for pair in args.text:
+        name, sep, file = pair.partition("=")
+        if not sep or not file:
+            raise ValueError(f"--text: expected NAME=FILE such as consent=my-consent.txt, got {pair!r}")
+        if name not in TEMPLATE_NAMES:
+            raise ValueError(f"--text: unknown text {name!r}; the texts are {', '.join(TEMPLATE_NAMES)}")
+        if name in files:
+            raise ValueError(f"--text: the {name} text is given twice ({files[name][0]} and {file})")
+        files[name] = (Path(file), f"--text {name}")
+    overrides = {name: (_read_text(path, flag), str(path)) for name, (path, flag) in files.items()}
+    return StudyTexts.with_overrides(overrides)
+
+
 def _run_study(args: argparse.Namespace) -> int:
     from app.runner import run_study
     from app.study import ParticipantRequest, describe_exit
@@ -416,8 +447,7 @@ def _run_study(args: argparse.Namespace) -> int:
         raise ValueError("expected at most one of --pilot and --script: a scripted participant is never a pilot")
     if args.script_decline_consent and not args.script:
         raise ValueError("--script-decline-consent: expected --script as well (it tells the scripted participant)")
-    consent = _read_text(args.consent_text, "--consent-text") if args.consent_text else None
-    settings = _app_settings(args, consent=consent)
+    settings = _app_settings(args, texts=_study_texts(args))
     kind = "scripted" if args.script else "pilot" if args.pilot else "human"
     request = ParticipantRequest(
         new_id=args.participant, generate=args.new_participant, resume_id=args.resume, kind=kind
@@ -454,6 +484,26 @@ def _run_play(args: argparse.Namespace) -> int:
     return run.exit_status
 
 
+def _add_screenshots(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--out", type=Path, default=Path("docs/screenshots"), help="folder of the PNGs (default docs/screenshots)"
+    )
+    parser.add_argument(
+        "--config", type=Path, help="study configuration whose texts and forms are shown (default: the defaults)"
+    )
+
+
+def _run_screenshots(args: argparse.Namespace) -> int:
+    from app.locations import read_config
+    from app.screenshots import render_form_screens
+    from study_protocol import check_config, default_config
+
+    config = read_config(args.config) if args.config else check_config(default_config())
+    for name, path in render_form_screens(args.out, config).items():
+        print(f"{name}: {path}")
+    return 0
+
+
 COMMANDS: list[Command] = [
     Command("simulate", "learning runs with a simulated teacher", _add_simulate, _run_simulate),
     Command("reproduce", "reproduce a table or figure of the paper", _add_reproduce, _run_reproduce),
@@ -477,6 +527,12 @@ COMMANDS: list[Command] = [
         "every record of a study store as long-format CSV and Parquet tables",
         lambda parser: __import__("data.experimenter", fromlist=["add_export_arguments"]).add_export_arguments(parser),
         lambda args: __import__("data.experimenter", fromlist=["run_export"]).run_export(args),
+    ),
+    Command(
+        "screenshots",
+        "save PNGs of the consent and the forms' screens (demographics, comment, ranking, open question), headless",
+        _add_screenshots,
+        _run_screenshots,
     ),
     Command(
         "analyze",

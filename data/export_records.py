@@ -8,6 +8,10 @@ kind of record, one row per record:
   condition and its position, the instrument's id and version, the item's number
   and text (a bipolar item's text is its two anchors), the raw value, when it was
   given and whether the scores use its form (``data.exports.answers_table``);
+- ``text_answers``: one row per free-text answer, verbatim ('' left empty;
+  ``declined`` for "prefer not to say"), and ``rankings``: one row per ranked
+  condition of a ranking form (rank 1 = best, ``latest`` marks the form that
+  counts) (``data.form_answers``);
 - ``forms``: one row per submitted form (instrument, version, phase, attempt,
   condition, session, time, items answered);
 - ``sessions`` (settings as JSON text), ``episodes``, ``events`` (payload as JSON
@@ -32,10 +36,11 @@ import pandas as pd
 from common.vocabulary import ParticipantKind
 from data.errors import DataError
 from data.exports import answers_table
+from data.form_answers import ranking_table, text_answers_table
 from data.ledger import StudyLedger
 from data.store import StudyStore
 
-TABLE_NAMES = ("participants", "answers", "forms", "sessions", "episodes", "events", "steps")
+TABLE_NAMES = ("participants", "answers", "text_answers", "rankings", "forms", "sessions", "episodes", "events", "steps")
 """The tables written, in this order."""
 _STEP_COLUMNS = (
     "session_id",
@@ -94,13 +99,17 @@ def _answers(store: StudyStore) -> pd.DataFrame:
 
 
 def _forms(store: StudyStore) -> pd.DataFrame:
+    has_texts = store.connection.execute(
+        "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'text_answers'"
+    ).fetchone()
+    texts = "(SELECT COUNT(*) FROM text_answers t WHERE t.form_id = f.form_id)" if has_texts else "0"
     frame = _read(
         store,
-        """
+        f"""
         SELECT f.form_id, f.participant_id, p.kind AS participant_kind, f.instrument, f.version, f.phase_id,
-               f.attempt, f.condition, f.session_id, f.wall_time, COUNT(a.item) AS items
-        FROM forms f JOIN participants p USING (participant_id) LEFT JOIN answers a USING (form_id)
-        GROUP BY f.form_id ORDER BY f.form_id""",
+               f.attempt, f.condition, f.session_id, f.wall_time,
+               (SELECT COUNT(*) FROM answers a WHERE a.form_id = f.form_id) + {texts} AS items
+        FROM forms f JOIN participants p USING (participant_id) ORDER BY f.form_id""",
     )
     return frame.astype({"session_id": "Int64"})
 
@@ -139,6 +148,8 @@ def _steps(store: StudyStore) -> pd.DataFrame:
 _READERS: dict[str, Callable[[StudyStore], pd.DataFrame]] = {
     "participants": _participants,
     "answers": _answers,
+    "text_answers": text_answers_table,
+    "rankings": ranking_table,
     "forms": _forms,
     "sessions": _sessions,
     "episodes": _episodes,

@@ -32,7 +32,7 @@ def test_the_setup_screen_creates_the_suggested_participant_of_a_dry_run_in_its_
         (participant,) = store.participants()
         assert (participant.participant_id, participant.kind, participant.order_id) == ("SCRIPT001", "scripted", 0)
         assert store.phase_history("SCRIPT001")[0].phase_id == "consent"
-        assert [e.kind for e in store.events("SCRIPT001")][:2] == ["participant_start", "consent"]
+        assert [e.kind for e in store.events("SCRIPT001")][:3] == ["participant_start", "study_texts", "consent"]
     actions = [a[2] for a in json.loads(log.read_text())["actions"]]
     assert actions[:3] == ["create the suggested participant", "click begin", "click agree"]
 

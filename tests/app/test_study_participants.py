@@ -31,7 +31,7 @@ def test_declining_consent_withdraws_the_participant_and_ends_on_a_thank_you_scr
         participant = reader.participant("P001")
         assert (participant.kind, participant.status) == ("scripted", "withdrawn")
         kinds = [e.kind for e in reader.events("P001")]
-        assert kinds == ["participant_start", "consent_declined", "withdrawn", "app_exit"]
+        assert kinds == ["participant_start", "study_texts", "consent_declined", "withdrawn", "app_exit"]
         assert reader.events("P001", kind="withdrawn")[0].payload == {"reason": "consent_declined"}
         assert "sha256" in json.dumps(dict(reader.events("P001", kind="consent_declined")[0].payload))
         assert [(a.phase_id, a.attempt, a.status) for a in reader.phase_history("P001")] == [("consent", 1, "started")]

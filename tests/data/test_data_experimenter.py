@@ -33,8 +33,8 @@ def test_the_list_shows_kind_status_order_and_progress(study, capsys):
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].split()[:5] == ["id", "kind", "status", "order", "progress"]
     rows = {line.split()[0]: line.split() for line in lines[1:]}
-    assert rows["P001"][:5] == ["P001", "human", "finished", "#0", "24/24"]
-    assert rows["P002"][:6] == ["P002", "human", "active", "#1", "2/24", "practice"]
+    assert rows["P001"][:5] == ["P001", "human", "finished", "#0", "32/32"]
+    assert rows["P002"][:6] == ["P002", "human", "active", "#1", "3/32", "practice"]
     assert rows["PILOT001"][1:4] == ["pilot", "finished", "#0"]
     assert rows["SCRIPT001"][1] == "scripted"
 
