@@ -2,10 +2,12 @@
 
 ``report.md`` holds, in order: problems (if any), the completeness report
 (participants, the conditions each finished, redone phases, excluded data and
-why), Table 5 (mean +- SD per condition, best marked), the within-subject tests
-(Friedman with Kendall's W, who dropped out, pairwise Wilcoxon with Holm), order
-effects (Friedman across positions, means by position), the figures, the list of
-files and the method. Every table of the report is written as a CSV under
+why, and the demographics summary when demographics forms are stored), Table 5
+(mean +- SD per condition, best marked; median and IQR of the questionnaire
+scales), the within-subject tests (Friedman with Kendall's W, who dropped out,
+pairwise Wilcoxon with Holm and each pair's r = Z / sqrt(N), and the final ranking
+of the conditions when rankings are stored), order effects (Friedman across
+positions, means by position), the figures, the list of files and the method. Every table of the report is written as a CSV under
 ``tables/`` and every figure as a PNG under ``figures/`` with the CSV it draws.
 Output files are derived data: they are replaced on every run, and files of an
 earlier run that this run does not produce are removed (only names this module writes).
@@ -22,8 +24,10 @@ import pandas as pd
 
 from data.analysis import figures
 from data.analysis.completeness import condition_status, participant_summary, redone_phases
+from data.analysis.demographics import demographics_summary
 from data.analysis.errors import AnalysisError
 from data.analysis.measures import Measure, available_measures
+from data.analysis.rankings import RankingResult, ranking_frame, ranking_result
 from data.analysis.study import StudyData, load_study
 from data.analysis.table5 import Table5, table5
 from data.analysis.timeseries import (
@@ -71,6 +75,8 @@ TABLES = (
     "learning_curve_sessions",
     "learning_curve_episodes",
 )
+OPTIONAL_TABLES = ("demographics", "ranking")
+"""Tables written only when the store holds such forms (a stale one of an earlier run is removed)."""
 FIGURES = ("uncertain_ratio", "feedback_rate", "learning_curves", "questionnaires", "objective_measures")
 UNCERTAINTY_TITLES = {"epistemic": "epistemic (u_e > th_e)", "aleatoric": "aleatoric (u_a > th_a)", "any": "either"}
 FEEDBACK_TITLES = {
@@ -105,6 +111,10 @@ class Analysis:
     learning_sessions: pd.DataFrame
     learning_curves: pd.DataFrame
     problems: tuple[str, ...]
+    demographics: pd.DataFrame | None = None
+    """``demographics.demographics_summary`` of the stored demographics answers; None without any."""
+    ranking: RankingResult | None = None
+    """The final rankings of the conditions; None without any."""
 
     @property
     def measure_rows(self) -> tuple[Measure, ...]:
@@ -118,7 +128,12 @@ class Analysis:
         return tuple(done["participant_id"])
 
     def tables(self) -> dict[str, pd.DataFrame]:
-        """Every CSV of the report by name (``TABLES``)."""
+        """Every CSV of the report by name (``TABLES``, then those of ``OPTIONAL_TABLES`` with data)."""
+        optional = {}
+        if self.demographics is not None:
+            optional["demographics"] = self.demographics
+        if self.ranking is not None:
+            optional["ranking"] = ranking_frame(self.ranking)
         return {
             "participants": self.participants,
             "conditions": self.status,
@@ -138,6 +153,7 @@ class Analysis:
             "learning_curve": self.learning_curves,
             "learning_curve_sessions": self.learning_sessions,
             "learning_curve_episodes": self.episode_times,
+            **optional,
         }
 
 
@@ -185,6 +201,8 @@ def analyze(data: StudyData, *, bin_seconds: float = DEFAULT_BIN_SECONDS) -> Ana
         learning_sessions=learning,
         learning_curves=condition_curves(learning, conditions),
         problems=_problems(data, people),
+        demographics=None if data.demographics.empty else demographics_summary(data.demographics),
+        ranking=None if data.rankings.empty or len(conditions) < 2 else ranking_result(data.rankings, conditions),
     )
 
 
@@ -324,7 +342,26 @@ def _completeness(analysis: Analysis) -> list[str]:
             ["Participant", "Condition", "What", "Why"],
             [[r.participant_id, r.condition or "–", r.item, r.reason] for r in excluded.itertuples(index=False)],
         )
-    return lines
+    return lines + _demographics(analysis)
+
+
+def _demographics(analysis: Analysis) -> list[str]:
+    summary = analysis.demographics
+    if summary is None:
+        return []
+    lines = [
+        "",
+        "### Demographics",
+        "",
+        "Participants per answer of each item of the demographics form (the last answer of each participant); "
+        "the share is of those who answered the item.",
+        "",
+    ]
+    rows = []
+    for item, group in summary.groupby("item", sort=False):
+        for first, r in enumerate(group.itertuples(index=False)):
+            rows.append([item if first == 0 else "", r.answer, r.count, f"{100 * r.share:.0f}%", r.answered])
+    return lines + markdown_table(["Item", "Answer", "Participants", "Share", "Answered"], rows)
 
 
 def _table5(analysis: Analysis) -> list[str]:
@@ -361,7 +398,35 @@ def _table5(analysis: Analysis) -> list[str]:
         f"({sources.get('last_episodes', 0)} session(s); `data.exports.session_performance`). Feedback instances = "
         "corrections + rewards + punishments, counted raw over the session (Sect. 4.1.2).",
     ]
-    return lines
+    return lines + _ordinal(analysis)
+
+
+def fmt_median_iqr(median: float, q1: float, q3: float, digits: int = 2) -> str:
+    """'median [Q1, Q3]'; '–' without a median."""
+    if math.isnan(median):
+        return "–"
+    return f"{fmt(median, digits)} [{fmt(q1, digits)}, {fmt(q3, digits)}]"
+
+
+def _ordinal(analysis: Analysis) -> list[str]:
+    t5 = analysis.table5
+    rows = [row for row in t5.rows if row.measure.group == "subjective"]
+    if not rows:
+        return []
+    lines = [
+        "",
+        "### Questionnaire scales: median [Q1, Q3]",
+        "",
+        "The questionnaires' scales are ordinal: median and quartiles (interquartile range Q3 − Q1; quartiles "
+        "interpolated linearly, type 7) beside the mean ± SD above, over the same values.",
+        "",
+    ]
+    table_rows = []
+    for row in rows:
+        cells = [fmt_median_iqr(c.median, c.q1, c.q3) for c in row.cells]
+        iqrs = [fmt(c.iqr) for c in row.cells]
+        table_rows.append([row.measure.label, *cells, " / ".join(iqrs)])
+    return lines + markdown_table(["Measure", *t5.conditions, f"IQR ({' / '.join(t5.conditions)})"], table_rows)
 
 
 def _tests(analysis: Analysis) -> list[str]:
@@ -421,9 +486,59 @@ def _tests(analysis: Analysis) -> list[str]:
         lines += markdown_table(["Measure", "N", *names], matrix)
         lines += [
             "",
-            "\\* p < 0.05 after Holm's correction. W+, W−, unadjusted p, the method and the rank-biserial "
-            "effect size of every pair: [tables/wilcoxon.csv](tables/wilcoxon.csv).",
+            "\\* p < 0.05 after Holm's correction. W+, W−, Z, unadjusted p, the method and the rank-biserial "
+            "correlation of every pair: [tables/wilcoxon.csv](tables/wilcoxon.csv).",
         ]
+        lines += ["", "### Effect sizes of the pairwise tests (r = Z / √N)", ""]
+        effects = []
+        for _, group in pairs.groupby("measure", sort=False):
+            by_pair = {
+                f"{a}–{b}": r for a, b, r in zip(group["first"], group["second"], group["effect_r"], strict=True)
+            }
+            effects.append([group["label"].iloc[0], group["n"].iloc[0], *[fmt(by_pair.get(n, math.nan)) for n in names]])
+        lines += markdown_table(["Measure", "N", *names], effects)
+        lines += [
+            "",
+            "Z of W+ from the tie-corrected normal approximation (zero differences dropped), N = pairs; positive "
+            "when the second condition of the pair has the larger values. |r| ≈ 0.1 small, 0.3 medium, 0.5 large "
+            "(Cohen's benchmarks as usually applied to r).",
+        ]
+    return lines + _ranking(analysis)
+
+
+def _ranking(analysis: Analysis) -> list[str]:
+    result = analysis.ranking
+    if result is None:
+        return []
+    lines = [
+        "",
+        "### Final ranking of the conditions",
+        "",
+        "Each participant ranked the conditions at the end (1 = liked best, each rank once). Mean rank over the "
+        f"{result.n} complete ranking(s); Friedman test on the ranks with Kendall's W.",
+        "",
+    ]
+    frame = ranking_frame(result)
+    lines += markdown_table(
+        ["", *result.conditions],
+        [
+            ["Mean rank", *[fmt(r) for r in frame["mean_rank"]]],
+            ["Ranked first", *[str(n) for n in frame["times_first"]]],
+        ],
+    )
+    f = result.friedman
+    lines.append("")
+    if f is None:
+        lines.append(
+            f"_No Friedman test: it needs at least 2 complete rankings and 3 conditions "
+            f"(got {result.n} and {len(result.conditions)})._"
+        )
+    elif math.isnan(f.chi2):
+        lines.append("_Every participant gave the same ranking: the Friedman statistic is undefined._")
+    else:
+        lines.append(f"Friedman: χ²({f.df}) = {fmt(f.chi2)}, p = {fmt_p(f.p_value)}, W = {fmt(f.kendalls_w, 3)}, N = {f.n}.")
+    if result.dropped:
+        lines += ["", "Rankings left out:", ""] + [f"- {pid}: {why}" for pid, why in result.dropped]
     return lines
 
 
@@ -551,7 +666,9 @@ def _method(analysis: Analysis) -> list[str]:
         "raw TLX (Hart 2006) six scales 0-100 and their plain mean.",
         "- Wilcoxon method per pair: exact null distribution without ties or zero differences (n ≤ 50), exhaustive "
         "permutation with ties or zeros (n ≤ 13), else the tie-corrected normal approximation; zero differences "
-        "are dropped (Wilcoxon's rule).",
+        "are dropped (Wilcoxon's rule). Effect size r = Z / √N with Z of W+ from the tie-corrected normal "
+        "approximation and N the pairs (Rosenthal 1991); Kendall's W = χ² / (N (k − 1)) for each Friedman test.",
+        "- Medians and quartiles: linear interpolation between order statistics (Hyndman & Fan type 7).",
         f"- Curves: session time from each session's first decision, bins of {duration(analysis.bin_seconds)}.",
     ]
 
@@ -564,7 +681,7 @@ def render_markdown(analysis: Analysis, written: dict[str, Path | None]) -> str:
     lines += _tests(analysis)
     lines += _order_effects(analysis)
     lines += _figures(analysis, written)
-    lines += _files(TABLES, written)
+    lines += _files(tuple(analysis.tables()), written)
     lines += _method(analysis)
     return "\n".join(lines) + "\n"
 
@@ -640,7 +757,11 @@ def _write(analysis: Analysis, directory: Path) -> ReportFiles:
     table_dir.mkdir(parents=True, exist_ok=True)
     figure_dir.mkdir(parents=True, exist_ok=True)
     table_paths = []
-    for name, frame in analysis.tables().items():
+    tables = analysis.tables()
+    for name in OPTIONAL_TABLES:
+        if name not in tables:
+            (table_dir / f"{name}.csv").unlink(missing_ok=True)  # no such forms now: an old table would mislead
+    for name, frame in tables.items():
         path = table_dir / f"{name}.csv"
         frame.to_csv(path, index=False)
         table_paths.append(path)

@@ -1,13 +1,17 @@
 """Within-subject statistics of the user study (instruments.md, "Analysis conventions"), through scipy.stats.
 
-- ``describe``: n, mean and sample standard deviation (ddof 1) of the values present.
+- ``describe``: n, mean and sample standard deviation (ddof 1) of the values present, and
+  their median and quartiles (linear interpolation between order statistics, Hyndman & Fan
+  type 7, numpy's default), for the ordinal questionnaire scales.
 - ``friedman``: the Friedman test over complete blocks (participants x conditions,
   ``scipy.stats.friedmanchisquare``, tie-corrected) with Kendall's W = chi2 / (N (k - 1)).
 - ``wilcoxon_signed_rank``: the two-sided Wilcoxon signed-rank test of paired values
   (zeros dropped, Wilcoxon's rule); the method is chosen explicitly and recorded:
   the exact null distribution without ties or zeros (n <= 50), an exhaustive
   permutation test with ties or zeros (n <= 13), else the tie-corrected normal
-  approximation without continuity correction.
+  approximation without continuity correction. Its effect size r = Z / sqrt(N) (Rosenthal
+  1991) takes Z from the tie-corrected normal approximation of W+ over the non-zero
+  differences, whatever method gave p, and N = the number of pairs.
 - ``holm``: Holm's step-down adjustment of a family of p-values.
 - ``pairwise_wilcoxon``: every pair of conditions, Holm-adjusted within the family.
 
@@ -41,16 +45,29 @@ class Descriptive:
     """NaN without values."""
     sd: float
     """Sample standard deviation (ddof 1); NaN with fewer than two values."""
+    median: float = math.nan
+    """NaN without values."""
+    q1: float = math.nan
+    """First quartile (type 7); NaN without values."""
+    q3: float = math.nan
+    """Third quartile (type 7); NaN without values."""
+
+    @property
+    def iqr(self) -> float:
+        """Interquartile range Q3 - Q1."""
+        return self.q3 - self.q1
 
 
 def describe(values: Sequence[float] | np.ndarray) -> Descriptive:
-    """n, mean and sample SD of the finite values (NaN marks a missing value and is left out)."""
+    """n, mean, sample SD, median and quartiles of the finite values (NaN marks a missing value and is left out)."""
     array = np.asarray(values, dtype=float).ravel()
     present = array[np.isfinite(array)]
     n = int(present.size)
-    mean = float(present.mean()) if n else math.nan
+    if n == 0:
+        return Descriptive(0, math.nan, math.nan)
     sd = float(present.std(ddof=1)) if n >= 2 else math.nan
-    return Descriptive(n, mean, sd)
+    q1, median, q3 = (float(q) for q in np.percentile(present, [25.0, 50.0, 75.0]))
+    return Descriptive(n, float(present.mean()), sd, median, q1, q3)
 
 
 def _blocks(matrix: np.ndarray | Sequence[Sequence[float]], what: str, min_columns: int) -> np.ndarray:
@@ -121,11 +138,38 @@ class WilcoxonResult:
     rank_biserial: float
     """Matched-pairs rank-biserial correlation (W+ - W-) / (W+ + W-); positive when y tends to be larger."""
     median_difference: float
+    z: float = 0.0
+    """Z of W+ under the tie-corrected normal approximation (no continuity correction); positive when y tends
+    to be larger; 0 without differences."""
 
     @property
     def statistic(self) -> float:
         """W = min(W+, W-), the statistic scipy reports for the two-sided test."""
         return min(self.w_plus, self.w_minus)
+
+    @property
+    def effect_r(self) -> float:
+        """Effect size r = Z / sqrt(N), N the number of pairs (Rosenthal 1991); signed as ``z``."""
+        return self.z / math.sqrt(self.n)
+
+
+def wilcoxon_z(nonzero_differences: Sequence[float] | np.ndarray) -> float:
+    """Z of W+ for non-zero differences d: (W+ - m (m + 1) / 4) / sqrt(m (m + 1) (2m + 1) / 24 - sum(t^3 - t) / 48).
+
+    t runs over the sizes of the groups of tied |d|; m is the number of differences.
+    Without any difference, or when every |d| is tied and the variance vanishes, Z = 0.
+    """
+    d = np.asarray(nonzero_differences, dtype=float).ravel()
+    if (d == 0).any() or not np.isfinite(d).all():
+        raise AnalysisError("Wilcoxon Z: expected finite non-zero differences (zeros are dropped first)")
+    m = d.size
+    if m == 0:
+        return 0.0
+    ranks = stats.rankdata(np.abs(d))
+    w_plus = float(ranks[d > 0].sum())
+    _, ties = np.unique(np.abs(d), return_counts=True)
+    variance = m * (m + 1) * (2 * m + 1) / 24 - float(((ties**3) - ties).sum()) / 48
+    return (w_plus - m * (m + 1) / 4) / math.sqrt(variance) if variance > 0 else 0.0
 
 
 def _paired(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -160,7 +204,8 @@ def wilcoxon_signed_rank(x: Sequence[float] | np.ndarray, y: Sequence[float] | n
         method, scipy_method = "normal", "asymptotic"
     result = stats.wilcoxon(b, a, zero_method="wilcox", correction=False, alternative="two-sided", method=scipy_method)
     p = min(1.0, float(result.pvalue))
-    return WilcoxonResult(int(d.size), m, w_plus, w_minus, p, method, (w_plus - w_minus) / (w_plus + w_minus), median)
+    effect = (w_plus - w_minus) / (w_plus + w_minus)
+    return WilcoxonResult(int(d.size), m, w_plus, w_minus, p, method, effect, median, wilcoxon_z(nonzero))
 
 
 def holm(p_values: Sequence[float]) -> tuple[float, ...]:

@@ -17,6 +17,8 @@ from types import MappingProxyType
 import pandas as pd
 
 from data.analysis.completeness import analysed_sessions, apply_exclusions, exclusions
+from data.analysis.demographics import DEMOGRAPHICS_INSTRUMENT
+from data.analysis.rankings import RANKING_INSTRUMENT
 from data.exports import DEFAULT_LAST_EPISODES, answers_table, scores_table
 from data.ledger import StudyLedger
 from data.store import StudyStore
@@ -77,6 +79,10 @@ class StudyData:
     last_episodes: int = DEFAULT_LAST_EPISODES
     """Episodes averaged for the performance of a session without evaluation episodes."""
     metadata: Mapping[str, str] = field(default_factory=dict)
+    demographics: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=["participant_id", "item", "answer"]))
+    """Answers of the human participants' demographics forms: participant_id, item, answer (empty without any)."""
+    rankings: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=["participant_id", "condition", "rank"]))
+    """The human participants' final rankings: participant_id, condition (the item), rank (empty without any)."""
     problems: tuple[str, ...] = ()
     """Why parts of the analysis cannot be made (no configuration, no participants...)."""
 
@@ -127,9 +133,24 @@ def _phases(store: StudyStore, participants: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=columns)
 
 
-def _forms(store: StudyStore) -> pd.DataFrame:
-    answers = answers_table(store)
+def _forms(answers: pd.DataFrame) -> pd.DataFrame:
     return answers[list(FORM_COLUMNS)].drop_duplicates("form_id").reset_index(drop=True)
+
+
+def form_answers(answers: pd.DataFrame, participants: pd.DataFrame, instrument: str) -> pd.DataFrame:
+    """participant_id, item, answer of the human participants' forms of ``instrument``, in the order stored.
+
+    The answer is the stored text where the answers table has one (free text, a choice's label), else the value.
+    """
+    humans = set(participants.loc[participants["kind"] == "human", "participant_id"])
+    mine = answers[(answers["instrument"] == instrument) & answers["participant_id"].isin(humans)]
+    mine = mine.sort_values(["form_id", "item_number"], kind="stable")
+    answer = mine["value"].astype(object)
+    if "text" in mine.columns:
+        answer = mine["text"].where(mine["text"].notna(), answer)
+    return pd.DataFrame(
+        {"participant_id": mine["participant_id"], "item": mine["item"], "answer": answer}
+    ).reset_index(drop=True)
 
 
 def _session_rows(store: StudyStore, table: str, columns: tuple[str, ...], session_ids: list[int]) -> pd.DataFrame:
@@ -158,7 +179,11 @@ def load_study(store: StudyStore, *, last_episodes: int = DEFAULT_LAST_EPISODES)
     sessions = _sessions(store)
     config = store.config
     phases = _phases(store, participants)  # human participants exist only in a store with a configuration
-    forms = _forms(store)
+    answers = answers_table(store)
+    forms = _forms(answers)
+    ranking = form_answers(answers, participants, RANKING_INSTRUMENT).rename(
+        columns={"item": "condition", "answer": "rank"}
+    )
     scores = scores_table(store, last_episodes=last_episodes)
     measures = apply_exclusions(scores)
     used = analysed_sessions(measures)
@@ -181,5 +206,7 @@ def load_study(store: StudyStore, *, last_episodes: int = DEFAULT_LAST_EPISODES)
         analysed_sessions=used,
         last_episodes=last_episodes,
         metadata=MappingProxyType(store.metadata()),
+        demographics=form_answers(answers, participants, DEMOGRAPHICS_INSTRUMENT),
+        rankings=ranking,
         problems=_problems(store, participants),
     )

@@ -46,7 +46,7 @@ class Table5:
     rows: tuple[Table5Row, ...]
 
     def frame(self) -> pd.DataFrame:
-        """Long form for the CSV: measure, label, group, direction, condition, n, mean, sd, best."""
+        """Long form for the CSV: measure, label, group, direction, condition, n, mean, sd, median, q1, q3, best."""
         records = [
             {
                 "measure": row.measure.column,
@@ -57,12 +57,15 @@ class Table5:
                 "n": cell.n,
                 "mean": cell.mean,
                 "sd": cell.sd,
+                "median": cell.median,
+                "q1": cell.q1,
+                "q3": cell.q3,
                 "best": condition in row.best,
             }
             for row in self.rows
             for condition, cell in zip(self.conditions, row.cells, strict=True)
         ]
-        columns = ["measure", "label", "group", "direction", "condition", "n", "mean", "sd", "best"]
+        columns = ["measure", "label", "group", "direction", "condition", "n", "mean", "sd", "median", "q1", "q3", "best"]
         return pd.DataFrame(records, columns=columns)
 
 

@@ -111,7 +111,8 @@ def friedman_frame(tests: Sequence[MeasureTests]) -> pd.DataFrame:
 
 
 def wilcoxon_frame(tests: Sequence[MeasureTests]) -> pd.DataFrame:
-    """One row per measure x pair: n, n_nonzero, w_plus, w_minus, statistic, p_value, p_holm, method, effect."""
+    """One row per measure x pair: n, n_nonzero, w_plus, w_minus, statistic, p_value, p_holm, method, z, effect_r
+    (r = Z / sqrt(N)), rank_biserial, median_difference."""
     columns = [
         "measure",
         "label",
@@ -125,6 +126,8 @@ def wilcoxon_frame(tests: Sequence[MeasureTests]) -> pd.DataFrame:
         "p_value",
         "p_holm",
         "method",
+        "z",
+        "effect_r",
         "rank_biserial",
         "median_difference",
     ]
@@ -142,6 +145,8 @@ def wilcoxon_frame(tests: Sequence[MeasureTests]) -> pd.DataFrame:
             "p_value": pair.result.p_value,
             "p_holm": pair.p_holm,
             "method": pair.result.method,
+            "z": pair.result.z,
+            "effect_r": pair.result.effect_r,
             "rank_biserial": pair.result.rank_biserial,
             "median_difference": pair.result.median_difference,
         }

@@ -68,9 +68,15 @@ def test_table5_cells_are_the_mean_and_sd_of_the_values_present():
     assert sus.cells[0].mean == pytest.approx(statistics.mean([80, 75, 90, 60]))
     assert sus.cells[0].sd == pytest.approx(statistics.stdev([80, 75, 90, 60]))
     assert sus.cells[2].mean == pytest.approx(statistics.mean([60, 50, 55]))
+    # 60, 75, 80, 90: median 77.5; type-7 quartiles at positions 0.75 and 2.25 of the sorted values
+    assert (sus.cells[0].median, sus.cells[0].q1, sus.cells[0].q3) == pytest.approx((77.5, 71.25, 82.5))
+    assert sus.cells[0].iqr == pytest.approx(11.25)
+    assert (sus.cells[2].median, sus.cells[2].q1, sus.cells[2].q3) == pytest.approx((55.0, 52.5, 57.5))
     assert sus.best == ("X",) and tlx.best == ("X",)  # the highest SUS has the lowest 100 - SUS
     frame = t5.frame()
-    assert list(frame.columns) == ["measure", "label", "group", "direction", "condition", "n", "mean", "sd", "best"]
+    assert list(frame.columns) == [
+        *("measure", "label", "group", "direction", "condition", "n", "mean", "sd", "median", "q1", "q3", "best")
+    ]
     assert frame.loc[frame["best"], ["measure", "condition"]].values.tolist() == [["sus_score", "X"], ["tlx_mean", "X"]]
 
 
