@@ -5,6 +5,14 @@ Both flows turn the app's settings into a ``session.TeachingPlan`` the same way
 clocks waiting for background work) and a teaching screen around a
 ``LiveSession`` whose steps go to the store through a ``session.StoreRecorder``;
 its waits and its interruption heed ``stop_requested`` (a signal, ``app.signals``).
+
+A flow with ``background_evaluation`` (the study) keeps the final evaluations of
+its finished sessions (``session.BackgroundEvaluation``): ``poll``, called every
+frame, stores each when its episodes are played (with a stepped clock only where
+the flow waits for them, so scripted runs stay deterministic), and ``shutdown``
+settles those left (waits for them, or cancels them and records why when a stop
+signal came). Opening a flow records the evaluations an earlier run left
+unfinished as abandoned (``session.background.record_abandoned_evaluations``).
 """
 
 from __future__ import annotations
@@ -19,11 +27,15 @@ from app.scenes.teaching import TeachingScene
 from app.settings import AppSettings
 from data import EventRecord, StudyStore
 from session import StoreRecorder, TeachingPlan, WallTime
+from session.background import BackgroundEvaluation, record_abandoned_evaluations
 from tasks import Task
 
 
 class SessionFlow:
     """The part of a flow that stores sessions and builds teaching screens."""
+
+    background_evaluation = False
+    """Sessions close when their teaching is over; their final evaluation goes on in the background."""
 
     def __init__(
         self,
@@ -47,6 +59,9 @@ class SessionFlow:
         self.ctx = SceneContext(journal=self.log, wall_time=wall_time, **ctx_parts)
         self.participant_id: str | None = None
         self.session_id: int | None = None
+        self.evaluations: list[BackgroundEvaluation] = []
+        """Final evaluations of finished sessions not yet stored."""
+        record_abandoned_evaluations(store, wall_time())
 
     def _event_extra(self) -> dict[str, Any]:
         """Fields every event of this flow carries besides the payload."""
@@ -84,6 +99,7 @@ class SessionFlow:
             max_catch_up=self.catch_up(decision_rate_hz),
             learner_settings=live.learner_settings,
             blocking_waits=self.settings.run.clock == "stepped",
+            background_evaluation=self.background_evaluation,
         )
 
     def recorder(self, session_id: int) -> StoreRecorder:
@@ -100,6 +116,23 @@ class SessionFlow:
             on_completed=self.session_completed,
         )
 
+    @property
+    def blocking_waits(self) -> bool:
+        """A stepped clock: background work is waited for in place, at fixed points of the flow."""
+        return self.settings.run.clock == "stepped"
+
+    def poll(self) -> None:
+        """Store the final evaluations whose episodes are played (every frame; not with a stepped clock)."""
+        if self.blocking_waits or not self.evaluations:
+            return
+        self.evaluations = [e for e in self.evaluations if not e.poll()]
+
+    def settle_evaluations(self, reason: str) -> None:
+        """Wait for the evaluations left and store them, or (a stop signal) cancel them and record why."""
+        left, self.evaluations = self.evaluations, []
+        for evaluation in left:
+            evaluation.settle(leave_now=self.stop_requested(), reason=reason, stop_requested=self.stop_requested)
+
     def session_completed(self) -> None:
         """Store what goes with the current session's completion, in the same transaction (nothing here)."""
 
@@ -112,6 +145,8 @@ class SessionFlow:
             self.recorder(session_id),
             background_started=lower_background_threads,
             stop_requested=self.stop_requested,
+            on_background_evaluation=self.evaluations.append,
+            label=title,
         )
         return TeachingScene(
             self.ctx, session, title=title, free_play=free_play, feedback_flash_s=self.settings.live.feedback_flash_s

@@ -64,6 +64,10 @@ class Flow(Protocol):
         """What closing now means, for the confirmation."""
         ...
 
+    def poll(self) -> None:
+        """The flow's own work of every frame, whatever the scene (storing a finished background evaluation)."""
+        ...
+
     def shutdown(self, scene: Scene | None, reason: str) -> None:
         """Leave: exit ``scene`` with ``reason``, record, close the store."""
         ...
@@ -170,6 +174,7 @@ class AppLoop:
                 return "closed"
             if self.overlay is None:
                 self.scene.update(dt)
+            self.flow.poll()
             if self.stop.requested():  # e.g. it came during a wait of the update: no next scene is begun
                 return self.stop.reason
             if self.scene.done and not self._next_scene():

@@ -12,6 +12,12 @@ completion in one transaction: a form on submit, a practice or teaching session
 when it completes (before Continue is pressed), so a kill after either never
 makes the participant answer or teach it again.
 
+A session's final evaluation does not keep the participant waiting: the session
+closes as completed when its time is up and the evaluation runs on in the
+background during the questionnaires (``app.flow``); if it is still running
+when the next teaching session or the end comes, ``EvaluationWaitScene`` shows
+its progress until it is stored.
+
 Who the command line asks for is checked by ``check_request`` before the store is
 opened for writing (``app.locations.open_study``), so a refused id writes nothing;
 the flow checks again when it starts, in case another program registered
@@ -37,9 +43,11 @@ from app.scenes.practice import PracticeScene
 from app.scenes.questionnaire import QuestionnaireScene
 from app.scenes.setup import ParticipantLine, SetupScene
 from app.scenes.summary import ParticipantPreview, SummaryScene
+from app.scenes.waiting import EvaluationWaitScene
 from app.texts import DEFAULT_CONSENT
 from data import ParticipantRecord, StudyLedger
 from questionnaires import builtin_instrument
+from session.background import BackgroundEvaluation
 from study_protocol import (
     DuplicateParticipantError,
     Phase,
@@ -203,10 +211,13 @@ class StudyFlow(SessionFlow):
     """Scenes of the user study, driven by the store's record of the participant's progress."""
 
     request: ParticipantRequest
+    background_evaluation = True
 
     def __init__(self, *args: Any, config: StudyConfig, **kwargs: Any) -> None:
         """As ``SessionFlow``, with the study's configuration."""
         self.phase: Phase | None = None
+        self._waiting: list[BackgroundEvaluation] = []
+        """The evaluations the waiting screen holds."""
         super().__init__(*args, **kwargs)
         self.ledger = StudyLedger(self.store)
         self.config = config
@@ -242,6 +253,9 @@ class StudyFlow(SessionFlow):
             return self._phase_scene()
         if isinstance(finished, MessageScene):
             return None
+        if isinstance(finished, EvaluationWaitScene):
+            self.log("evaluation_wait", dict(finished.result.data))
+            return self._phase_scene()
         self._record_result(finished)
         if self.participant_id is None or self.store.participant(self.participant_id).status == "withdrawn":
             return self._withdrawn_scene()
@@ -251,9 +265,11 @@ class StudyFlow(SessionFlow):
         return {"phase_id": self.phase.id} if self.phase is not None else {}
 
     def close_detail(self, scene: Scene) -> str:
-        if self.participant_id is None or self.phase is None:
+        if self.participant_id is None:
             return "No participant has started yet."
-        phase = self.phase
+        phase = self.phase or self.ledger.progress(self.participant_id).current
+        if phase is None:
+            return f"Everything recorded so far is kept. Participant {self.participant_id} has done every phase."
         if self._completed_with_session == phase.id:  # a finished session: the next phase comes on resuming
             phase = self.ledger.progress(self.participant_id).current
             if phase is None:
@@ -268,9 +284,11 @@ class StudyFlow(SessionFlow):
             if scene is not None:
                 scene.exit(reason)
                 stored = not self.store.closed and self.store.fault is None
-                if stored and scene.phase_done and not isinstance(scene, SetupScene | SummaryScene | MessageScene):
+                not_phases = SetupScene | SummaryScene | MessageScene | EvaluationWaitScene
+                if stored and scene.phase_done and not isinstance(scene, not_phases):
                     self._record_result(scene)  # e.g. a session finished and stored, Continue not yet pressed
             if not self.store.closed and self.store.fault is None:  # after a fault nothing more can be stored
+                self.settle_evaluations(reason)
                 self.log("app_exit", {"reason": reason})
         finally:
             if not self.store.closed:
@@ -312,6 +330,11 @@ class StudyFlow(SessionFlow):
         assert pid is not None
         progress = self.ledger.progress(pid)
         phase = progress.current
+        if self.evaluations and (phase is None or phase.kind in (PhaseKind.SESSION, PhaseKind.END)):
+            self.phase, self.session_id = None, None
+            return EvaluationWaitScene(
+                self.ctx, self._take_evaluations(), blocking=self.blocking_waits, stop_requested=self.stop_requested
+            )
         self.phase, self.session_id = phase, None
         if phase is None:
             if progress.withdrawn:
@@ -346,6 +369,18 @@ class StudyFlow(SessionFlow):
             "Please tell the experimenter that you have finished.",
             name="end",
         )
+
+    def _take_evaluations(self) -> list[BackgroundEvaluation]:
+        """The evaluations still running, handed to the waiting screen (which stores them)."""
+        taken, self.evaluations = self.evaluations, []
+        self._waiting = taken
+        return taken
+
+    def settle_evaluations(self, reason: str) -> None:
+        """Those the waiting screen holds too, when the app ends during the wait."""
+        self.evaluations = [e for e in self._waiting if not e.settled] + self.evaluations
+        self._waiting = []
+        super().settle_evaluations(reason)
 
     def _decision_rate(self) -> float:
         live = self.settings.live.decision_rate_hz

@@ -1225,6 +1225,36 @@ class StudyStore:
             self._raise(error, f"storing episode {episode.episode_index} of session {episode.session_id}")
         self._after_commit(durable=True)  # an episode end often precedes a pause (training, a break)
 
+    def append_evaluation_episodes(self, episodes: Iterable[EpisodeRecord]) -> None:
+        """Commit the evaluation episodes of one session in one transaction (all or none), running or completed.
+
+        A teaching session closes as completed when its teaching time is over; its final
+        policy may be evaluated afterwards (in the background), so its evaluation episodes
+        may follow the session's end. An interrupted session takes none.
+        """
+        self._require_writable()
+        episodes = tuple(episodes)
+        sessions = {e.session_id for e in episodes}
+        if len(sessions) != 1 or not all(e.evaluation for e in episodes):
+            raise errors.RecordError(
+                f"append_evaluation_episodes: expected evaluation episodes of one session, got {len(episodes)} "
+                f"episode(s) of sessions {sorted(sessions)}, {sum(not e.evaluation for e in episodes)} not evaluation"
+            )
+        (session_id,) = sessions
+        if session_id not in self._running:
+            status = self.session(session_id).status
+            if status != "completed":
+                raise errors.StoreStateError(
+                    f"session {session_id} is {status}; evaluation episodes go to running or completed sessions only"
+                )
+        with self._transaction(f"storing {len(episodes)} evaluation episodes of session {session_id}") as connection:
+            try:
+                connection.executemany(_INSERT_EPISODE, [_record_row(e, _EPISODE_COLUMNS) for e in episodes])
+            except sqlite3.IntegrityError as error:
+                raise errors.RecordError(
+                    f"evaluation episodes of session {session_id} cannot be stored: {error}"
+                ) from error
+
     def steps(self, session_id: int) -> tuple[StepRecord, ...]:
         """The decisions of a session in order (observations as ``ObservationBlob``; see ``decode_observation``)."""
         self._require_open()

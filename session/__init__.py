@@ -6,6 +6,7 @@
 - ``session.scripted``: the scripted participant's rules of headless study runs (``ScriptedTeacher``).
 - ``session.loop``: ``TeachingSession``, decide -> feedback -> step -> record -> episode end -> update.
 - ``session.evaluation``: the one greedy evaluation of a final policy.
+- ``session.background``: a final evaluation that goes on after its session closed, stored when done.
 - ``session.recorders``: every step to the study store, or episodes only for sweeps.
 - ``session.plan``: a teaching session's plan; ``session.clock``: simulated time and decision ticks.
 """
@@ -14,7 +15,7 @@ from session.audit import LabelAudit, LabelTally
 from session.clock import DecisionTicker, SessionLength, SimulatedClock
 from session.environment import EpisodeEnvironment
 from session.errors import EvaluationCancelled, SessionError
-from session.evaluation import EvaluationEpisode, PolicyEvaluator, evaluate_policy
+from session.evaluation import EvaluationEpisode, EvaluationProgress, PolicyEvaluator, evaluate_policy
 from session.gate import FeedbackGate, Given, feedback_kind
 from session.loop import SessionCounts, TeachingSession
 from session.plan import TeachingPlan
@@ -31,6 +32,7 @@ __all__ = [
     "EpisodeLog",
     "EvaluationCancelled",
     "EvaluationEpisode",
+    "EvaluationProgress",
     "FeedbackGate",
     "Given",
     "LabelAudit",

@@ -10,12 +10,15 @@ th, whatever the condition), as ``EpisodeCounts``.
 Simulated runs evaluate on their own environment, after the teaching episodes;
 the app evaluates on a separate environment in a worker thread
 (``PolicyEvaluator``) so the frame loop keeps drawing meanwhile; an app that must
-leave at once (a signal) cancels it, and it stops at its next decision.
+leave at once (a signal) cancels it, and it stops at its next decision. Its
+``progress`` (episodes played of the planned, decisions, seconds since it started)
+is for the screen that says what is happening while someone waits for it.
 """
 
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from concurrent.futures import wait as wait_for_futures
@@ -93,12 +96,50 @@ def evaluate_policy(
     return tuple(results)
 
 
+@dataclass(frozen=True)
+class EvaluationProgress:
+    """How far a background evaluation is."""
+
+    episodes_done: int
+    episodes: int
+    """Episodes planned."""
+    decisions: int
+    """Decisions played so far, over all episodes."""
+    seconds: float
+    """Real seconds since it started (0 before)."""
+    episode_decisions: int = 0
+    """Decisions of the episode being played."""
+    max_steps: int = 0
+    """Cap of an episode in decisions (0: unknown)."""
+
+    @property
+    def share(self) -> float:
+        """0..1: episodes played plus the share of its cap the current one has played, over the planned."""
+        if self.episodes <= 0:
+            return 1.0
+        current = min(1.0, self.episode_decisions / self.max_steps) if self.max_steps > 0 else 0.0
+        return min(1.0, (min(self.episodes_done, self.episodes) + current) / self.episodes)
+
+    @property
+    def text(self) -> str:
+        """'episode 2 of 3' (the one being played) or 'all 3 episodes played'."""
+        if self.episodes_done >= self.episodes:
+            return f"all {self.episodes} episodes played"
+        return f"episode {self.episodes_done + 1} of {self.episodes}"
+
+
 def _evaluate_on_new_environment(
-    agent: Agent, task: Task, seed: int, episodes: int, max_steps: int, tick: Callable[[], None]
+    agent: Agent,
+    task: Task,
+    seed: int,
+    episodes: int,
+    max_steps: int,
+    tick: Callable[[], None],
+    on_episode: Callable[[EvaluationEpisode], None] | None = None,
 ) -> tuple[EvaluationEpisode, ...]:
     env = task.make_env(seed=seed, render_mode=None, for_people=True)
     try:
-        return evaluate_policy(agent, env, episodes, max_steps, tick=tick)
+        return evaluate_policy(agent, env, episodes, max_steps, tick=tick, on_episode=on_episode)
     finally:
         env.close()
         agent.close()
@@ -111,20 +152,50 @@ class PolicyEvaluator:
     frame loop polls ``done`` and keeps drawing meanwhile.
     """
 
-    def __init__(self, agent: Agent, task: Task, seed: int, episodes: int, max_steps: int) -> None:
+    def __init__(
+        self,
+        agent: Agent,
+        task: Task,
+        seed: int,
+        episodes: int,
+        max_steps: int,
+        *,
+        perf_counter: Callable[[], float] = time.perf_counter,
+    ) -> None:
         self._args = (agent, task, seed, episodes, max_steps)
+        self.episodes = episodes
+        self.max_steps = max_steps
         self._executor: ThreadPoolExecutor | None = None
         self._future: Future | None = None
         self._cancelled = threading.Event()
+        self._perf = perf_counter
+        self._started_at: float | None = None
+        self._decisions = 0
+        self._decisions_before = 0  # at the end of the last episode played
+        self._episodes_done = 0  # written by the worker only; an int read from the frame loop is safe
 
     def start(self) -> None:
         """Begin in the background."""
+        self._started_at = self._perf()
         self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="icreate-evaluation")
-        self._future = self._executor.submit(_evaluate_on_new_environment, *self._args, self._tick)
+        self._future = self._executor.submit(_evaluate_on_new_environment, *self._args, self._tick, self._episode)
 
     def _tick(self) -> None:
         if self._cancelled.is_set():
             raise EvaluationCancelled("the evaluation was cancelled")
+        self._decisions += 1
+
+    def _episode(self, episode: EvaluationEpisode) -> None:
+        self._decisions_before = self._decisions
+        self._episodes_done += 1
+
+    @property
+    def progress(self) -> EvaluationProgress:
+        """Episodes played of the planned, decisions and seconds so far."""
+        seconds = 0.0 if self._started_at is None else max(0.0, self._perf() - self._started_at)
+        decisions, done = self._decisions, self._episodes_done
+        current = 0 if done >= self.episodes else decisions - self._decisions_before
+        return EvaluationProgress(done, self.episodes, decisions, seconds, current, self.max_steps)
 
     def wait(self, timeout: float | None = None) -> bool:
         """Wait at most ``timeout`` seconds for the episodes; True when they are played (or the evaluation failed)."""

@@ -44,6 +44,10 @@ class TeachingPlan:
     to real time, so a wait of one real second would otherwise eat a minute of session time.
     """
 
+    background_evaluation: bool = False
+    """Close the session as completed when its teaching is over and let the final evaluation run on in the
+    background (``session.background``), stored when done, instead of waiting for it before the session ends."""
+
     def __post_init__(self) -> None:
         get_condition(self.condition)  # a clear error for an unknown condition, before anything starts
         object.__setattr__(self, "learner_settings", dict(self.learner_settings))
@@ -79,4 +83,5 @@ class TeachingPlan:
             "env_id": self.task.env_id,
             "people_env_kwargs": dict(self.task.people_env_kwargs),
             "blocking_waits": self.blocking_waits,
+            "background_evaluation": self.background_evaluation,
         }

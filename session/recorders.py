@@ -198,6 +198,30 @@ class StoreRecorder:
         self.episode_index += 1
         return record
 
+    def evaluation_after_end(self, episodes: Sequence[EvaluationEpisode], payload: Mapping[str, Any]) -> None:
+        """Store the evaluation episodes of the final policy and an ``evaluation_end`` event in one transaction.
+
+        For an evaluation that ran after the session closed as completed (or while it
+        still runs); nothing is stored when there are no episodes but the event.
+        """
+        records = [
+            EpisodeRecord.from_counts(
+                self.session_id,
+                self.episode_index + k,
+                episode.episode_return,
+                episode.counts,
+                evaluation=True,
+                wall_time=self._wall_time(),
+            )
+            for k, episode in enumerate(episodes)
+        ]
+        with self.store.atomic(f"storing the evaluation of session {self.session_id}"):
+            if records:
+                self.store.append_evaluation_episodes(records)
+            self.event("evaluation_end", payload)
+        self.episodes += records
+        self.episode_index += len(records)
+
     # ------------------------------------------------------------------ events and the end
     def event(self, kind: str, payload: Mapping[str, Any] | None = None, *, now: float | None = None) -> None:
         """An event of this session (session time ``now`` when known)."""

@@ -15,7 +15,10 @@ a minute at 10 Hz, none at exactly t = 60 s). When the session time is up
 taken by one more decision each, the unfinished episode is stored, the last update is
 started, and a ``PolicyEvaluator`` plays the final policy off screen; its
 episodes are stored as evaluation episodes, then the session is closed as
-completed. ``interrupt`` closes it as interrupted at any moment; nothing that
+completed. With ``TeachingPlan.background_evaluation`` (the study) the session
+closes as completed as soon as the evaluator has started, and the evaluation
+goes on as a ``session.BackgroundEvaluation`` handed to ``on_background_evaluation``
+(the flow stores it when done, while the participant answers the questionnaires). ``interrupt`` closes it as interrupted at any moment; nothing that
 was stored is lost.
 
 Stepped clocks wait for background work (``TeachingPlan.blocking_waits``); those
@@ -41,6 +44,7 @@ from common.vocabulary import SessionStatus
 from learner import Agent, EpisodeSummary, StepResult
 from session import (
     EvaluationEpisode,
+    EvaluationProgress,
     FeedbackGate,
     Given,
     PolicyEvaluator,
@@ -49,6 +53,7 @@ from session import (
     TeachingPlan,
     TeachingSession,
 )
+from session.background import STARTED, BackgroundEvaluation, started_payload
 
 WAIT_POLL_S = 0.02
 """How often a blocking wait for background work looks at the stop request."""
@@ -82,6 +87,8 @@ class LiveSession(PacedSession):
         perf_counter: Callable[[], float] = time.perf_counter,
         background_started: Callable[[], object] | None = None,
         stop_requested: Callable[[], bool] = _never,
+        on_background_evaluation: Callable[[BackgroundEvaluation], None] | None = None,
+        label: str = "",
     ) -> None:
         task = plan.task
         self.agent = Agent(
@@ -103,6 +110,11 @@ class LiveSession(PacedSession):
         """Compute time of each decision (agent step, environment step, store append)."""
         self._perf = perf_counter
         self._evaluator: PolicyEvaluator | None = None
+        self._on_background_evaluation = on_background_evaluation
+        self.label = label
+        """The session in words ("Teaching session 2 of 5")."""
+        self.background: BackgroundEvaluation | None = None
+        """The evaluation that goes on after the session closed (``background_evaluation``)."""
 
     # ------------------------------------------------------------------ life cycle
     @property
@@ -132,6 +144,13 @@ class LiveSession(PacedSession):
     def accepting_feedback(self) -> bool:
         """Presses now reach a decision (running, not between episodes or after the end)."""
         return self.state is SessionState.RUNNING
+
+    @property
+    def evaluation_progress(self) -> EvaluationProgress | None:
+        """How far the final evaluation is while the session waits for it (None otherwise)."""
+        if self.state is SessionState.EVALUATING and self._evaluator is not None:
+            return self._evaluator.progress
+        return None
 
     @property
     def training_active(self) -> bool:
@@ -315,6 +334,20 @@ class LiveSession(PacedSession):
         self._evaluator.start()
         self._started_background()
         self.state = SessionState.EVALUATING
+        if self.plan.background_evaluation:
+            self._close_before_evaluation()
+
+    def _close_before_evaluation(self) -> None:
+        """Close the session as completed now; the started evaluation goes on as a ``BackgroundEvaluation``."""
+        assert self._evaluator is not None
+        self.background = BackgroundEvaluation(self._evaluator, self.recorder, label=self.label)
+        self.recorder.event(STARTED, started_payload(self._evaluator, self.plan.evaluation_seed), now=self.time)
+        self.recorder.event("session_end", self.summary(), now=self.time)
+        self.recorder.finish(SessionStatus.COMPLETED)
+        self.game.close()
+        self.state = SessionState.FINISHED
+        if self._on_background_evaluation is not None:
+            self._on_background_evaluation(self.background)
 
     def _finish(self) -> None:
         assert self._evaluator is not None

@@ -187,14 +187,22 @@ class TeachingScene(GameScene):
             )
             self._draw_card(surface, "Ready to teach?", body)
         elif self.view == "complete":
-            body = (
-                "Well done - this session is over. Thank you!"
-                if session.over
-                else "This session is over. Saving what the agent learnt..."
-            )
-            self._draw_card(surface, "Session complete", body)
+            self._draw_card(surface, "Session complete", self._complete_text())
         elif self.view == "confirm_stop":
             self._draw_card(surface, "End this session?", "The agent's final policy is evaluated and saved.")
+
+    def _complete_text(self) -> str:
+        """What the card says after the session: done, or what the agent is still doing and how far it is."""
+        session = self.session
+        if session.over:
+            return "Well done - this session is over. Thank you!"
+        progress = session.evaluation_progress
+        if progress is None:
+            return "This session is over. The agent is finishing its last update..."
+        return (
+            f"This session is over. The agent's final policy plays on its own to measure what it learnt: "
+            f"{progress.text}, {progress.decisions:,} decisions, {clock_text(progress.seconds)}."
+        )
 
     def _draw_card(self, surface: pygame.Surface, title: str, body: str) -> None:
         card = self._card()

@@ -23,6 +23,7 @@ class OneSceneFlow:
         self.ctx = SceneContext(journal=self.log, **ctx_parts)
         self.scene = BreakScene(self.ctx, minutes=1.0, position=1, total=5)
         self.shut = None
+        self.polls = 0
 
     def first_scene(self):
         return self.scene
@@ -36,6 +37,9 @@ class OneSceneFlow:
 
     def close_detail(self, scene):
         return "nothing is lost"
+
+    def poll(self):
+        self.polls += 1
 
     def shutdown(self, scene, reason):
         if scene is not None:

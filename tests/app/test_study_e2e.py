@@ -191,3 +191,22 @@ def test_passive_rewards_only_in_eaqpr_and_no_smiley_in_pl(finished_study):
                 assert all(s.query_cause in (None, "epistemic") for s in steps)
             if session.condition == "AQ":
                 assert all(s.query_cause in (None, "aleatoric") for s in steps)
+
+
+def test_each_evaluation_runs_on_after_its_session_and_is_stored_once(finished_study):
+    """The session closes before its evaluation ends; the end comes after the next form (or at the app's exit)."""
+    store, *_ = finished_study
+    with StudyStore.open(store, read_only=True) as reader:
+        events = reader.events("P001")
+        teaching = [s for s in reader.sessions("P001") if s.kind == "teaching" and s.status == "completed"]
+    kinds = [(e.kind, e.session_id) for e in events]
+    assert not [e for e in events if e.kind == "evaluation_abandoned"]
+    assert sum(kind == "evaluation_wait" for kind, _ in kinds) >= 1  # stepped clock: waited for before a session
+    for session in teaching:
+        sid = session.session_id
+        (started,) = [i for i, k in enumerate(kinds) if k == ("evaluation_started", sid)]
+        (ended,) = [i for i, k in enumerate(kinds) if k == ("evaluation_end", sid)]
+        (closed,) = [i for i, k in enumerate(kinds) if k == ("session_end", sid)]
+        assert started < closed < ended
+        between = [kind for kind, _ in kinds[closed:ended]]
+        assert "questionnaire_submitted" in between or "app_exit" in between
