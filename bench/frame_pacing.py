@@ -22,6 +22,14 @@ once) is timed, and the frames during which one ran are compared with the
 others (with the fsync in the frame loop, as before, such frames missed 4.6% of
 their deadlines against 0.6% for the others).
 
+Per task it also reports the longest pause of the game loop (the longest
+interval between two frames of the teaching screen) and the longest time the
+game waited between episodes for the agent's update beyond the planned pause
+(``LiveSession.update_waits``; the session clock holds then). ``icreate play
+--task goalkeeper`` showed "The agent is learning..." for 14 s in a window:
+goalkeeper episodes last 1-6 s, and when an update outlasts an episode the next
+one must wait for it (updates never overlap).
+
 Run: ``python bench/frame_pacing.py`` (``--seconds`` per block, default 30;
 ``--rounds``, default 2; ``--tasks cartpole,skiing``; ``--dir`` for the stores,
 default a temporary folder; it should be on the disk a study would use, as
@@ -153,6 +161,7 @@ def measure(task: str, seconds: float, fps: float, directory: Path, block: int) 
         "delays_s": np.asarray(session.feedback_delays),
         "episodes": len(session.returns),
         "updates": len(session.summaries),
+        "update_waits_s": np.asarray(session.update_waits),
     }
 
 
@@ -196,7 +205,7 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=30.0, help="seconds per block, bare and app (default 30)")
     parser.add_argument("--rounds", type=int, default=2, help="rounds of (bare, app) blocks per task (default 2)")
     parser.add_argument("--fps", type=float, default=60.0)
-    parser.add_argument("--tasks", default="cartpole,skiing")
+    parser.add_argument("--tasks", default="cartpole,skiing,goalkeeper", help="comma-separated task names")
     parser.add_argument("--dir", default=None, help="folder for the scratch stores (default: a temporary folder)")
     args = parser.parse_args()
     budget = 1.0 / args.fps
@@ -279,6 +288,16 @@ def main() -> None:
                 f"{_pct(stats['over_1.5x']):>7} (95% {_pct(low)} - {_pct(high)}); own work median "
                 f"{work_median:.2f} ms, p99 {work_p99:.2f} ms"
             )
+    print("\nlongest pauses per task (the game loop, and the game waiting for the agent's update beyond the pause)")
+    for task in tasks:
+        mine = [a for a in app_blocks if a["task"] == task]
+        intervals, waits = _pooled(mine, "intervals"), _pooled(mine, "update_waits_s")
+        longest_wait = f"{np.max(waits):.2f} s" if waits.size else "none"
+        print(
+            f"  {task:>11}: longest frame interval {1e3 * np.max(intervals):.1f} ms "
+            f"(budget {1e3 * budget:.1f} ms); waits for an update: {waits.size}, longest {longest_wait}, "
+            f"total {np.sum(waits):.2f} s of {sum(len(a['intervals']) for a in mine) * budget:.0f} s"
+        )
     load = os.getloadavg()
     print(f"\nload average at the end {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}")
 

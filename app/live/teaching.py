@@ -21,6 +21,14 @@ goes on as a ``session.BackgroundEvaluation`` handed to ``on_background_evaluati
 (the flow stores it when done, while the participant answers the questionnaires). ``interrupt`` closes it as interrupted at any moment; nothing that
 was stored is lost.
 
+Between episodes the game pauses for ``episode_pause_s`` while the update of
+the episode before runs in the background; if that update outlasts the pause
+and the whole episode after it (the goalkeeper's episodes last 1-6 s, an update
+1-3 s here and far longer on a loaded machine) the next episode waits for it,
+as the agent never trains two updates at once. The session clock holds during
+that wait (``update_waits``): the participant loses no teaching time to it, and
+the screen says that the agent is learning.
+
 Stepped clocks wait for background work (``TeachingPlan.blocking_waits``); those
 waits poll ``stop_requested`` (a signal, ``app.signals``) and give up when it
 says so. An ``interrupt`` after a stop request leaves at once: the background
@@ -108,6 +116,9 @@ class LiveSession(PacedSession):
         """Seconds from a press to the decision that took it."""
         self.decision_seconds: list[float] = []
         """Compute time of each decision (agent step, environment step, store append)."""
+        self.update_waits: list[float] = []
+        """App seconds each episode waited for the update before it, beyond the pause (the clock held)."""
+        self._waiting_for_update = False
         self._perf = perf_counter
         self._evaluator: PolicyEvaluator | None = None
         self._on_background_evaluation = on_background_evaluation
@@ -193,11 +204,7 @@ class LiveSession(PacedSession):
                     ran += 1
                 self._time_up()
         elif self.state is SessionState.BETWEEN_EPISODES:
-            self.ticker.idle(dt)
-            if self._is_time_up():
-                self._time_up()
-            elif self.time - self._between_since >= self.plan.episode_pause_s and self._update_done():
-                self._next_episode()
+            self._between_episodes(dt)
         else:
             self.ticker.idle(dt)
         if self.state is SessionState.FINISHING and self._update_done():
@@ -205,6 +212,27 @@ class LiveSession(PacedSession):
         if self.state is SessionState.EVALUATING and self._evaluation_done():
             self._finish()
         return ran
+
+    @property
+    def waiting_for_update(self) -> bool:
+        """The pause is over but the next episode waits for the agent's update (the session clock holds)."""
+        return self._waiting_for_update
+
+    def _between_episodes(self, dt: float) -> None:
+        paused = self.time - self._between_since >= self.plan.episode_pause_s
+        if not self.plan.blocking_waits and paused and not self._update_done():
+            if not self._waiting_for_update:
+                self._waiting_for_update = True
+                self.update_waits.append(0.0)
+            self.update_waits[-1] += dt  # the clock holds: no teaching time is lost to the update
+            return
+        self._waiting_for_update = False
+        if not paused or self.plan.blocking_waits:
+            self.ticker.idle(dt)
+        if self._is_time_up():
+            self._time_up()
+        elif self.time - self._between_since >= self.plan.episode_pause_s and self._update_done():
+            self._next_episode()
 
     def interrupt(self, reason: str) -> None:
         """Close the session now as interrupted (a quit, a frame limit, a signal).
@@ -379,5 +407,8 @@ class LiveSession(PacedSession):
             "teaching_returns": [round(r, 3) for r in self.returns],
             "evaluation_returns": [round(e.episode_return, 3) for e in self.evaluation],
             "dropped_decisions": self.ticker.dropped,
+            "update_waits": len(self.update_waits),
+            "update_wait_s": round(sum(self.update_waits), 3),
+            "longest_update_wait_s": round(max(self.update_waits, default=0.0), 3),
             "median_feedback_delay_s": None if delays is None else round(float(np.median(delays)), 4),
         }

@@ -178,7 +178,10 @@ class TeachingScene(GameScene):
             active=frozenset(self.held_keys),
         )
         if self.view == "running" and session.state is SessionState.BETWEEN_EPISODES:
-            text = "The agent is learning..." if session.training_active else "New episode"
+            if session.waiting_for_update:
+                text = "The agent is learning... the clock waits for it"
+            else:
+                text = "The agent is learning..." if session.training_active else "New episode"
             draw_banner(surface, fonts, game_rect, text)
         if self.view == "intro":
             body = (

@@ -228,3 +228,29 @@ def test_a_stop_request_abandons_the_final_evaluation_and_interrupts_the_session
     assert not [e for e in line_store.episodes(sid) if e.evaluation]
     assert line_store.events(kind="session_interrupted")[-1].payload["reason"] == "signal SIGINT"
     assert not line_store.events(kind="session_end")
+
+
+def test_the_session_clock_holds_while_the_next_episode_waits_for_the_update(make_session, line_store):
+    session = make_session("EAQ", episode_steps=3, learner={"episode_update_steps": 3000})
+    for _ in range(3):
+        session.press_action(RIGHT)
+        session.advance(0.1)
+    deadline = time.monotonic() + 60.0
+    while not session.waiting_for_update:  # episode 1 ends; its update starts after the pause
+        assert time.monotonic() < deadline
+        session.press_action(RIGHT)
+        session.advance(0.1)
+        time.sleep(0.001)
+    held_at = session.time
+    for _ in range(5):
+        session.advance(0.5)  # an update of 3000 steps outlasts these frames
+    assert session.waiting_for_update and session.time == held_at  # no teaching time passes while it waits
+    while session.waiting_for_update:
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+        session.advance(0.1)
+    assert session.state is SessionState.RUNNING and session.update_waits and session.update_waits[0] > 0
+    session.interrupt("test")
+    end = line_store.events(kind="session_interrupted")[-1].payload
+    assert end["update_waits"] == len(session.update_waits)
+    assert end["longest_update_wait_s"] == pytest.approx(max(session.update_waits), abs=1e-3)
