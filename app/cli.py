@@ -280,7 +280,7 @@ def _add_app_options(parser: argparse.ArgumentParser) -> None:
         "--time-scale",
         type=_scale,
         default=1.0,
-        help="app seconds per real second (e.g. 60: a 10-minute session passes in 10 s)",
+        help="app seconds per real second (e.g. 60: a 10-minute session passes in 10 s; default 1)",
     )
     group.add_argument(
         "--clock",
@@ -288,7 +288,9 @@ def _add_app_options(parser: argparse.ArgumentParser) -> None:
         help="wall: real time paced at --fps; stepped: each frame advances time-scale/fps "
         "seconds, unpaced (default: stepped with --script, else wall)",
     )
-    group.add_argument("--frame-limit", type=positive_int, help="stop after N frames (as an interruption)")
+    group.add_argument(
+        "--frame-limit", type=positive_int, help="stop after N frames (as an interruption; default: no limit)"
+    )
     group = parser.add_argument_group("teaching")
     group.add_argument(
         "--evaluation-episodes",
@@ -296,7 +298,9 @@ def _add_app_options(parser: argparse.ArgumentParser) -> None:
         default=3,
         help="greedy episodes of the final policy after each session, off screen (default 3)",
     )
-    group.add_argument("--evaluation-max-steps", type=positive_int, help="cap of an evaluation episode")
+    group.add_argument(
+        "--evaluation-max-steps", type=positive_int, help="cap of an evaluation episode (default: the task's cap)"
+    )
     group.add_argument(
         "--learner",
         type=_learner_setting,
@@ -304,13 +308,15 @@ def _add_app_options(parser: argparse.ArgumentParser) -> None:
         default=[],
         metavar="NAME=VALUE",
         help=f"learner setting override for pilots and tests (recorded with each session); VALUE is {EXPECTED}; "
-        "repeatable",
+        "repeatable (default: none, the learner's settings)",
     )
     group.add_argument("--no-observations", action="store_true", help="do not store each step's observation")
     group = parser.add_argument_group("scripted participant and screenshots")
     group.add_argument("--script", action="store_true", help="a scripted participant instead of a person")
     group.add_argument("--script-seed", type=int, default=0, help="seed of the scripted participant (default 0)")
-    group.add_argument("--mistake-rate", type=_share, default=0.2, help="share of the script's wrong feedback")
+    group.add_argument(
+        "--mistake-rate", type=_share, default=0.2, help="share of the script's wrong feedback (default 0.2)"
+    )
     group.add_argument("--script-log", type=Path, help="write what the script pressed and answered (JSON)")
     group.add_argument("--screenshots", type=Path, help="save the first frame of every new screen as PNG here")
     group.add_argument(
@@ -359,7 +365,9 @@ def _finish_app_run(run, args: argparse.Namespace) -> None:
 
 def _add_study(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--store", type=Path, help="the study's SQLite store (default studies/default.sqlite; created if missing)"
+        "--store",
+        type=Path,
+        help="the study's SQLite store, created if missing; its folder must exist (default studies/default.sqlite)",
     )
     parser.add_argument(
         "--config",
@@ -404,11 +412,18 @@ def _run_study(args: argparse.Namespace) -> int:
 
 def _add_play(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--task", default="skiing", help="task name (default skiing)")
-    parser.add_argument("--condition", default="EAQPR", help="learner condition (PL, EQ, AQ, EAQ, EAQPR, ICREATe...)")
-    parser.add_argument("--seed", type=int, default=0, help="agent seed (environments get child seeds)")
+    parser.add_argument(
+        "--condition", default="EAQPR", help="learner condition (PL, EQ, AQ, EAQ, EAQPR, ICREATe...; default EAQPR)"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="agent seed (environments get child seeds; default 0)")
     parser.add_argument("--minutes", type=_scale, help="session length (default: until Escape)")
-    parser.add_argument("--participant", default="demo", help="participant id to file the session under")
-    parser.add_argument("--store", type=Path, default=Path("studies/play.sqlite"), help="store (created if missing)")
+    parser.add_argument("--participant", default="demo", help="participant id to file the session under (default demo)")
+    parser.add_argument(
+        "--store",
+        type=Path,
+        default=Path("studies/play.sqlite"),
+        help="store, created if missing; its folder must exist (default studies/play.sqlite)",
+    )
     parser.add_argument("--decision-rate", type=_scale, help="decisions per second (default: the task's)")
     _add_app_options(parser)
 
@@ -446,9 +461,23 @@ COMMANDS: list[Command] = [
 ]
 
 
+class _Version(argparse.Action):
+    """``--version``: the installed version and the git commit of the source, looked up only when asked."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str = argparse.SUPPRESS, **kwargs) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        from data.provenance import git_commit, package_version
+
+        commit = git_commit()
+        parser.exit(message=f"icreate {package_version()}" + (f" (commit {commit})" if commit else "") + "\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The parser of every subcommand."""
     parser = argparse.ArgumentParser(prog="icreate", description="ICREATe: interactive learning from people.")
+    parser.add_argument("--version", action=_Version, help="show the version (and git commit) and exit")
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for command in COMMANDS:
         sub = subparsers.add_parser(command.name, help=command.help, description=command.help)

@@ -147,6 +147,8 @@ class InputLayer:
                 return (_FEEDBACK_DOWN[role],)
             if name in ("return", "enter"):
                 return (Confirm(),)
+            if name == "tab":  # the game screens' cards and dialogs (Start, End session?) take Tab too
+                return (FocusNext(backward=bool(mod & pygame.KMOD_SHIFT)),)
             return ()
         if name == "tab":
             return (FocusNext(backward=bool(mod & pygame.KMOD_SHIFT)),)

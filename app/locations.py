@@ -34,6 +34,22 @@ DEFAULT_STORE = STUDY_DIRECTORY / "default.sqlite"
 PLAY_STORE = STUDY_DIRECTORY / "play.sqlite"
 
 
+def check_store_folder(path: Path) -> None:
+    """Refuse (``SetupError``) a new store in a folder that does not exist, except the app's own ``studies/``.
+
+    A mistyped folder would otherwise become a new study somewhere unexpected; the
+    default folder is created, as a newcomer's first command needs it.
+    """
+    folder = Path(path).parent
+    if folder.is_dir() or folder == STUDY_DIRECTORY:
+        return
+    what = "is not a folder" if folder.exists() else "does not exist"
+    raise SetupError(
+        f"cannot create the store {path}: the folder {folder} {what}; create it first (mkdir -p {folder}) "
+        "or give a --store path in an existing folder"
+    )
+
+
 def known_names() -> dict[str, frozenset[str]]:
     """The condition and task names a configuration may use (from the learner and tasks packages)."""
     return {"known_conditions": frozenset(CONDITIONS), "known_tasks": frozenset(TASKS)}
@@ -126,6 +142,7 @@ def open_study(
     if config is None:
         config_path = DEFAULT_CONFIG if store_path == DEFAULT_STORE else store_path.with_suffix(".toml")
         config, missing = _config_or_default(config_path)
+    check_store_folder(store_path)
     if check is not None:
         check(store_path, config, ())
     if missing:

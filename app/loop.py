@@ -227,7 +227,7 @@ class AppLoop:
             return
         if self.overlay is None:
             self._open_overlay(PauseOverlay(self.flow.ctx))
-            self.flow.log("pause", {"scene": self.scene.name, "frame": self.frames})
+            self.flow.log("pause", {"scene": self.scene.name, "frame": self.frames, "cause": "experimenter"})
 
     def _close_requested(self) -> bool:
         if not self.scene.confirm_close:
@@ -240,6 +240,8 @@ class AppLoop:
             self.overlay = None
         self.flow.log("window_close", {"scene": self.scene.name, "confirmation": "asked"})
         self._open_overlay(ConfirmCloseOverlay(self.flow.ctx, self.flow.close_detail(self.scene)))
+        # the scene gets no time while the dialog is open: a pause, recorded as the experimenter's is
+        self.flow.log("pause", {"scene": self.scene.name, "frame": self.frames, "cause": "close dialog"})
         return False
 
     def _resolve_overlay(self) -> bool:
@@ -247,12 +249,13 @@ class AppLoop:
         overlay, self.overlay = self.overlay, None
         overlay.exit("done")
         if isinstance(overlay, PauseOverlay):
-            self.flow.log("resume", {"scene": self.scene.name, "frame": self.frames})
+            self.flow.log("resume", {"scene": self.scene.name, "frame": self.frames, "cause": "experimenter"})
             return False
         if overlay.result.outcome is Outcome.QUIT:
             self.flow.log("window_close", {"scene": self.scene.name, "confirmation": "closed"})
             return True
         self.flow.log("window_close", {"scene": self.scene.name, "confirmation": "kept going"})
+        self.flow.log("resume", {"scene": self.scene.name, "frame": self.frames, "cause": "close dialog"})
         return False
 
     def _next_scene(self) -> bool:

@@ -15,7 +15,7 @@ from typing import Any
 
 from app.flow import SessionFlow
 from app.live.teaching import LiveSession
-from app.locations import PLAY_STORE, known_names
+from app.locations import PLAY_STORE, check_store_folder, known_names
 from app.scenes.base import Scene
 from app.scenes.pages import MessageScene
 from app.scenes.teaching import TeachingScene
@@ -40,6 +40,7 @@ def open_play_store(path: Path, task: Task, *, app_metadata: dict[str, str]) -> 
     """The play store, created on first use (its configuration only names the study; sessions carry their task)."""
     if path.exists():
         return StudyStore.open(path)
+    check_store_folder(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     config = check_config(replace(default_config(), name="icreate-play", task=task.name), str(path), **known_names())
     return StudyStore.create(path, config, metadata=app_metadata)

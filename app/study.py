@@ -243,6 +243,8 @@ class StudyFlow(SessionFlow):
         result = finished.result
         assert result is not None
         if isinstance(finished, SetupScene):
+            if result.outcome is Outcome.QUIT:
+                return None
             return self._summary(result.data["participant_id"], new=result.data["mode"] == "new")
         if isinstance(finished, SummaryScene):
             if result.outcome is Outcome.BACK:

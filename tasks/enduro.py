@@ -240,7 +240,7 @@ ENDURO = Task(
     wrappers=(preprocess,),
     observation_kind="pixels",
     action_names=(
-        "no-op",
+        "coast",
         "accelerate",
         "right",
         "left",

@@ -224,7 +224,7 @@ PONG = Task(
     },
     people_env_kwargs={"repeat_action_probability": 0.0},
     observation_kind="ram",
-    action_names=("no-op", "fire", "up", "down", "up+fire", "down+fire"),
+    action_names=("stay", "fire", "up", "down", "up+fire", "down+fire"),
     key_map={
         "up": UP,
         "down": DOWN,

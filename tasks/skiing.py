@@ -147,7 +147,7 @@ SKIING = Task(
     people_env_kwargs={"repeat_action_probability": 0.0},
     wrappers=(GatesRemainingInfo,),
     observation_kind="ram",
-    action_names=("no-op", "turn right", "turn left"),
+    action_names=("go straight", "turn right", "turn left"),
     key_map={"space": NOOP, "right": RIGHT, "left": LEFT},
     gamepad_map={
         "button_a": NOOP,

@@ -20,6 +20,7 @@ class ConsentScene(PageScene):
 
     name = "consent"
     title = "Information and consent"
+    focus_main_button = False  # an Enter meant for the screen before (or a key repeat) must not agree
 
     def __init__(self, ctx: SceneContext, text: str) -> None:
         super().__init__(ctx)

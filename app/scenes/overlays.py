@@ -30,6 +30,7 @@ class PauseOverlay(ButtonScene):
     def __init__(self, ctx: SceneContext, pause_keys: str = "Ctrl+P") -> None:
         super().__init__(ctx)
         self.pause_keys = pause_keys
+        self.focus = "resume"
 
     def buttons(self) -> list[Button]:
         rect = pygame.Rect(0, 0, 220, 54)
@@ -113,11 +114,20 @@ class ConfirmCloseOverlay(ButtonScene):
             bold=True,
             anchor="midtop",
         )
+        draw_line(
+            surface,
+            self.ctx.fonts,
+            "Paused while this is open",
+            (card.centerx, card.top + 66),
+            theme.SMALL,
+            theme.MUTED,
+            anchor="midtop",
+        )
         draw_paragraph(
             surface,
             self.ctx.fonts,
             self.detail,
-            pygame.Rect(card.left + 40, card.top + 80, card.width - 80, 120),
+            pygame.Rect(card.left + 40, card.top + 98, card.width - 80, 110),
             theme.BODY,
             align="center",
         )

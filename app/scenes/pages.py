@@ -19,10 +19,16 @@ MARGIN = 80
 
 
 class PageScene(ButtonScene):
-    """Title, body text and buttons."""
+    """Title, body text and buttons; the main (primary) button has the keyboard focus when the page opens."""
 
     title: str = ""
     body: str = ""
+    focus_main_button: bool = True
+    """Enter presses the main button at once (the consent form turns this off)."""
+
+    def on_enter(self) -> None:
+        if self.focus_main_button and self.focus is None:
+            self.focus = next((key for key, _, primary in self.button_specs() if primary), None)
 
     def content_rect(self) -> pygame.Rect:
         """Where the body goes."""

@@ -97,9 +97,11 @@ class QuestionnaireScene(ButtonScene):
         available = height - FOOTER - self.items_top
         heights = [self._item_height(item) + self._gap(item) for item in instrument.items]
         self.form = FormState(instrument, paginate(instrument.items, heights, available))
-        self.item_focus: int | None = None
-        """Index of the focused item on the page, or None (a button or nothing is focused)."""
+        self.item_focus: int | None = 0 if self.form.page_items else None
+        """Index of the focused item on the page, or None (a button or nothing is focused); the first at the start."""
         self.message = ""
+        self._warned: tuple[str, ...] = ()
+        """The items the message asks for; it goes once they are answered."""
 
     # ------------------------------------------------------------------ layout
     def _header_extra(self) -> int:
@@ -211,6 +213,7 @@ class QuestionnaireScene(ButtonScene):
     def _warn_missing(self, missing: tuple[str, ...]) -> None:
         numbers = ", ".join(str(self.instrument.item(i).number) for i in missing)
         self.message = f"Please answer every item (unanswered: {numbers})."
+        self._warned = missing
         page_ids = self.form.pages[self.form.page] if not self.form.on_review else ()
         if missing and missing[0] in page_ids:
             self.item_focus = page_ids.index(missing[0])
@@ -221,8 +224,15 @@ class QuestionnaireScene(ButtonScene):
             self.focus = None
 
     def _focus_first(self) -> None:
-        self.item_focus = None
-        self.focus = None
+        """The page's first item, or on the review its main button (Submit)."""
+        if self.form.on_review:
+            self.item_focus, self.focus = None, "submit"
+        else:
+            self.item_focus, self.focus = (0 if self.form.page_items else None), None
+
+    def _forget_answered_warning(self) -> None:
+        if self.message and all(item_id in self.form.answers for item_id in self._warned):
+            self.message, self._warned = "", ()
 
     # ------------------------------------------------------------------ intents
     def _targets(self) -> list[tuple[str, int | None]]:
@@ -251,6 +261,10 @@ class QuestionnaireScene(ButtonScene):
             self.item_focus, self.focus = None, kind
 
     def on_intent(self, intent: Intent) -> None:
+        self._on_intent(intent)
+        self._forget_answered_warning()  # no stale "unanswered: ..." on a page answered since
+
+    def _on_intent(self, intent: Intent) -> None:
         now = self.ctx.wall_time
         form = self.form
         if isinstance(intent, PointerPressed | PointerReleased) and self._pointer(intent):

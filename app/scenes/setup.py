@@ -3,7 +3,7 @@
 The scene only shows what a ``ParticipantDirectory`` (implemented over the
 store by ``app.study``) tells it: the suggested next id, whether a typed id is
 usable and which condition order it would get, and every participant with their
-status and next phase.
+status and next phase. Escape asks whether to quit the app (Keep going, or Quit).
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import pygame
 
 from app import theme
 from app.intents import (
+    Cancel,
     Confirm,
     Erase,
     FocusNext,
@@ -26,6 +27,7 @@ from app.intents import (
     TextTyped,
 )
 from app.scenes.base import ButtonScene, Outcome, SceneContext
+from app.scenes.game_layout import draw_card
 from app.widgets.button import Button
 from app.widgets.text import draw_line, fit
 from app.widgets.text_field import TextField
@@ -80,9 +82,23 @@ class SetupScene(ButtonScene):
         self.left = pygame.Rect(MARGIN, 250, half, 400)
         self.right = pygame.Rect(2 * MARGIN + half, 250, half, 400)
         self.field = TextField(pygame.Rect(self.left.left + 24, self.left.top + 70, self.left.width - 48, 56))
+        self.confirming_quit = False
+        """Escape was pressed: the quit question is shown."""
 
     # ------------------------------------------------------------------ buttons and focus
+    def _quit_card(self) -> pygame.Rect:
+        card = pygame.Rect(0, 0, 620, 260)
+        card.center = (self.ctx.size[0] // 2, self.ctx.size[1] // 2)
+        return card
+
     def buttons(self) -> list[Button]:
+        if self.confirming_quit:
+            card = self._quit_card()
+            stay = pygame.Rect(0, 0, 230, 54)
+            stay.bottomright = (card.centerx - 10, card.bottom - 24)
+            leave = pygame.Rect(0, 0, 230, 54)
+            leave.bottomleft = (card.centerx + 10, card.bottom - 24)
+            return [Button("stay", "Keep going", stay, primary=True), Button("quit", "Quit", leave)]
         create = pygame.Rect(self.left.left + 24, self.left.bottom - 80, 260, 54)
         resume = pygame.Rect(self.right.left + 24, self.right.bottom - 80, 260, 54)
         return [
@@ -98,7 +114,11 @@ class SetupScene(ButtonScene):
         return True
 
     def on_button(self, key: str) -> None:
-        if key == "create":
+        if key == "quit":
+            self.finish(Outcome.QUIT)
+        elif key == "stay":
+            self.confirming_quit, self.focus = False, "field"
+        elif key == "create":
             self.finish(Outcome.DONE, mode="new", participant_id=self.text)
         elif key == "resume" and self.selected is not None:
             self.finish(Outcome.DONE, mode="resume", participant_id=self.lines[self.selected].participant_id)
@@ -117,6 +137,13 @@ class SetupScene(ButtonScene):
         return order + ["resume"]
 
     def on_intent(self, intent: Intent) -> None:
+        if isinstance(intent, Cancel):
+            self.confirming_quit = not self.confirming_quit  # Escape asks; Escape again goes back
+            self.focus = "stay" if self.confirming_quit else "field"
+            return
+        if self.confirming_quit:
+            self.handle_buttons(intent)
+            return
         if isinstance(intent, TextTyped) and self.focus == "field":
             self.text = self.field.typed(self.text, intent.text)
             return
@@ -209,4 +236,7 @@ class SetupScene(ButtonScene):
                 theme.SMALL,
                 theme.MUTED,
             )
+        if self.confirming_quit:  # over the dimmed screen, with its own two buttons
+            body = "Nothing is lost: every participant so far is stored. Quit the study app?"
+            draw_card(surface, fonts, self._quit_card(), "Quit?", body, None, focused=False, hovered=False)
         self.draw_buttons(surface)

@@ -124,8 +124,10 @@ class TeachingScene(GameScene):
             session.toggle_hold()
         elif isinstance(intent, UnsurePressed):
             session.press_unsure()
+            self.held_keys.add(self.ctx.keys.unsure)  # lit while held, as the game keys are
         elif isinstance(intent, UnsureReleased):
             session.release_unsure()
+            self.held_keys.discard(self.ctx.keys.unsure)
         elif isinstance(intent, Cancel) and self.free_play and not session.over:
             self.suspend()
             self.view = "confirm_stop"
@@ -175,7 +177,7 @@ class TeachingScene(GameScene):
             (layout.column.left, layout.legend_top),
             row_height=38,
             key_size=32,
-            active=frozenset(self.held_keys),
+            active=self.lit_keys(),
         )
         if self.view == "running" and session.state is SessionState.BETWEEN_EPISODES:
             if session.waiting_for_update:
@@ -206,6 +208,13 @@ class TeachingScene(GameScene):
             f"This session is over. The agent's final policy plays on its own to measure what it learnt: "
             f"{progress.text}, {progress.decisions:,} decisions, {clock_text(progress.seconds)}."
         )
+
+    def lit_keys(self) -> frozenset[str]:
+        """Keys lit in the legend: those held (game keys, "I don't know") and the hold key while on hold."""
+        lit = set(self.held_keys)
+        if self.session.gate.on_hold:
+            lit.add(self.ctx.keys.hold)
+        return frozenset(lit)
 
     def _draw_card(self, surface: pygame.Surface, title: str, body: str) -> None:
         card = self._card()

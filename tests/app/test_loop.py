@@ -154,3 +154,16 @@ def test_a_stop_signal_before_the_first_frame_opens_no_scene(make_loop):
     result = loop.run()
     assert (result.reason, result.frames, flow.shut) == ("signal SIGINT", 0, "signal SIGINT")
     assert flow.scene.stage == "new" and loop.scene is None
+
+
+def test_the_close_dialog_pauses_the_scene_as_the_pause_does_and_is_recorded_so(make_loop):
+    holder = {}
+    flow, loop = make_loop({}, frame_limit=20)
+    loop.script = Script({3: [pygame.event.Event(pygame.QUIT)], 13: clicks_on(holder, "stay")})
+    holder["loop"] = loop
+    assert loop.run().reason == "frame limit"
+    # as with Ctrl+P on frames 3 and 13: 20 frames of 0.1 s, 10 of them paused, the first with dt 0
+    assert flow.scene.elapsed == pytest.approx(0.9)
+    kinds = [(kind, payload.get("cause")) for kind, payload in flow.events if kind in ("pause", "resume")]
+    assert kinds == [("pause", "close dialog"), ("resume", "close dialog")]
+    assert flow.polls == 20  # the flow's own work goes on every frame, paused or not
