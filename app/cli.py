@@ -471,7 +471,8 @@ class _Version(argparse.Action):
         from data.provenance import git_commit, package_version
 
         commit = git_commit()
-        parser.exit(message=f"icreate {package_version()}" + (f" (commit {commit})" if commit else "") + "\n")
+        sys.stdout.write(f"icreate {package_version()}" + (f" (commit {commit})" if commit else "") + "\n")
+        parser.exit()
 
 
 def build_parser() -> argparse.ArgumentParser:
