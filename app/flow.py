@@ -21,7 +21,6 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 from app.live.teaching import LiveSession
-from app.priority import lower_background_threads
 from app.scenes.base import SceneContext
 from app.scenes.teaching import TeachingScene
 from app.settings import AppSettings
@@ -143,7 +142,6 @@ class SessionFlow:
         session = LiveSession(
             plan,
             self.recorder(session_id),
-            background_started=lower_background_threads,
             stop_requested=self.stop_requested,
             on_background_evaluation=self.evaluations.append,
             label=title,

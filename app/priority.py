@@ -2,30 +2,34 @@
 
 Training (the agent's episode updates) and the final evaluation run in worker
 threads, so the frame loop competes with them for the interpreter lock and the
-CPU. Three measures, all reversible and local to the app's run:
+CPU. Two measures, both reversible and local to the app's run:
 
 - a short interpreter switch interval (1 ms instead of 5 ms), so a worker
   running Python code hands the lock back to the frame loop sooner;
-- background threads get a lower scheduling priority (Linux ``nice`` per
-  thread, +10), so on a saturated CPU the frame loop runs first;
 - the objects alive after start-up are moved out of the garbage collector's
   generations (``gc.freeze``), so collections during a session stay short.
+
+Background threads keep the normal scheduling priority. They used to run at
+``nice`` +10, so that a saturated CPU would run the frame loop first; but then
+any other program at normal priority in the same scheduling group (the X
+server, a browser, a sweep started from the same terminal) starved the agent's
+update: with two busy processes beside it a goalkeeper update (1.5 s of CPU)
+took 6-14 s, and the game waited that long between episodes ("The agent is
+learning...", ``icreate play --task goalkeeper``). At normal priority the same
+updates took 1.4-5.9 s and the frame loop missed about as many deadlines (13.7%
+against 14.7% of frames over 25 ms, one 30 s run each on that saturated machine):
+the loop sleeps most of each frame, and the scheduler runs a thread that wakes
+from sleep promptly.
 """
 
 from __future__ import annotations
 
 import contextlib
 import gc
-import os
 import sys
-import threading
-import weakref
 from collections.abc import Iterator
 
 SWITCH_INTERVAL_S = 0.001
-BACKGROUND_NICENESS = 10
-
-_lowered: weakref.WeakSet[threading.Thread] = weakref.WeakSet()
 
 
 @contextlib.contextmanager
@@ -40,26 +44,3 @@ def favour_frame_loop() -> Iterator[None]:
     finally:
         gc.unfreeze()
         sys.setswitchinterval(previous)
-
-
-def lower_background_threads() -> int:
-    """Lower the priority of this process's threads other than the main one (once each); how many were lowered.
-
-    Does nothing where per-thread priorities are not available (not Linux, or not permitted).
-    """
-    if not hasattr(os, "setpriority") or sys.platform != "linux":
-        return 0
-    lowered = 0
-    main = threading.main_thread()
-    for thread in threading.enumerate():
-        native = thread.native_id
-        if thread is main or native is None or thread in _lowered:
-            continue
-        try:
-            current = os.getpriority(os.PRIO_PROCESS, native)
-            os.setpriority(os.PRIO_PROCESS, native, min(19, current + BACKGROUND_NICENESS))
-        except OSError:
-            continue
-        _lowered.add(thread)
-        lowered += 1
-    return lowered

@@ -93,7 +93,6 @@ class LiveSession(PacedSession):
         recorder: StoreRecorder,
         *,
         perf_counter: Callable[[], float] = time.perf_counter,
-        background_started: Callable[[], object] | None = None,
         stop_requested: Callable[[], bool] = _never,
         on_background_evaluation: Callable[[BackgroundEvaluation], None] | None = None,
         label: str = "",
@@ -103,7 +102,6 @@ class LiveSession(PacedSession):
             task.observation_shape, task.n_actions, plan.condition, seed=plan.seed, **plan.learner_settings
         )
         super().__init__(plan, recorder, plan.duration_s)
-        self._background_started = background_started
         self._stop_requested = stop_requested
         self.gate = FeedbackGate()
         self.loop = TeachingSession(self.agent, self.gate, recorder, self.game)
@@ -333,13 +331,8 @@ class LiveSession(PacedSession):
                 pass
         return self._evaluator.done
 
-    def _started_background(self) -> None:
-        if self._background_started is not None:
-            self._background_started()
-
     def _next_episode(self) -> None:
         self.loop.update(background=True)
-        self._started_background()
         self._discard_pending("between episodes")
         self.loop.begin_episode()
         self.ticker.restart()
@@ -353,14 +346,12 @@ class LiveSession(PacedSession):
 
     def _start_evaluation(self) -> None:
         self._discard_pending("session over")
-        if self.loop.update(background=True) is not None:
-            self._started_background()
+        self.loop.update(background=True)
         max_steps = self.plan.evaluation_max_steps or self.plan.task.max_episode_steps
         self._evaluator = PolicyEvaluator(
             self.agent, self.plan.task, self.plan.evaluation_seed, self.plan.evaluation_episodes, max_steps
         )
         self._evaluator.start()
-        self._started_background()
         self.state = SessionState.EVALUATING
         if self.plan.background_evaluation:
             self._close_before_evaluation()

@@ -114,3 +114,31 @@ def test_a_generated_participant_id_and_the_order_it_gets(tmp_path):
     with StudyStore.open(store, read_only=True) as reader:
         assert [(p.participant_id, p.order_id) for p in reader.participants()] == [("P001", 0), ("P002", 1)]
         assert reader.schedule("P002").conditions == reader.allocation.order(1)
+
+
+def test_play_trains_and_evaluates_at_the_normal_priority(tmp_path):
+    """A lowered (nice +10) update starved behind any other busy program: goalkeeper waited 6-14 s per update."""
+    import os
+    import threading
+
+    from app.play import PlayRequest
+    from app.runner import run_play
+    from app.settings import AppSettings, LiveSettings, RunSettings, ScriptSettings
+
+    seen = []
+
+    def observe(frame):
+        main = os.getpriority(os.PRIO_PROCESS, threading.main_thread().native_id)
+        for thread in threading.enumerate():
+            if thread.name.startswith(("icreate-update", "icreate-evaluation")) and thread.native_id:
+                seen.append((thread.name.split("_")[0], os.getpriority(os.PRIO_PROCESS, thread.native_id) - main))
+
+    settings = AppSettings(
+        run=RunSettings(clock="stepped", time_scale=6.0, headless=True),
+        live=LiveSettings(evaluation_episodes=1, learner_overrides=(("episode_update_steps", 20),)),
+        script=ScriptSettings(seed=0),
+    )
+    request = PlayRequest("EAQPR", minutes=0.2, store_path=tmp_path / "play.sqlite")
+    assert run_play(settings, request, "cartpole", observer=observe).reason == "finished"
+    assert {name for name, _ in seen} >= {"icreate-update"}
+    assert {difference for _, difference in seen} == {0}
