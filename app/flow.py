@@ -17,6 +17,7 @@ unfinished as abandoned (``session.background.record_abandoned_evaluations``).
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -127,10 +128,22 @@ class SessionFlow:
         self.evaluations = [e for e in self.evaluations if not e.poll()]
 
     def settle_evaluations(self, reason: str) -> None:
-        """Wait for the evaluations left and store them, or (a stop signal) cancel them and record why."""
+        """Wait for the evaluations left and store them, or (a stop signal) cancel them and record why.
+
+        The window is gone by then: what is waited for is said on the terminal (Ctrl+C abandons it).
+        """
         left, self.evaluations = self.evaluations, []
         for evaluation in left:
-            evaluation.settle(leave_now=self.stop_requested(), reason=reason, stop_requested=self.stop_requested)
+            leave_now = self.stop_requested()
+            if not leave_now and not evaluation.poll():
+                progress = evaluation.progress
+                print(
+                    f"icreate: storing the final evaluation of {evaluation.label or f'session {evaluation.session_id}'} "
+                    f"before closing ({progress.text}, {progress.seconds:.0f} s so far); Ctrl+C abandons it",
+                    file=sys.stderr,
+                    flush=True,
+                )
+            evaluation.settle(leave_now=leave_now, reason=reason, stop_requested=self.stop_requested)
 
     def session_completed(self) -> None:
         """Store what goes with the current session's completion, in the same transaction (nothing here)."""

@@ -181,7 +181,8 @@ class TeachingScene(GameScene):
         )
         if self.view == "running" and session.state is SessionState.BETWEEN_EPISODES:
             if session.waiting_for_update:
-                text = "The agent is learning... the clock waits for it"
+                waited = session.update_waits[-1] if session.update_waits else 0.0
+                text = f"The agent is learning... the clock waits for it ({waited:.0f} s)"
             else:
                 text = "The agent is learning..." if session.training_active else "New episode"
             draw_banner(surface, fonts, game_rect, text)

@@ -1,5 +1,6 @@
 """The final evaluation after the session closed: stored when done, progress shown, abandonment recorded."""
 
+import re
 import time
 
 import pytest
@@ -119,3 +120,35 @@ def test_evaluation_episodes_go_to_running_or_completed_sessions_only(make_sessi
         line_store.append_evaluation_episodes([record])
     with pytest.raises(RecordError, match="1 not evaluation"):
         line_store.append_evaluation_episodes([EpisodeRecord(sid, 0, -1.0, 5)])
+
+
+def test_closing_the_app_says_on_the_terminal_what_it_waits_for(
+    make_session, line_store, run_until, wall_clock, fonts, capsys
+):
+    from app.flow import SessionFlow
+    from app.settings import AppSettings, KeyBindings
+
+    calls = []
+
+    def stop_requested():  # a Ctrl+C comes while the app waits for the evaluation
+        calls.append(1)
+        return len(calls) > 3
+
+    flow = SessionFlow(
+        line_store,
+        None,
+        AppSettings(),
+        {"size": (1280, 720), "fonts": fonts, "keys": KeyBindings()},
+        None,
+        wall_time=wall_clock,
+        stop_requested=stop_requested,
+    )
+    session = finished_in_background(make_session, run_until, evaluation_episodes=100_000)
+    flow.evaluations.append(session.background)
+    session.background.label = "Teaching session 3 of 5"
+    flow.settle_evaluations("closed")
+    err = capsys.readouterr().err
+    assert re.search(r"storing the final evaluation of Teaching session 3 of 5 before closing \(episode \d+ of 100000", err)
+    assert "Ctrl+C abandons it" in err
+    assert [e.payload["reason"] for e in line_store.events(kind=ABANDONED)] == ["closed"]
+    assert flow.evaluations == []
