@@ -21,7 +21,7 @@ from data.analysis.errors import AnalysisError
 from data.analysis.stats import FriedmanResult, friedman
 
 RANKING_INSTRUMENT = "ranking"
-"""Instrument id of the final ranking of the conditions (its items are the conditions, the answers ranks)."""
+"""Instrument id of the final ranking of the conditions (stored as the conditions in rank order)."""
 LONG_COLUMNS = ("participant_id", "condition", "rank")
 
 

@@ -10,6 +10,9 @@ are read for the completed teaching sessions that are analysed.
 
 from __future__ import annotations
 
+import json
+import math
+import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -82,7 +85,7 @@ class StudyData:
     demographics: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=["participant_id", "item", "answer"]))
     """Answers of the human participants' demographics forms: participant_id, item, answer (empty without any)."""
     rankings: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=["participant_id", "condition", "rank"]))
-    """The human participants' final rankings: participant_id, condition (the item), rank (empty without any)."""
+    """The human participants' final rankings: participant_id, condition, rank (1 = best; empty without any)."""
     problems: tuple[str, ...] = ()
     """Why parts of the analysis cannot be made (no configuration, no participants...)."""
 
@@ -137,20 +140,89 @@ def _forms(answers: pd.DataFrame) -> pd.DataFrame:
     return answers[list(FORM_COLUMNS)].drop_duplicates("form_id").reset_index(drop=True)
 
 
-def form_answers(answers: pd.DataFrame, participants: pd.DataFrame, instrument: str) -> pd.DataFrame:
-    """participant_id, item, answer of the human participants' forms of ``instrument``, in the order stored.
+TEXT_COLUMNS = ("form_id", "participant_id", "instrument", "version", "item", "kind", "text")
+DECLINED = "prefer not to say"
+"""A free-text answer stored as NULL: the participant chose "Prefer not to say"."""
 
-    The answer is the stored text where the answers table has one (free text, a choice's label), else the value.
+
+def _text_answers(store: StudyStore) -> pd.DataFrame:
+    """The stored free-text and ranking answers (``text_answers``; none in a store made before that table)."""
+    present = store.connection.execute(
+        "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'text_answers'"
+    ).fetchone()
+    if present is None:
+        return pd.DataFrame(columns=list(TEXT_COLUMNS))
+    sql = (
+        "SELECT t.form_id, f.participant_id, f.instrument, f.version, t.item, t.kind, t.text "
+        "FROM text_answers t JOIN forms f USING (form_id) ORDER BY t.form_id"
+    )
+    return pd.read_sql_query(sql, store.connection)
+
+
+def _instrument_items(store: StudyStore, instrument: str) -> dict[str, dict[str, tuple[str, ...]]]:
+    """version -> item id -> its options (empty for items without), in the item order of each stored version."""
+    rows = store.connection.execute(
+        "SELECT version, source_format, source_text FROM instruments WHERE instrument = ?", (instrument,)
+    ).fetchall()
+    found: dict[str, dict[str, tuple[str, ...]]] = {}
+    for version, source_format, source_text in rows:
+        document = tomllib.loads(source_text) if source_format == "toml" else json.loads(source_text)
+        found[version] = {
+            str(item["id"]): tuple(str(o) for o in dict(item.get("response", {})).get("options", ()))
+            for item in document.get("items", ())
+        }
+    return found
+
+
+def form_answers(
+    answers: pd.DataFrame,
+    texts: pd.DataFrame,
+    participants: pd.DataFrame,
+    instrument: str,
+    items: dict[str, dict[str, tuple[str, ...]]] | None = None,
+) -> pd.DataFrame:
+    """participant_id, item, answer of the human participants' forms of ``instrument``, by form and item order.
+
+    ``answers`` holds the int answers (``data.exports.answers_table``: a choice is its option's 1-based
+    position, shown as the option's label where ``items`` names the options), ``texts`` the free-text
+    answers (``text`` NULL: "prefer not to say"). ``items`` (version -> item -> options, as stored) gives
+    the item order; without it the order stored.
+    """
+    items = items or {}
+    humans = set(participants.loc[participants["kind"] == "human", "participant_id"])
+    records = []
+    ints = answers[(answers["instrument"] == instrument) & answers["participant_id"].isin(humans)]
+    for row in ints.itertuples(index=False):
+        options = items.get(str(row.version), {}).get(row.item, ())
+        value = int(row.value)
+        answer = options[value - 1] if 1 <= value <= len(options) else value
+        records.append((row.form_id, str(row.version), row.participant_id, row.item, answer))
+    free = texts[
+        (texts["instrument"] == instrument) & (texts["kind"] == "free_text") & texts["participant_id"].isin(humans)
+    ]
+    for row in free.itertuples(index=False):
+        answer = DECLINED if row.text is None or (isinstance(row.text, float) and math.isnan(row.text)) else row.text
+        records.append((row.form_id, str(row.version), row.participant_id, row.item, answer))
+    order = {(v, item): n for v, version_items in items.items() for n, item in enumerate(version_items)}
+    records.sort(key=lambda r: (r[0], order.get((r[1], r[3]), len(order))))
+    return pd.DataFrame([r[2:] for r in records], columns=["participant_id", "item", "answer"])
+
+
+def rankings_from_orders(texts: pd.DataFrame, participants: pd.DataFrame, instrument: str) -> pd.DataFrame:
+    """participant_id, condition, rank from the stored rankings of ``instrument`` (the last form of each person).
+
+    A ranking is stored as a JSON array in rank order (rank 1 first) of ``{"option": <condition>, "label":
+    <what was shown>}`` (``data.schema.TEXT_ANSWERS``).
     """
     humans = set(participants.loc[participants["kind"] == "human", "participant_id"])
-    mine = answers[(answers["instrument"] == instrument) & answers["participant_id"].isin(humans)]
-    mine = mine.sort_values(["form_id", "item_number"], kind="stable")
-    answer = mine["value"].astype(object)
-    if "text" in mine.columns:
-        answer = mine["text"].where(mine["text"].notna(), answer)
-    return pd.DataFrame(
-        {"participant_id": mine["participant_id"], "item": mine["item"], "answer": answer}
-    ).reset_index(drop=True)
+    mine = texts[(texts["instrument"] == instrument) & (texts["kind"] == "ranking")]
+    mine = mine[mine["participant_id"].isin(humans)].sort_values("form_id", kind="stable")
+    mine = mine.drop_duplicates("participant_id", keep="last")
+    records = []
+    for row in mine.itertuples(index=False):
+        for rank, entry in enumerate(json.loads(row.text), start=1):
+            records.append((row.participant_id, str(entry["option"]), rank))
+    return pd.DataFrame(records, columns=["participant_id", "condition", "rank"])
 
 
 def _session_rows(store: StudyStore, table: str, columns: tuple[str, ...], session_ids: list[int]) -> pd.DataFrame:
@@ -180,10 +252,9 @@ def load_study(store: StudyStore, *, last_episodes: int = DEFAULT_LAST_EPISODES)
     config = store.config
     phases = _phases(store, participants)  # human participants exist only in a store with a configuration
     answers = answers_table(store)
+    texts = _text_answers(store)
     forms = _forms(answers)
-    ranking = form_answers(answers, participants, RANKING_INSTRUMENT).rename(
-        columns={"item": "condition", "answer": "rank"}
-    )
+    demographic_items = _instrument_items(store, DEMOGRAPHICS_INSTRUMENT)
     scores = scores_table(store, last_episodes=last_episodes)
     measures = apply_exclusions(scores)
     used = analysed_sessions(measures)
@@ -206,7 +277,7 @@ def load_study(store: StudyStore, *, last_episodes: int = DEFAULT_LAST_EPISODES)
         analysed_sessions=used,
         last_episodes=last_episodes,
         metadata=MappingProxyType(store.metadata()),
-        demographics=form_answers(answers, participants, DEMOGRAPHICS_INSTRUMENT),
-        rankings=ranking,
+        demographics=form_answers(answers, texts, participants, DEMOGRAPHICS_INSTRUMENT, demographic_items),
+        rankings=rankings_from_orders(texts, participants, RANKING_INSTRUMENT),
         problems=_problems(store, participants),
     )

@@ -5,6 +5,7 @@ number; and the report shows the new sections only when such forms are stored.
 """
 
 import dataclasses
+import json
 import math
 
 import numpy as np
@@ -17,7 +18,7 @@ from data.analysis.errors import AnalysisError
 from data.analysis.rankings import ranking_frame, ranking_result
 from data.analysis.report import analyze, render_markdown, write_report
 from data.analysis.stats import describe, wilcoxon_signed_rank, wilcoxon_z
-from data.analysis.study import form_answers, load_study
+from data.analysis.study import form_answers, load_study, rankings_from_orders
 from data.store import StudyStore
 
 
@@ -169,22 +170,71 @@ def cells(text, prefix):
     return [c.strip() for c in line.strip().strip("|").split(" | ")][1:]
 
 
-def test_form_answers_takes_the_human_participants_text_or_value():
+PARTICIPANTS = pd.DataFrame({"participant_id": ["P1", "P2", "S1"], "kind": ["human", "human", "scripted"]})
+
+
+def test_form_answers_give_choice_labels_free_text_and_declines_in_item_order():
     answers = pd.DataFrame(
         {
-            "participant_id": ["P1", "P1", "S1", "P2"],
-            "instrument": ["demographics", "demographics", "demographics", "sus"],
-            "form_id": [1, 1, 2, 3],
-            "item_number": [2, 1, 1, 1],
-            "item": ["gender", "age_band", "age_band", "q1"],
-            "value": [0, 2, 1, 4],
-            "text": ["woman", None, None, None],
+            "participant_id": ["P1", "P1", "S1", "P2", "P2"],
+            "instrument": ["demographics", "demographics", "demographics", "sus", "demographics"],
+            "version": ["1", "1", "1", "1", "1"],
+            "form_id": [1, 1, 2, 3, 4],
+            "item": ["video_games", "age_band", "age_band", "q1", "age_band"],
+            "value": [5, 2, 1, 4, 9],  # P2's 9 names no option: kept as stored
         }
     )
-    participants = pd.DataFrame({"participant_id": ["P1", "P2", "S1"], "kind": ["human", "human", "simulated"]})
-    got = form_answers(answers, participants, "demographics")
-    assert got.values.tolist() == [["P1", "age_band", 2], ["P1", "gender", "woman"]]
-    assert form_answers(answers.drop(columns="text"), participants, "demographics")["answer"].tolist() == [2, 0]
+    texts = pd.DataFrame(
+        {
+            "form_id": [1, 4],
+            "participant_id": ["P1", "P2"],
+            "instrument": ["demographics", "demographics"],
+            "version": ["1", "1"],
+            "item": ["gender", "gender"],
+            "kind": ["free_text", "free_text"],
+            "text": ["woman", None],
+        }
+    )
+    items = {"1": {"age_band": ("18-24", "25-34"), "gender": (), "video_games": tuple("abcde")}}
+    got = form_answers(answers, texts, PARTICIPANTS, "demographics", items)
+    assert got.values.tolist() == [
+        ["P1", "age_band", "25-34"],
+        ["P1", "gender", "woman"],
+        ["P1", "video_games", "e"],
+        ["P2", "age_band", 9],
+        ["P2", "gender", "prefer not to say"],
+    ]
+    summary = demographics_summary(got)
+    assert summary.loc[summary["item"] == "gender", "answer"].tolist() == ["prefer not to say", "woman"]
+    assert form_answers(answers.iloc[:0], texts.iloc[:0], PARTICIPANTS, "demographics").empty
+
+
+def test_rankings_come_from_the_stored_orders_last_form_first_rank_first():
+    def order(*conditions):
+        return json.dumps([{"option": c, "label": f"Teaching session {n}"} for n, c in enumerate(conditions, 1)])
+
+    texts = pd.DataFrame(
+        {
+            "form_id": [1, 2, 3, 4],
+            "participant_id": ["P1", "P2", "P2", "S1"],
+            "instrument": ["ranking"] * 4,
+            "version": ["1"] * 4,
+            "item": ["conditions"] * 4,
+            "kind": ["ranking"] * 4,
+            "text": [order("EQ", "PL", "AQ"), order("PL", "AQ", "EQ"), order("AQ", "PL", "EQ"), order("PL", "EQ", "AQ")],
+        }
+    )
+    got = rankings_from_orders(texts, PARTICIPANTS, "ranking")
+    assert got.values.tolist() == [
+        ["P1", "EQ", 1],
+        ["P1", "PL", 2],
+        ["P1", "AQ", 3],
+        ["P2", "AQ", 1],  # P2 ranked twice: the last form counts
+        ["P2", "PL", 2],
+        ["P2", "EQ", 3],
+    ]
+    result = ranking_result(got, ("PL", "EQ", "AQ"))
+    assert result.mean_ranks == pytest.approx((2.0, 2.0, 2.0))
 
 
 def test_the_report_shows_effect_sizes_and_medians_and_is_silent_without_forms(known_report):
