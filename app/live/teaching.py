@@ -18,8 +18,8 @@ episodes are stored as evaluation episodes, then the session is closed as
 completed. With ``TeachingPlan.background_evaluation`` (the study) the session
 closes as completed as soon as the evaluator has started, and the evaluation
 goes on as a ``session.BackgroundEvaluation`` handed to ``on_background_evaluation``
-(the flow stores it when done, while the participant answers the questionnaires). ``interrupt`` closes it as interrupted at any moment; nothing that
-was stored is lost.
+(the flow stores it when done, while the participant answers the questionnaires).
+``interrupt`` closes it as interrupted at any moment; nothing that was stored is lost.
 
 Between episodes the game pauses for ``episode_pause_s`` while the update of
 the episode before runs in the background; if that update outlasts the pause
@@ -360,9 +360,10 @@ class LiveSession(PacedSession):
         """Close the session as completed now; the started evaluation goes on as a ``BackgroundEvaluation``."""
         assert self._evaluator is not None
         self.background = BackgroundEvaluation(self._evaluator, self.recorder, label=self.label)
-        self.recorder.event(STARTED, started_payload(self._evaluator, self.plan.evaluation_seed), now=self.time)
-        self.recorder.event("session_end", self.summary(), now=self.time)
-        self.recorder.finish(SessionStatus.COMPLETED)
+        with self.recorder.store.atomic(f"closing session {self.recorder.session_id} before its evaluation"):
+            self.recorder.event(STARTED, started_payload(self._evaluator, self.plan.evaluation_seed), now=self.time)
+            self.recorder.event("session_end", self.summary(), now=self.time)
+            self.recorder.finish(SessionStatus.COMPLETED)
         self.game.close()
         self.state = SessionState.FINISHED
         if self._on_background_evaluation is not None:
