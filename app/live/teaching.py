@@ -360,10 +360,11 @@ class LiveSession(PacedSession):
         """Close the session as completed now; the started evaluation goes on as a ``BackgroundEvaluation``."""
         assert self._evaluator is not None
         self.background = BackgroundEvaluation(self._evaluator, self.recorder, label=self.label)
-        with self.recorder.store.atomic(f"closing session {self.recorder.session_id} before its evaluation"):
-            self.recorder.event(STARTED, started_payload(self._evaluator, self.plan.evaluation_seed), now=self.time)
-            self.recorder.event("session_end", self.summary(), now=self.time)
-            self.recorder.finish(SessionStatus.COMPLETED)
+        # the start is stored first: a crash before the session's completion leaves an interrupted session
+        # whose evaluation is then recorded as abandoned (``record_abandoned_evaluations``)
+        self.recorder.event(STARTED, started_payload(self._evaluator, self.plan.evaluation_seed), now=self.time)
+        self.recorder.event("session_end", self.summary(), now=self.time)
+        self.recorder.finish(SessionStatus.COMPLETED)  # with the phase's completion, in one transaction
         self.game.close()
         self.state = SessionState.FINISHED
         if self._on_background_evaluation is not None:

@@ -72,3 +72,8 @@ def test_a_kill_after_a_completed_session_resumes_at_the_next_phase(tmp_path, pr
         assert reader.events("P001", kind="phase_redone") == ()
         (attempt,) = [a for a in reader.phase_history("P001") if a.phase_id == following]
         assert attempt.attempt == 1
+        if finished.startswith("session"):  # its evaluation was under way when the kill came: recorded as not done
+            (abandoned,) = reader.events("P001", kind="evaluation_abandoned")
+            assert abandoned.session_id == session.session_id
+            assert "program ended before the evaluation was stored" in abandoned.payload["reason"]
+            assert not any(e.evaluation for e in reader.episodes(session.session_id))
