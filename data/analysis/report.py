@@ -398,6 +398,14 @@ def _table5(analysis: Analysis) -> list[str]:
         f"({sources.get('last_episodes', 0)} session(s); `data.exports.session_performance`). Feedback instances = "
         "corrections + rewards + punishments, counted raw over the session (Sect. 4.1.2).",
     ]
+    abandoned = analysis.data.abandoned_evaluations
+    if abandoned:
+        lines += [
+            "",
+            f"The final evaluation of {len(abandoned)} session(s) was abandoned because the app ended before it was "
+            f"stored (sessions {', '.join(map(str, abandoned))}; `evaluation_abandoned` events): their performance "
+            "is that of their last episodes.",
+        ]
     return lines + _ordinal(analysis)
 
 

@@ -86,6 +86,8 @@ class StudyData:
     """Answers of the human participants' demographics forms: participant_id, item, answer (empty without any)."""
     rankings: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=["participant_id", "condition", "rank"]))
     """The human participants' final rankings: participant_id, condition, rank (1 = best; empty without any)."""
+    abandoned_evaluations: tuple[int, ...] = ()
+    """Analysed sessions whose final evaluation was abandoned (the app ended first; ``evaluation_abandoned``)."""
     problems: tuple[str, ...] = ()
     """Why parts of the analysis cannot be made (no configuration, no participants...)."""
 
@@ -279,5 +281,8 @@ def load_study(store: StudyStore, *, last_episodes: int = DEFAULT_LAST_EPISODES)
         metadata=MappingProxyType(store.metadata()),
         demographics=form_answers(answers, texts, participants, DEMOGRAPHICS_INSTRUMENT, demographic_items),
         rankings=rankings_from_orders(texts, participants, RANKING_INSTRUMENT),
+        abandoned_evaluations=tuple(
+            sorted({int(e.session_id) for e in store.events(kind="evaluation_abandoned") if e.session_id in ids})
+        ),
         problems=_problems(store, participants),
     )

@@ -284,3 +284,27 @@ def test_the_report_shows_demographics_and_ranking_when_they_are_stored(known_st
     write_report(analyze(data, bin_seconds=5.0), tmp_path / "out")
     assert not (tmp_path / "out" / "tables" / "ranking.csv").exists()
     assert not (tmp_path / "out" / "tables" / "demographics.csv").exists()
+
+
+def test_the_report_names_sessions_whose_evaluation_was_abandoned(known_study):
+    with StudyStore.open(known_study.path, read_only=True) as store:
+        data = load_study(store)
+    assert data.abandoned_evaluations == ()
+    assert "was abandoned" not in render_markdown(analyze(data, bin_seconds=5.0), {})
+    sessions = tuple(int(s) for s in data.analysed_sessions["session_id"][:2])
+    text = render_markdown(analyze(dataclasses.replace(data, abandoned_evaluations=sessions), bin_seconds=5.0), {})
+    assert "The final evaluation of 2 session(s) was abandoned" in text
+    assert f"(sessions {sessions[0]}, {sessions[1]};" in text
+
+
+def test_abandoned_evaluations_are_read_from_the_store(study_builder, tmp_path):
+    from data import EventRecord
+
+    built = study_builder(tmp_path / "two.sqlite", ("P01", "P02"), simulated=False)
+    with StudyStore.open(built.path, read_only=True) as store:
+        first = int(load_study(store).analysed_sessions["session_id"].iloc[0])
+    with StudyStore.open(built.path) as store:
+        event = EventRecord("evaluation_abandoned", 1.0, participant_id="P01", session_id=first, payload={})
+        store.log_event(event)
+    with StudyStore.open(built.path, read_only=True) as store:
+        assert load_study(store).abandoned_evaluations == (first,)
