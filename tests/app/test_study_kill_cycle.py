@@ -30,7 +30,7 @@ import threading
 import time
 import urllib.parse
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -126,41 +126,60 @@ class Seen:
     """Session time of the last stored step."""
     episode_closed: bool = False
     """The last step's episode has been stored (the session is between episodes or past its time)."""
+    evaluating: str | None = None
+    """The session phase whose final evaluation has started and is neither stored nor abandoned (it runs on
+    after the session closed, during the forms)."""
+
+
+def evaluating_phase(connection: sqlite3.Connection) -> str | None:
+    """The phase of the latest session whose evaluation started and has no end nor abandonment recorded."""
+    rows = connection.execute(
+        "SELECT s.phase_id FROM events e JOIN sessions s USING (session_id) WHERE e.kind = 'evaluation_started' "
+        "AND s.participant_id = ? AND NOT EXISTS (SELECT 1 FROM events x WHERE x.session_id = e.session_id "
+        "AND x.kind IN ('evaluation_end', 'evaluation_abandoned')) ORDER BY e.event_id DESC LIMIT 1",
+        (PARTICIPANT,),
+    ).fetchall()
+    return rows[0][0] if rows else None
 
 
 def look(connection: sqlite3.Connection) -> Seen:
-    """The participant's latest phase attempt and its session's steps, as stored now."""
+    """The participant's latest phase attempt and its session's steps, and an evaluation under way, as stored now."""
     try:
-        rows = connection.execute(
-            "SELECT phase_id, attempt, status FROM phases WHERE participant_id = ? ORDER BY rowid DESC LIMIT 1",
-            (PARTICIPANT,),
-        ).fetchall()
-        if not rows:
-            return Seen()
-        phase_id, attempt, status = rows[0]
-        seen = Seen(phase_id, attempt, status == "completed")
-        rows = connection.execute(
-            "SELECT session_id, status FROM sessions WHERE phase_id = ? AND attempt = ? ORDER BY session_id DESC",
-            (phase_id, attempt),
-        ).fetchall()
-        if not rows:
-            return seen
-        session_id, session_status = rows[0]
-        count, last_index, last_time = connection.execute(
-            "SELECT count(*), max(step_index), max(monotonic_time) FROM steps WHERE session_id = ?", (session_id,)
-        ).fetchall()[0]
-        closed = last_index is not None and bool(
-            connection.execute(
-                "SELECT 1 FROM episodes WHERE session_id = ? AND evaluation = 0 AND episode_index = "
-                "(SELECT episode_index FROM steps WHERE session_id = ? AND step_index = ?)",
-                (session_id, session_id, last_index),
-            ).fetchall()
-        )
-        return Seen(
-            phase_id, attempt, seen.completed, session_id, session_status == "running", count, last_time or -1.0, closed
-        )
+        return replace(_look(connection), evaluating=evaluating_phase(connection))
     except sqlite3.DatabaseError:  # the store is being created
         return Seen()
+
+
+def _look(connection: sqlite3.Connection) -> Seen:
+    """The latest phase attempt and its session's steps (a store being created raises ``sqlite3.DatabaseError``)."""
+    rows = connection.execute(
+        "SELECT phase_id, attempt, status FROM phases WHERE participant_id = ? ORDER BY rowid DESC LIMIT 1",
+        (PARTICIPANT,),
+    ).fetchall()
+    if not rows:
+        return Seen()
+    phase_id, attempt, status = rows[0]
+    seen = Seen(phase_id, attempt, status == "completed")
+    rows = connection.execute(
+        "SELECT session_id, status FROM sessions WHERE phase_id = ? AND attempt = ? ORDER BY session_id DESC",
+        (phase_id, attempt),
+    ).fetchall()
+    if not rows:
+        return seen
+    session_id, session_status = rows[0]
+    count, last_index, last_time = connection.execute(
+        "SELECT count(*), max(step_index), max(monotonic_time) FROM steps WHERE session_id = ?", (session_id,)
+    ).fetchall()[0]
+    closed = last_index is not None and bool(
+        connection.execute(
+            "SELECT 1 FROM episodes WHERE session_id = ? AND evaluation = 0 AND episode_index = "
+            "(SELECT episode_index FROM steps WHERE session_id = ? AND step_index = ?)",
+            (session_id, session_id, last_index),
+        ).fetchall()
+    )
+    return Seen(
+        phase_id, attempt, seen.completed, session_id, session_status == "running", count, last_time or -1.0, closed
+    )
 
 
 def time_up(seen: Seen, phase: Phase) -> bool:
@@ -172,6 +191,8 @@ def landed(seen: Seen, plan: tuple[Phase, ...]) -> str:
     """The kind of moment a kill landed in, from what the store holds after it."""
     if seen.phase_id is None:
         return "registration"
+    if seen.evaluating is not None:  # the evaluation runs on after its session, during the forms
+        return "evaluation"
     phase = find_phase(plan, seen.phase_id)
     if seen.completed:
         return f"after {phase.kind}"
@@ -244,15 +265,17 @@ def kill_at(
         if reached_at is None and this_run:
             position = next(i for i, p in enumerate(plan) if p.id == seen.phase_id)
             here = position == target.index and not seen.completed
-            if position > target.index or (position == target.index and seen.completed):
+            if target.kind == "evaluation" and seen.evaluating == phase.id:
+                reached_at, delay = time.monotonic(), target.moment  # its session closed; the evaluation plays on
+            elif position > target.index or (position == target.index and seen.completed):
                 reached_at = time.monotonic()  # went past it: kill now, wherever that is
             elif here and target.kind in ("practice", "teaching"):
                 ended = seen.session_id is not None and not seen.session_running
                 if ended or (seen.session_running and seen.last_step_time >= target.moment):
                     reached_at = time.monotonic()
             elif here and target.kind == "evaluation":
-                if seen.session_id is not None and (time_up(seen, phase) or not seen.session_running):
-                    reached_at, delay = time.monotonic(), target.moment
+                if seen.session_id is not None and time_up(seen, phase) and seen.session_running:
+                    reached_at, delay = time.monotonic(), target.moment  # the last update, before the evaluation
             elif here:
                 reached_at, delay = time.monotonic(), target.moment
         if reached_at is not None and time.monotonic() - reached_at >= delay:
@@ -363,6 +386,14 @@ def test_random_kills_in_every_phase_lose_nothing_and_the_protocol_completes(tmp
         assert len({a.form_id for a in reader.answers(PARTICIPANT)}) == len(questionnaires) == 15
         interrupted = {s.session_id for s in sessions if s.status == "interrupted"}
         assert interrupted <= {e.session_id for e in reader.events(kind="session_interrupted")}
+        # the store says what became of every final evaluation: stored once, or abandoned once
+        evaluated = [e.session_id for e in reader.events(kind="evaluation_started")]
+        settled = [e.session_id for kind in ("evaluation_end", "evaluation_abandoned") for e in reader.events(kind=kind)]
+        assert sorted(evaluated) == sorted(settled) and len(set(settled)) == len(settled)
+        for session in sessions:
+            stored = [e for e in reader.episodes(session.session_id) if e.evaluation]
+            ended = session.session_id in {e.session_id for e in reader.events(kind="evaluation_end")}
+            assert len(stored) == (1 if ended else 0), f"session {session.session_id}: {len(stored)} evaluation episodes"
 
     where = Counter(kind for _, kind, _ in log)
     gaps = [gap for _, _, gap in log if gap is not None]
