@@ -55,6 +55,22 @@ def study_store_path(store_path: Path | None, kind: str) -> Path:
     return path
 
 
+def check_store_folder(path: Path) -> None:
+    """Refuse (``SetupError``) a new store in a folder that does not exist, except the app's own ``studies/``.
+
+    A mistyped folder would otherwise become a new study somewhere unexpected; the
+    default folder is created, as a newcomer's first command needs it.
+    """
+    folder = Path(path).parent
+    if folder.is_dir() or folder == STUDY_DIRECTORY:
+        return
+    what = "is not a folder" if folder.exists() else "does not exist"
+    raise SetupError(
+        f"cannot create the store {path}: the folder {folder} {what}; create it first (mkdir -p {folder}) "
+        "or give a --store path in an existing folder"
+    )
+
+
 def known_names() -> dict[str, frozenset[str]]:
     """The condition and task names a configuration may use (from the learner and tasks packages)."""
     return {"known_conditions": frozenset(CONDITIONS), "known_tasks": frozenset(TASKS)}
@@ -148,6 +164,7 @@ def open_study(
         same_study = store_path in (DEFAULT_STORE, DRY_RUN_STORE)  # a dry run rehearses the default study
         config_path = DEFAULT_CONFIG if same_study else store_path.with_suffix(".toml")
         config, missing = _config_or_default(config_path)
+    check_store_folder(store_path)
     if check is not None:
         check(store_path, config, ())
     if missing:

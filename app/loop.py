@@ -64,6 +64,10 @@ class Flow(Protocol):
         """What closing now means, for the confirmation."""
         ...
 
+    def poll(self) -> None:
+        """The flow's own work of every frame, whatever the scene (storing a finished background evaluation)."""
+        ...
+
     def shutdown(self, scene: Scene | None, reason: str) -> None:
         """Leave: exit ``scene`` with ``reason``, record, close the store."""
         ...
@@ -170,6 +174,7 @@ class AppLoop:
                 return "closed"
             if self.overlay is None:
                 self.scene.update(dt)
+            self.flow.poll()
             if self.stop.requested():  # e.g. it came during a wait of the update: no next scene is begun
                 return self.stop.reason
             if self.scene.done and not self._next_scene():
@@ -222,7 +227,7 @@ class AppLoop:
             return
         if self.overlay is None:
             self._open_overlay(PauseOverlay(self.flow.ctx))
-            self.flow.log("pause", {"scene": self.scene.name, "frame": self.frames})
+            self.flow.log("pause", {"scene": self.scene.name, "frame": self.frames, "cause": "experimenter"})
 
     def _close_requested(self) -> bool:
         if not self.scene.confirm_close:
@@ -235,6 +240,8 @@ class AppLoop:
             self.overlay = None
         self.flow.log("window_close", {"scene": self.scene.name, "confirmation": "asked"})
         self._open_overlay(ConfirmCloseOverlay(self.flow.ctx, self.flow.close_detail(self.scene)))
+        # the scene gets no time while the dialog is open: a pause, recorded as the experimenter's is
+        self.flow.log("pause", {"scene": self.scene.name, "frame": self.frames, "cause": "close dialog"})
         return False
 
     def _resolve_overlay(self) -> bool:
@@ -242,12 +249,13 @@ class AppLoop:
         overlay, self.overlay = self.overlay, None
         overlay.exit("done")
         if isinstance(overlay, PauseOverlay):
-            self.flow.log("resume", {"scene": self.scene.name, "frame": self.frames})
+            self.flow.log("resume", {"scene": self.scene.name, "frame": self.frames, "cause": "experimenter"})
             return False
         if overlay.result.outcome is Outcome.QUIT:
             self.flow.log("window_close", {"scene": self.scene.name, "confirmation": "closed"})
             return True
         self.flow.log("window_close", {"scene": self.scene.name, "confirmation": "kept going"})
+        self.flow.log("resume", {"scene": self.scene.name, "frame": self.frames, "cause": "close dialog"})
         return False
 
     def _next_scene(self) -> bool:

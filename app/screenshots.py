@@ -106,7 +106,6 @@ def form_scenes(config, size: tuple[int, int] = (1280, 720)) -> dict[str, object
         heading=texts.form_heading("after_session", session=2, sessions=config.n_conditions),
     )
     comment.enter()
-    comment.handle(FocusNext())
     _typed(comment, "It asked for help often at first, then less. The smiley was easy to miss while I corrected it.")
 
     plan = phase_plan(config, participant_schedule(config, 0))
@@ -118,7 +117,6 @@ def form_scenes(config, size: tuple[int, int] = (1280, 720)) -> dict[str, object
         heading=texts.form_heading("end"),
     )
     ranking.enter()
-    ranking.handle(FocusNext())
     ranking.handle(Choose(3))  # session 1 to rank 3
     ranking.handle(Navigate(0, 1))
     ranking.handle(Navigate(0, 1))  # the highlight on rank 5
@@ -129,7 +127,6 @@ def form_scenes(config, size: tuple[int, int] = (1280, 720)) -> dict[str, object
         ctx, builtin_instrument("open_question"), number=2, total=2, heading=texts.form_heading("end")
     )
     question.enter()
-    question.handle(FocusNext())
     return {
         "consent": consent,
         "demographics": demographics,

@@ -15,8 +15,19 @@ a minute at 10 Hz, none at exactly t = 60 s). When the session time is up
 taken by one more decision each, the unfinished episode is stored, the last update is
 started, and a ``PolicyEvaluator`` plays the final policy off screen; its
 episodes are stored as evaluation episodes, then the session is closed as
-completed. ``interrupt`` closes it as interrupted at any moment; nothing that
-was stored is lost.
+completed. With ``TeachingPlan.background_evaluation`` (the study) the session
+closes as completed as soon as the evaluator has started, and the evaluation
+goes on as a ``session.BackgroundEvaluation`` handed to ``on_background_evaluation``
+(the flow stores it when done, while the participant answers the questionnaires).
+``interrupt`` closes it as interrupted at any moment; nothing that was stored is lost.
+
+Between episodes the game pauses for ``episode_pause_s`` while the update of
+the episode before runs in the background; if that update outlasts the pause
+and the whole episode after it (the goalkeeper's episodes last 1-6 s, an update
+1-3 s here and far longer on a loaded machine) the next episode waits for it,
+as the agent never trains two updates at once. The session clock holds during
+that wait (``update_waits``): the participant loses no teaching time to it, and
+the screen says that the agent is learning.
 
 Stepped clocks wait for background work (``TeachingPlan.blocking_waits``); those
 waits poll ``stop_requested`` (a signal, ``app.signals``) and give up when it
@@ -41,6 +52,7 @@ from common.vocabulary import SessionStatus
 from learner import Agent, EpisodeSummary, StepResult
 from session import (
     EvaluationEpisode,
+    EvaluationProgress,
     FeedbackGate,
     Given,
     PolicyEvaluator,
@@ -49,6 +61,7 @@ from session import (
     TeachingPlan,
     TeachingSession,
 )
+from session.background import STARTED, BackgroundEvaluation, started_payload
 
 WAIT_POLL_S = 0.02
 """How often a blocking wait for background work looks at the stop request."""
@@ -80,15 +93,15 @@ class LiveSession(PacedSession):
         recorder: StoreRecorder,
         *,
         perf_counter: Callable[[], float] = time.perf_counter,
-        background_started: Callable[[], object] | None = None,
         stop_requested: Callable[[], bool] = _never,
+        on_background_evaluation: Callable[[BackgroundEvaluation], None] | None = None,
+        label: str = "",
     ) -> None:
         task = plan.task
         self.agent = Agent(
             task.observation_shape, task.n_actions, plan.condition, seed=plan.seed, **plan.learner_settings
         )
         super().__init__(plan, recorder, plan.duration_s)
-        self._background_started = background_started
         self._stop_requested = stop_requested
         self.gate = FeedbackGate()
         self.loop = TeachingSession(self.agent, self.gate, recorder, self.game)
@@ -101,8 +114,16 @@ class LiveSession(PacedSession):
         """Seconds from a press to the decision that took it."""
         self.decision_seconds: list[float] = []
         """Compute time of each decision (agent step, environment step, store append)."""
+        self.update_waits: list[float] = []
+        """App seconds each episode waited for the update before it, beyond the pause (the clock held)."""
+        self._waiting_for_update = False
         self._perf = perf_counter
         self._evaluator: PolicyEvaluator | None = None
+        self._on_background_evaluation = on_background_evaluation
+        self.label = label
+        """The session in words ("Teaching session 2 of 5")."""
+        self.background: BackgroundEvaluation | None = None
+        """The evaluation that goes on after the session closed (``background_evaluation``)."""
 
     # ------------------------------------------------------------------ life cycle
     @property
@@ -132,6 +153,13 @@ class LiveSession(PacedSession):
     def accepting_feedback(self) -> bool:
         """Presses now reach a decision (running, not between episodes or after the end)."""
         return self.state is SessionState.RUNNING
+
+    @property
+    def evaluation_progress(self) -> EvaluationProgress | None:
+        """How far the final evaluation is while the session waits for it (None otherwise)."""
+        if self.state is SessionState.EVALUATING and self._evaluator is not None:
+            return self._evaluator.progress
+        return None
 
     @property
     def training_active(self) -> bool:
@@ -174,11 +202,7 @@ class LiveSession(PacedSession):
                     ran += 1
                 self._time_up()
         elif self.state is SessionState.BETWEEN_EPISODES:
-            self.ticker.idle(dt)
-            if self._is_time_up():
-                self._time_up()
-            elif self.time - self._between_since >= self.plan.episode_pause_s and self._update_done():
-                self._next_episode()
+            self._between_episodes(dt)
         else:
             self.ticker.idle(dt)
         if self.state is SessionState.FINISHING and self._update_done():
@@ -186,6 +210,27 @@ class LiveSession(PacedSession):
         if self.state is SessionState.EVALUATING and self._evaluation_done():
             self._finish()
         return ran
+
+    @property
+    def waiting_for_update(self) -> bool:
+        """The pause is over but the next episode waits for the agent's update (the session clock holds)."""
+        return self._waiting_for_update
+
+    def _between_episodes(self, dt: float) -> None:
+        paused = self.time - self._between_since >= self.plan.episode_pause_s
+        if not self.plan.blocking_waits and paused and not self._update_done():
+            if not self._waiting_for_update:
+                self._waiting_for_update = True
+                self.update_waits.append(0.0)
+            self.update_waits[-1] += dt  # the clock holds: no teaching time is lost to the update
+            return
+        self._waiting_for_update = False
+        if not paused or self.plan.blocking_waits:
+            self.ticker.idle(dt)
+        if self._is_time_up():
+            self._time_up()
+        elif self.time - self._between_since >= self.plan.episode_pause_s and self._update_done():
+            self._next_episode()
 
     def interrupt(self, reason: str) -> None:
         """Close the session now as interrupted (a quit, a frame limit, a signal).
@@ -286,13 +331,8 @@ class LiveSession(PacedSession):
                 pass
         return self._evaluator.done
 
-    def _started_background(self) -> None:
-        if self._background_started is not None:
-            self._background_started()
-
     def _next_episode(self) -> None:
         self.loop.update(background=True)
-        self._started_background()
         self._discard_pending("between episodes")
         self.loop.begin_episode()
         self.ticker.restart()
@@ -306,15 +346,29 @@ class LiveSession(PacedSession):
 
     def _start_evaluation(self) -> None:
         self._discard_pending("session over")
-        if self.loop.update(background=True) is not None:
-            self._started_background()
+        self.loop.update(background=True)
         max_steps = self.plan.evaluation_max_steps or self.plan.task.max_episode_steps
         self._evaluator = PolicyEvaluator(
             self.agent, self.plan.task, self.plan.evaluation_seed, self.plan.evaluation_episodes, max_steps
         )
         self._evaluator.start()
-        self._started_background()
         self.state = SessionState.EVALUATING
+        if self.plan.background_evaluation:
+            self._close_before_evaluation()
+
+    def _close_before_evaluation(self) -> None:
+        """Close the session as completed now; the started evaluation goes on as a ``BackgroundEvaluation``."""
+        assert self._evaluator is not None
+        self.background = BackgroundEvaluation(self._evaluator, self.recorder, label=self.label)
+        # the start is stored first: a crash before the session's completion leaves an interrupted session
+        # whose evaluation is then recorded as abandoned (``record_abandoned_evaluations``)
+        self.recorder.event(STARTED, started_payload(self._evaluator, self.plan.evaluation_seed), now=self.time)
+        self.recorder.event("session_end", self.summary(), now=self.time)
+        self.recorder.finish(SessionStatus.COMPLETED)  # with the phase's completion, in one transaction
+        self.game.close()
+        self.state = SessionState.FINISHED
+        if self._on_background_evaluation is not None:
+            self._on_background_evaluation(self.background)
 
     def _finish(self) -> None:
         assert self._evaluator is not None
@@ -346,5 +400,8 @@ class LiveSession(PacedSession):
             "teaching_returns": [round(r, 3) for r in self.returns],
             "evaluation_returns": [round(e.episode_return, 3) for e in self.evaluation],
             "dropped_decisions": self.ticker.dropped,
+            "update_waits": len(self.update_waits),
+            "update_wait_s": round(sum(self.update_waits), 3),
+            "longest_update_wait_s": round(max(self.update_waits, default=0.0), 3),
             "median_feedback_delay_s": None if delays is None else round(float(np.median(delays)), 4),
         }

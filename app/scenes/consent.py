@@ -21,6 +21,7 @@ class ConsentScene(PageScene):
 
     name = "consent"
     title = texts.CONSENT_TITLE
+    focus_main_button = False  # an Enter meant for the screen before (or a key repeat) must not agree
 
     def __init__(self, ctx: SceneContext, text: str) -> None:
         super().__init__(ctx)

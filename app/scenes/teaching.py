@@ -124,8 +124,10 @@ class TeachingScene(GameScene):
             session.toggle_hold()
         elif isinstance(intent, UnsurePressed):
             session.press_unsure()
+            self.held_keys.add(self.ctx.keys.unsure)  # lit while held, as the game keys are
         elif isinstance(intent, UnsureReleased):
             session.release_unsure()
+            self.held_keys.discard(self.ctx.keys.unsure)
         elif isinstance(intent, Cancel) and self.free_play and not session.over:
             self.suspend()
             self.view = "confirm_stop"
@@ -175,10 +177,14 @@ class TeachingScene(GameScene):
             (layout.column.left, layout.legend_top),
             row_height=38,
             key_size=32,
-            active=frozenset(self.held_keys),
+            active=self.lit_keys(),
         )
         if self.view == "running" and session.state is SessionState.BETWEEN_EPISODES:
-            text = "The agent is learning..." if session.training_active else "New episode"
+            if session.waiting_for_update:
+                waited = session.update_waits[-1] if session.update_waits else 0.0
+                text = f"The agent is learning... the clock waits for it ({waited:.0f} s)"
+            else:
+                text = "The agent is learning..." if session.training_active else "New episode"
             draw_banner(surface, fonts, game_rect, text)
         if self.view == "intro":
             body = (
@@ -187,14 +193,29 @@ class TeachingScene(GameScene):
             )
             self._draw_card(surface, "Ready to teach?", body)
         elif self.view == "complete":
-            body = (
-                "Well done - this session is over. Thank you!"
-                if session.over
-                else "This session is over. Saving what the agent learnt..."
-            )
-            self._draw_card(surface, "Session complete", body)
+            self._draw_card(surface, "Session complete", self._complete_text())
         elif self.view == "confirm_stop":
             self._draw_card(surface, "End this session?", "The agent's final policy is evaluated and saved.")
+
+    def _complete_text(self) -> str:
+        """What the card says after the session: done, or what the agent is still doing and how far it is."""
+        session = self.session
+        if session.over:
+            return "Well done - this session is over. Thank you!"
+        progress = session.evaluation_progress
+        if progress is None:
+            return "This session is over. The agent is finishing its last update..."
+        return (
+            f"This session is over. The agent's final policy plays on its own to measure what it learnt: "
+            f"{progress.text}, {progress.decisions:,} decisions, {clock_text(progress.seconds)}."
+        )
+
+    def lit_keys(self) -> frozenset[str]:
+        """Keys lit in the legend: those held (game keys, "I don't know") and the hold key while on hold."""
+        lit = set(self.held_keys)
+        if self.session.gate.on_hold:
+            lit.add(self.ctx.keys.hold)
+        return frozenset(lit)
 
     def _draw_card(self, surface: pygame.Surface, title: str, body: str) -> None:
         card = self._card()

@@ -180,7 +180,7 @@ def test_the_demographics_form_by_keyboard_and_mouse(ctx, display):
     scene.handle(Confirm())  # the cursor (first option, moved once) becomes the answer
     click(scene, scene.button("next").rect.center)
     assert list(scene.item_targets()) == ["robot_experience", "ai_experience"]
-    scene.handle(FocusNext())
+    assert scene.focused_item == "robot_experience"  # a new page starts with its first item focused
     scene.handle(Choose(3))
     scene.handle(FocusNext())
     scene.handle(Choose(1))
@@ -204,7 +204,6 @@ def test_the_demographics_form_by_keyboard_and_mouse(ctx, display):
 def test_the_ranking_moves_by_keys_and_by_dragging(ctx, display):
     scene = QuestionnaireScene(ctx, ranking_form(), number=1, total=2, heading="At the end of the study")
     scene.enter()
-    scene.handle(FocusNext())
     assert scene.focused_item == "conditions" and not scene.button_enabled("submit")
     scene.handle(Navigate(0, 1))
     scene.handle(Navigate(0, 1))  # highlight rank 3 (EAQPR)
@@ -234,7 +233,6 @@ def test_the_ranking_moves_by_keys_and_by_dragging(ctx, display):
 def test_a_number_out_of_range_says_so(ctx):
     scene = QuestionnaireScene(ctx, parse_instrument(NUMBER_FORM, "age-1.toml"), number=1, total=1)
     scene.enter()
-    scene.handle(FocusNext())
     assert scene.context is InputContext.TEXT
     scene.handle(TextTyped("1"))
     scene.handle(TextTyped("2"))
@@ -252,7 +250,6 @@ def test_drawing_the_new_forms_changes_nothing(ctx, display, instrument):
     form = ranking_form() if instrument == "ranking" else builtin_instrument(instrument)
     scene = QuestionnaireScene(ctx, form, number=1, total=1)
     scene.enter()
-    scene.handle(FocusNext())
     scene.handle(TextTyped("a") if instrument != "ranking" else Confirm())
     before = (dict(scene.form.answers), dict(scene.form.texts), scene.focused_item, scene.grabbed, scene.message)
     scene.draw(display)
