@@ -339,18 +339,15 @@ class StudyFlow(SessionFlow):
 
     def close_detail(self, scene: Scene) -> str:
         if self.participant_id is None:
-            return "No participant has started yet."
+            return texts.CLOSE_NO_PARTICIPANT
         phase = self.phase or self.ledger.progress(self.participant_id).current
         if phase is None:
-            return f"Everything recorded so far is kept. Participant {self.participant_id} has done every phase."
+            return texts.close_all_done(self.participant_id)
         if self._completed_with_session == phase.id:  # a finished session: the next phase comes on resuming
             phase = self.ledger.progress(self.participant_id).current
             if phase is None:
-                return f"Everything recorded so far is kept. Participant {self.participant_id} has done every phase."
-        return (
-            f"Everything recorded so far is kept. Participant {self.participant_id} continues at the start of "
-            f"'{phase_label(phase, self.config)}' when resumed (icreate study --resume {self.participant_id})."
-        )
+                return texts.close_all_done(self.participant_id)
+        return texts.close_resumes_at(self.participant_id, phase_label(phase, self.config))
 
     def shutdown(self, scene: Scene | None, reason: str) -> None:
         try:
@@ -418,7 +415,7 @@ class StudyFlow(SessionFlow):
             return MessageScene(
                 self.ctx,
                 texts.FINISHED_TITLE,
-                f"Participant {pid} has completed every phase of the study.",
+                texts.finished_text(pid),
                 name="finished",
             )
         self.ledger.begin_phase(pid, phase.id, wall_time=self.wall_time())
@@ -501,7 +498,7 @@ class StudyFlow(SessionFlow):
         session_id = self.ledger.start_phase_session(
             self.participant_id, phase.id, wall_time=self.wall_time(), settings=plan.record()
         )
-        return self.teaching_scene(plan, session_id, f"Teaching session {phase.position} of {self.config.n_conditions}")
+        return self.teaching_scene(plan, session_id, texts.teaching_title(phase.position, self.config.n_conditions))
 
     def session_completed(self) -> None:
         """Complete the current practice or teaching phase in the transaction that closes its session as completed.

@@ -13,10 +13,15 @@ at each participant's start gives every text's source and the SHA-256 of its
 template and of the text filled in, and the consent event keeps the SHA-256 of
 the consent text agreed to (``text_sha256``).
 
-The short strings (buttons, hints, headings of the forms) are the constants and
-small functions below; the scenes take them from here (the teaching scene's
-cards and the experimenter's dialogs, which the participant sees only in
-passing, still have theirs in ``app.scenes.teaching`` and ``app.scenes.overlays``).
+The short strings (buttons, hints, headings, cards, legends, messages) are the
+constants and small functions below, grouped by screen; the scenes, widgets and
+the study flow take every one from here (``tests/app/test_texts_in_one_place.py``
+checks that none is left in ``app/scenes`` or ``app/widgets``). The
+experimenter's setup and summary screens have theirs here too, at the end. Two
+pieces come from elsewhere: the task's own description and instructions
+(``tasks``), and the words of an evaluation's progress ("episode 2 of 3",
+``session.evaluation.EvaluationProgress.text``, also printed on the console),
+which the teaching and waiting screens put into the lines below.
 """
 
 from __future__ import annotations
@@ -129,6 +134,74 @@ OTHER_FORM_PHRASES = {
 }
 """How the consent text mentions each of the other forms ("We will also ask you to ...")."""
 
+# ---------------------------------------------------------------------- key legends (instructions, practice, teaching)
+KEY_CAPS = {"left": "←", "right": "→", "up": "↑", "down": "↓", "space": "Space", "return": "Enter"}
+"""What a key cap shows for these pygame key names (others: one letter upper-cased, else title case)."""
+LEGEND_REWARD = "good: reward the last action"
+LEGEND_PUNISH = "bad: punish the last action"
+LEGEND_HOLD = "hold on / off (I am busy)"
+LEGEND_UNSURE = "I don't know (hold down)"
+
+# ---------------------------------------------------------------------- teaching screen
+TEACHING_INTRO = (
+    "Ready to teach?",
+    "The agent plays now and learns from you. Correct it with the game keys, reward or punish "
+    "its last action, and help it when the smiley appears.",
+)
+SESSION_COMPLETE_TITLE = "Session complete"
+SESSION_OVER = "Well done - this session is over. Thank you!"
+SESSION_FINISHING_UPDATE = "This session is over. The agent is finishing its last update..."
+CONFIRM_END_SESSION = ("End this session?", "The agent's final policy is evaluated and saved.")
+KEEP_TEACHING = "Keep teaching"
+END_SESSION = "End session"
+AGENT_LEARNING = "The agent is learning..."
+ON_HOLD = "ON HOLD"
+FLASH_REWARD = "Reward: good"
+FLASH_PUNISHMENT = "Punishment: bad"
+FLASH_HOLD_ON = "Hold on"
+FLASH_HOLD_OFF = "Hold off"
+FLASH_UNSURE = "I don't know"
+
+# ---------------------------------------------------------------------- closing the window (the detail under the question)
+CLOSE_NO_PARTICIPANT = "No participant has started yet."
+
+# ---------------------------------------------------------------------- evaluation wait page
+EVALUATION_WAIT_TITLE = "One moment, please"
+EVALUATION_WAIT_TEXT = (
+    "The agent you taught is playing a few rounds on its own, so that we can measure what it learnt. "
+    "The study goes on by itself when it is done."
+)
+
+# ---------------------------------------------------------------------- overlays (pause, closing the window)
+PAUSED_TITLE = "Paused by the experimenter"
+RESUME = "Resume"
+CLOSE_APP_TITLE = "Close the study app?"
+CLOSE_APP_NOTE = "Paused while this is open"
+KEEP_GOING = "Keep going"
+CLOSE_APP = "Close the app"
+
+# ---------------------------------------------------------------------- forms (widgets)
+RANKING_MOVING = "↑ ↓ moving"
+"""Beside the ranking entry being moved."""
+RANKING_GRIP = "≡"
+"""Beside the other ranking entries."""
+
+# ---------------------------------------------------------------------- experimenter: setup screen
+SETUP_TITLE = "ICREATe user study - experimenter setup"
+NEW_PARTICIPANT = "New participant"
+RESUME_PARTICIPANT = "Resume a participant"
+CREATE_AND_CONTINUE = "Create and continue"
+RESUME_SELECTED = "Resume selected"
+PARTICIPANT_ID_PLACEHOLDER = "participant id"
+NO_PARTICIPANT_YET = "No participant yet."
+QUIT = "Quit"
+QUIT_CARD = ("Quit?", "Nothing is lost: every participant so far is stored. Quit the study app?")
+
+# ---------------------------------------------------------------------- experimenter: participant summary
+BEGIN = "Begin"
+PHASE_RESTARTS = "This phase was interrupted: it restarts from its beginning (the earlier attempt stays in the store)."
+HAND_OVER = "The participant does not see the condition names. Hand over the keyboard after pressing the button."
+
 _NUMBERS = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve")
 
 
@@ -177,6 +250,128 @@ def number_hint(minimum: int, maximum: int) -> str:
 def session_label(position: int) -> str:
     """The name of the condition taught at ``position``, as the participant knows it."""
     return SESSION_LABEL.format(position=position)
+
+
+def free_play_clock(clock: str) -> str:
+    """The teaching screen's clock in free play (no planned end)."""
+    return f"Time {clock}  ·  Esc ends"
+
+
+def agent_learning_waited(seconds: float) -> str:
+    """The banner between episodes while the clock waits for the agent's update."""
+    return f"The agent is learning... the clock waits for it ({seconds:.0f} s)"
+
+
+def session_evaluating(progress: str, decisions: int, clock: str) -> str:
+    """The session-complete card while the final policy is evaluated (``progress``: 'episode 2 of 3')."""
+    return (
+        f"This session is over. The agent's final policy plays on its own to measure what it learnt: "
+        f"{progress}, {decisions:,} decisions, {clock}."
+    )
+
+
+def correction_flash(action: str, key: str | None) -> str:
+    """The flash after a correction: the action and the key that gave it."""
+    shown = f" ({key})" if key else ""
+    return f"Correction: {action}{shown}"
+
+
+def correct_legend(action: str) -> str:
+    """The teaching legend's row of a game key."""
+    return f"correct: {action}"
+
+
+def evaluation_progress(who: str, progress: str, decisions: int, clock: str) -> str:
+    """'Teaching session 2 of 5: episode 2 of 3, 1,234 decisions, 0:41'."""
+    return f"{who}: {progress}, {decisions:,} decisions, {clock}"
+
+
+def session_number(session_id: object) -> str:
+    """An evaluation's name when it has no label."""
+    return f"session {session_id}"
+
+
+def pause_hint(keys: str) -> str:
+    """Under the pause title: how the pause ends."""
+    return f"{keys} or Resume continues"
+
+
+def item_problem(number: int | str, problem: str) -> str:
+    """The message under a form when a typed answer is not usable."""
+    return f"Item {number}: {problem}."
+
+
+def item_name(number: int | str) -> str:
+    """A tick item's heading when it has no label."""
+    return f"Item {number}"
+
+
+def participant_row(status: str, next_phase: str) -> str:
+    """A participant's line in the setup screen's resume list (after the id)."""
+    return f"{status} - next: {next_phase}"
+
+
+def more_participants(hidden: int) -> str:
+    """Under the resume list when it does not fit."""
+    return f"... and {hidden} more (use --resume ID)"
+
+
+def summary_title(participant_id: str, *, new: bool, kind: str) -> str:
+    """The summary page's title: 'Participant P007 (new)', 'Participant X1 (returning, pilot)'."""
+    state = "new" if new else "returning"
+    shown_kind = "" if kind == "human" else f", {kind}"
+    return f"Participant {participant_id} ({state}{shown_kind})"
+
+
+def summary_order(kind: str, participant_index: int, order_id: int) -> str:
+    """The summary's first line: the participant's index and condition order."""
+    who = "Participant" if kind == "human" else kind.capitalize()
+    return f"{who} index {participant_index} - condition order #{order_id}"
+
+
+def summary_session(position: int) -> str:
+    """Above a condition's name in the summary's order."""
+    return f"session {position}"
+
+
+def nothing_left(status: str) -> str:
+    """The summary of a participant who has finished or withdrawn."""
+    state = "has finished the study" if status == "finished" else "withdrew from the study"
+    return f"This participant {state}; there is nothing left to run."
+
+
+def starts_at(completed: int, phase: str) -> str:
+    """Where the participant starts (nothing completed yet) or continues."""
+    verb = "Starts at" if completed == 0 else "Continues at"
+    return f"{verb}: {phase}"
+
+
+def phases_completed(completed: int, total: int, next_phase: str) -> str:
+    """How far the participant is, with the next phase's id."""
+    return f"{completed} of {total} phases completed (next phase id: {next_phase})"
+
+
+def teaching_title(position: int, total: int) -> str:
+    """The teaching screen's header."""
+    return f"Teaching session {position} of {total}"
+
+
+def close_all_done(participant_id: str) -> str:
+    """Closing the window when the participant has done every phase."""
+    return f"Everything recorded so far is kept. Participant {participant_id} has done every phase."
+
+
+def close_resumes_at(participant_id: str, phase: str) -> str:
+    """Closing the window during a phase: where the participant continues."""
+    return (
+        f"Everything recorded so far is kept. Participant {participant_id} continues at the start of "
+        f"'{phase}' when resumed (icreate study --resume {participant_id})."
+    )
+
+
+def finished_text(participant_id: str) -> str:
+    """The page for a participant who has done every phase already."""
+    return f"Participant {participant_id} has completed every phase of the study."
 
 
 def counted(n: int, thing: str, plural: str | None = None) -> str:

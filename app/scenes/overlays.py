@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pygame
 
-from app import theme
+from app import texts, theme
 from app.intents import Cancel, Intent
 from app.scenes.base import ButtonScene, Outcome, SceneContext
 from app.widgets.button import Button
@@ -35,7 +35,7 @@ class PauseOverlay(ButtonScene):
     def buttons(self) -> list[Button]:
         rect = pygame.Rect(0, 0, 220, 54)
         rect.center = (self.ctx.size[0] // 2, self.ctx.size[1] // 2 + 70)
-        return [Button("resume", "Resume", rect, primary=True)]
+        return [Button("resume", texts.RESUME, rect, primary=True)]
 
     def on_button(self, key: str) -> None:
         self.finish(Outcome.DONE)
@@ -46,7 +46,7 @@ class PauseOverlay(ButtonScene):
         draw_line(
             surface,
             self.ctx.fonts,
-            "Paused by the experimenter",
+            texts.PAUSED_TITLE,
             (centre[0], centre[1] - 60),
             theme.TITLE,
             bold=True,
@@ -55,7 +55,7 @@ class PauseOverlay(ButtonScene):
         draw_line(
             surface,
             self.ctx.fonts,
-            f"{self.pause_keys} or Resume continues",
+            texts.pause_hint(self.pause_keys),
             (centre[0], centre[1] - 10),
             theme.BODY,
             theme.MUTED,
@@ -89,7 +89,7 @@ class ConfirmCloseOverlay(ButtonScene):
         stay.bottomright = (card.centerx - 10, card.bottom - 26)
         leave = pygame.Rect(0, 0, 240, 54)
         leave.bottomleft = (card.centerx + 10, card.bottom - 26)
-        return [Button("stay", "Keep going", stay, primary=True), Button("close", "Close the app", leave)]
+        return [Button("stay", texts.KEEP_GOING, stay, primary=True), Button("close", texts.CLOSE_APP, leave)]
 
     def on_intent(self, intent: Intent) -> None:
         if isinstance(intent, Cancel):
@@ -108,7 +108,7 @@ class ConfirmCloseOverlay(ButtonScene):
         draw_line(
             surface,
             self.ctx.fonts,
-            "Close the study app?",
+            texts.CLOSE_APP_TITLE,
             (card.centerx, card.top + 28),
             theme.HEADING,
             bold=True,
@@ -117,7 +117,7 @@ class ConfirmCloseOverlay(ButtonScene):
         draw_line(
             surface,
             self.ctx.fonts,
-            "Paused while this is open",
+            texts.CLOSE_APP_NOTE,
             (card.centerx, card.top + 66),
             theme.SMALL,
             theme.MUTED,

@@ -448,7 +448,7 @@ class QuestionnaireScene(ButtonScene):
         else:
             self.form.type_text(item.id, intent.text, when)
         problem = self.form.number_problem(item.id) if item.kind == "number" else ""
-        self.message = f"Item {item.number}: {problem}." if problem else ""
+        self.message = texts.item_problem(item.number, problem) if problem else ""
 
     def _decline_key(self, item: Item, intent: Intent, when: float) -> bool:
         """Tab moves between a free-text field and its "prefer not to say" box; Enter / Space toggles the box."""
@@ -671,7 +671,8 @@ class QuestionnaireScene(ButtonScene):
         cursor = self.form.cursor(item.id)
         top = layout.rect.top + 4
         if kind == "tick":
-            draw_line(surface, fonts, item.label or f"Item {item.number}", (MARGIN, top), theme.HEADING, bold=True)
+            heading = item.label or texts.item_name(item.number)
+            draw_line(surface, fonts, heading, (MARGIN, top), theme.HEADING, bold=True)
             draw_paragraph(
                 surface,
                 fonts,

@@ -13,7 +13,7 @@ from typing import Protocol
 
 import pygame
 
-from app import theme
+from app import texts, theme
 from app.intents import (
     Cancel,
     Confirm,
@@ -98,12 +98,12 @@ class SetupScene(ButtonScene):
             stay.bottomright = (card.centerx - 10, card.bottom - 24)
             leave = pygame.Rect(0, 0, 230, 54)
             leave.bottomleft = (card.centerx + 10, card.bottom - 24)
-            return [Button("stay", "Keep going", stay, primary=True), Button("quit", "Quit", leave)]
+            return [Button("stay", texts.KEEP_GOING, stay, primary=True), Button("quit", texts.QUIT, leave)]
         create = pygame.Rect(self.left.left + 24, self.left.bottom - 80, 260, 54)
         resume = pygame.Rect(self.right.left + 24, self.right.bottom - 80, 260, 54)
         return [
-            Button("create", "Create and continue", create, primary=True),
-            Button("resume", "Resume selected", resume),
+            Button("create", texts.CREATE_AND_CONTINUE, create, primary=True),
+            Button("resume", texts.RESUME_SELECTED, resume),
         ]
 
     def button_enabled(self, key: str) -> bool:
@@ -177,16 +177,17 @@ class SetupScene(ButtonScene):
     # ------------------------------------------------------------------ drawing
     def on_draw(self, surface: pygame.Surface) -> None:
         fonts = self.ctx.fonts
-        draw_line(surface, fonts, "ICREATe user study - experimenter setup", (MARGIN, 40), theme.TITLE, bold=True)
+        draw_line(surface, fonts, texts.SETUP_TITLE, (MARGIN, 40), theme.TITLE, bold=True)
         y = 100
         for line in self.directory.study_lines:
             draw_line(surface, fonts, line, (MARGIN, y), theme.SMALL, theme.MUTED)
             y += 26
-        for box, title in ((self.left, "New participant"), (self.right, "Resume a participant")):
+        for box, title in ((self.left, texts.NEW_PARTICIPANT), (self.right, texts.RESUME_PARTICIPANT)):
             pygame.draw.rect(surface, theme.PANEL, box, border_radius=14)
             pygame.draw.rect(surface, theme.PANEL_EDGE, box, width=1, border_radius=14)
             draw_line(surface, fonts, title, (box.left + 24, box.top + 22), theme.HEADING, theme.ACCENT, bold=True)
-        self.field.draw(surface, fonts, self.text, focused=self.focus == "field", placeholder="participant id")
+        placeholder = texts.PARTICIPANT_ID_PLACEHOLDER
+        self.field.draw(surface, fonts, self.text, focused=self.focus == "field", placeholder=placeholder)
         ok, message = self.directory.check_new(self.text)
         colour = theme.MUTED if ok else theme.WARNING
         for index, part in enumerate(message.split("\n")):
@@ -202,7 +203,7 @@ class SetupScene(ButtonScene):
             draw_line(
                 surface,
                 fonts,
-                "No participant yet.",
+                texts.NO_PARTICIPANT_YET,
                 (self.right.left + 24, self.right.top + 80),
                 theme.BODY,
                 theme.MUTED,
@@ -222,7 +223,7 @@ class SetupScene(ButtonScene):
                 bold=True,
                 anchor="midleft",
             )
-            detail = fit(fonts, f"{line.status} - next: {line.next_phase}", theme.SMALL, rect.width - 130)
+            detail = fit(fonts, texts.participant_row(line.status, line.next_phase), theme.SMALL, rect.width - 130)
             draw_line(
                 surface, fonts, detail, (rect.left + 120, rect.centery), theme.SMALL, theme.MUTED, anchor="midleft"
             )
@@ -231,12 +232,12 @@ class SetupScene(ButtonScene):
             draw_line(
                 surface,
                 fonts,
-                f"... and {hidden} more (use --resume ID)",
+                texts.more_participants(hidden),
                 (self.right.left + 24, self.row_rect(self.visible_rows()).top + 4),
                 theme.SMALL,
                 theme.MUTED,
             )
         if self.confirming_quit:  # over the dimmed screen, with its own two buttons
-            body = "Nothing is lost: every participant so far is stored. Quit the study app?"
-            draw_card(surface, fonts, self._quit_card(), "Quit?", body, None, focused=False, hovered=False)
+            title, body = texts.QUIT_CARD
+            draw_card(surface, fonts, self._quit_card(), title, body, None, focused=False, hovered=False)
         self.draw_buttons(surface)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import pygame
 
-from app import theme
+from app import texts, theme
 from app.scenes.base import Outcome, SceneContext
 from app.scenes.pages import PageScene
 from app.widgets.text import draw_line
@@ -51,17 +51,15 @@ class SummaryScene(PageScene):
         super().__init__(ctx)
         self.preview = preview
         self.can_go_back = can_go_back
-        state = "new" if preview.new else "returning"
-        kind = "" if preview.kind == "human" else f", {preview.kind}"
-        self.title = f"Participant {preview.participant_id} ({state}{kind})"
+        self.title = texts.summary_title(preview.participant_id, new=preview.new, kind=preview.kind)
         self.focus = "begin"
 
     def button_specs(self) -> list[tuple[str, str, bool]]:
-        specs = [("back", "Back", False)] if self.can_go_back else []
+        specs = [("back", texts.BACK, False)] if self.can_go_back else []
         if self.preview.next_phase is not None:
-            specs.append(("begin", "Begin" if self.preview.new else "Resume", True))
+            specs.append(("begin", texts.BEGIN if self.preview.new else texts.RESUME, True))
         else:
-            specs.append(("close", "Close", True))
+            specs.append(("close", texts.CLOSE, True))
         return specs
 
     def on_button(self, key: str) -> None:
@@ -79,8 +77,7 @@ class SummaryScene(PageScene):
         draw_line(
             surface,
             fonts,
-            f"{'Participant' if p.kind == 'human' else p.kind.capitalize()} index {p.participant_index} - "
-            f"condition order #{p.order_id}",
+            texts.summary_order(p.kind, p.participant_index, p.order_id),
             (rect.left, y),
             theme.BODY,
             theme.MUTED,
@@ -94,7 +91,7 @@ class SummaryScene(PageScene):
             draw_line(
                 surface,
                 fonts,
-                f"session {position}",
+                texts.summary_session(position),
                 (box.centerx, box.top + 10),
                 theme.TINY,
                 theme.MUTED,
@@ -104,24 +101,23 @@ class SummaryScene(PageScene):
             x = box.right + 16
         y += 110
         if p.next_phase is None:
-            state = "has finished the study" if p.status == "finished" else "withdrew from the study"
             draw_line(
                 surface,
                 fonts,
-                f"This participant {state}; there is nothing left to run.",
+                texts.nothing_left(p.status),
                 (rect.left, y),
                 theme.HEADING,
                 theme.WARNING,
                 bold=True,
             )
             return
-        verb = "Starts at" if p.completed == 0 else "Continues at"
-        draw_line(surface, fonts, f"{verb}: {p.next_label}", (rect.left, y), theme.HEADING, theme.ACCENT, bold=True)
+        starts = texts.starts_at(p.completed, p.next_label)
+        draw_line(surface, fonts, starts, (rect.left, y), theme.HEADING, theme.ACCENT, bold=True)
         y += 44
         draw_line(
             surface,
             fonts,
-            f"{p.completed} of {p.total} phases completed (next phase id: {p.next_phase})",
+            texts.phases_completed(p.completed, p.total, p.next_phase),
             (rect.left, y),
             theme.BODY,
         )
@@ -130,7 +126,7 @@ class SummaryScene(PageScene):
             draw_line(
                 surface,
                 fonts,
-                "This phase was interrupted: it restarts from its beginning (the earlier attempt stays in the store).",
+                texts.PHASE_RESTARTS,
                 (rect.left, y),
                 theme.BODY,
                 theme.WARNING,
@@ -139,7 +135,7 @@ class SummaryScene(PageScene):
         draw_line(
             surface,
             fonts,
-            "The participant does not see the condition names. Hand over the keyboard after pressing the button.",
+            texts.HAND_OVER,
             (rect.left, y),
             theme.SMALL,
             theme.MUTED,

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import pygame
 
-from app import theme
+from app import texts, theme
 from app.intents import (
     ActionPressed,
     Cancel,
@@ -86,15 +86,15 @@ class TeachingScene(GameScene):
     def buttons(self) -> list[Button]:
         card = self._card()
         if self.view == "intro":
-            return [self.layout.card_button("start", "Start", card)]
+            return [self.layout.card_button("start", texts.START, card)]
         if self.view == "complete" and self.session.state is SessionState.FINISHED:
-            return [self.layout.card_button("continue", "Continue", card)]
+            return [self.layout.card_button("continue", texts.CONTINUE, card)]
         if self.view == "confirm_stop":
             left = pygame.Rect(0, 0, 230, 54)
             left.bottomright = (card.centerx - 10, card.bottom - 24)
             right = pygame.Rect(0, 0, 230, 54)
             right.bottomleft = (card.centerx + 10, card.bottom - 24)
-            return [Button("keep", "Keep teaching", left), Button("stop", "End session", right, primary=True)]
+            return [Button("keep", texts.KEEP_TEACHING, left), Button("stop", texts.END_SESSION, right, primary=True)]
         return []
 
     def on_button(self, key: str) -> None:
@@ -153,8 +153,8 @@ class TeachingScene(GameScene):
     def _right_header(self) -> str:
         remaining = self.session.remaining_s
         if remaining is None:
-            return f"Time {clock_text(self.session.time)}  ·  Esc ends"
-        return f"Time left {clock_text(remaining)}"
+            return texts.free_play_clock(clock_text(self.session.time))
+        return texts.time_left(clock_text(remaining))
 
     def on_draw(self, surface: pygame.Surface) -> None:
         fonts = self.ctx.fonts
@@ -169,7 +169,8 @@ class TeachingScene(GameScene):
             draw_smiley(surface, window.center, min(window.width, window.height) // 2 - 40)
         self._draw_confirmation(surface)
         task = session.plan.task
-        rows = action_rows(task.key_map, [f"correct: {n}" for n in task.action_names]) + feedback_rows(self.ctx.keys)
+        corrections = [texts.correct_legend(n) for n in task.action_names]
+        rows = action_rows(task.key_map, corrections) + feedback_rows(self.ctx.keys)
         draw_legend(
             surface,
             fonts,
@@ -182,33 +183,26 @@ class TeachingScene(GameScene):
         if self.view == "running" and session.state is SessionState.BETWEEN_EPISODES:
             if session.waiting_for_update:
                 waited = session.update_waits[-1] if session.update_waits else 0.0
-                text = f"The agent is learning... the clock waits for it ({waited:.0f} s)"
+                text = texts.agent_learning_waited(waited)
             else:
-                text = "The agent is learning..." if session.training_active else "New episode"
+                text = texts.AGENT_LEARNING if session.training_active else texts.NEW_EPISODE
             draw_banner(surface, fonts, game_rect, text)
         if self.view == "intro":
-            body = (
-                "The agent plays now and learns from you. Correct it with the game keys, reward or punish "
-                "its last action, and help it when the smiley appears."
-            )
-            self._draw_card(surface, "Ready to teach?", body)
+            self._draw_card(surface, *texts.TEACHING_INTRO)
         elif self.view == "complete":
-            self._draw_card(surface, "Session complete", self._complete_text())
+            self._draw_card(surface, texts.SESSION_COMPLETE_TITLE, self._complete_text())
         elif self.view == "confirm_stop":
-            self._draw_card(surface, "End this session?", "The agent's final policy is evaluated and saved.")
+            self._draw_card(surface, *texts.CONFIRM_END_SESSION)
 
     def _complete_text(self) -> str:
         """What the card says after the session: done, or what the agent is still doing and how far it is."""
         session = self.session
         if session.over:
-            return "Well done - this session is over. Thank you!"
+            return texts.SESSION_OVER
         progress = session.evaluation_progress
         if progress is None:
-            return "This session is over. The agent is finishing its last update..."
-        return (
-            f"This session is over. The agent's final policy plays on its own to measure what it learnt: "
-            f"{progress.text}, {progress.decisions:,} decisions, {clock_text(progress.seconds)}."
-        )
+            return texts.SESSION_FINISHING_UPDATE
+        return texts.session_evaluating(progress.text, progress.decisions, clock_text(progress.seconds))
 
     def lit_keys(self) -> frozenset[str]:
         """Keys lit in the legend: those held (game keys, "I don't know") and the hold key while on hold."""
@@ -229,7 +223,7 @@ class TeachingScene(GameScene):
             draw_line(
                 surface,
                 self.ctx.fonts,
-                "ON HOLD",
+                texts.ON_HOLD,
                 (rect.right, rect.centery),
                 theme.SMALL,
                 theme.WARNING,
@@ -252,13 +246,13 @@ class TeachingScene(GameScene):
         if kind == FeedbackKind.CORRECTION:
             task = self.session.plan.task
             keys = [k for k, a in task.key_map.items() if a == label and not k.startswith("[")]
-            shown = f" ({key_label(keys[0])})" if keys else ""
-            return f"Correction: {task.action_names[label]}{shown}", theme.ACCENT
+            key = key_label(keys[0]) if keys else None
+            return texts.correction_flash(task.action_names[label], key), theme.ACCENT
         return {
-            FeedbackKind.REWARD: ("Reward: good", theme.GOOD),
-            FeedbackKind.PUNISHMENT: ("Punishment: bad", theme.BAD),
-            FeedbackKind.HOLD: ("Hold on" if label else "Hold off", theme.WARNING),
-            FeedbackKind.UNSURE: ("I don't know", theme.MUTED),
+            FeedbackKind.REWARD: (texts.FLASH_REWARD, theme.GOOD),
+            FeedbackKind.PUNISHMENT: (texts.FLASH_PUNISHMENT, theme.BAD),
+            FeedbackKind.HOLD: (texts.FLASH_HOLD_ON if label else texts.FLASH_HOLD_OFF, theme.WARNING),
+            FeedbackKind.UNSURE: (texts.FLASH_UNSURE, theme.MUTED),
         }[kind]
 
     def screenshot_tags(self) -> tuple[str, ...]:

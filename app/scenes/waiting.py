@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 
 import pygame
 
-from app import theme
+from app import texts, theme
 from app.scenes.base import Outcome, SceneContext
 from app.scenes.breaks import clock_text
 from app.scenes.pages import PageScene
@@ -26,15 +26,15 @@ from session.background import BackgroundEvaluation
 def progress_line(evaluation: BackgroundEvaluation) -> str:
     """'Teaching session 2 of 5: episode 2 of 3, 1,234 decisions, 0:41'."""
     progress = evaluation.progress
-    who = evaluation.label or f"session {evaluation.session_id}"
-    return f"{who}: {progress.text}, {progress.decisions:,} decisions, {clock_text(progress.seconds)}"
+    who = evaluation.label or texts.session_number(evaluation.session_id)
+    return texts.evaluation_progress(who, progress.text, progress.decisions, clock_text(progress.seconds))
 
 
 class EvaluationWaitScene(PageScene):
     """Shown until every ``BackgroundEvaluation`` given is stored."""
 
     name = "evaluation-wait"
-    title = "One moment, please"
+    title = texts.EVALUATION_WAIT_TITLE
 
     def __init__(
         self,
@@ -63,11 +63,7 @@ class EvaluationWaitScene(PageScene):
 
     def draw_body(self, surface: pygame.Surface, rect: pygame.Rect) -> None:
         fonts = self.ctx.fonts
-        text = (
-            "The agent you taught is playing a few rounds on its own, so that we can measure what it learnt. "
-            "The study goes on by itself when it is done."
-        )
-        y = draw_paragraph(surface, fonts, text, rect, theme.BODY)
+        y = draw_paragraph(surface, fonts, texts.EVALUATION_WAIT_TEXT, rect, theme.BODY)
         for evaluation in self.evaluations:
             if evaluation.settled:
                 continue

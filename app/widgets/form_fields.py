@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import pygame
 
-from app import theme
+from app import texts, theme
 from app.theme import FontBook
 from app.widgets.text import draw_line, fit, wrap
 
@@ -242,7 +242,7 @@ class RankingList:
             )
             shown = fit(fonts, label, theme.BODY, rect.width - 170)
             draw_line(surface, fonts, shown, (rect.left + 60, rect.centery), theme.BODY, anchor="midleft")
-            grip = "↑ ↓ moving" if lifted else "≡"
+            grip = texts.RANKING_MOVING if lifted else texts.RANKING_GRIP
             draw_line(
                 surface, fonts, grip, (rect.right - 16, rect.centery), theme.SMALL, theme.MUTED, anchor="midright"
             )

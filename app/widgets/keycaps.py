@@ -11,17 +11,15 @@ from collections.abc import Mapping, Sequence
 
 import pygame
 
-from app import theme
+from app import texts, theme
 from app.settings import KeyBindings
 from app.theme import FontBook
 from app.widgets.text import draw_line
 
-_SHOWN = {"left": "←", "right": "→", "up": "↑", "down": "↓", "space": "Space", "return": "Enter"}
-
 
 def key_label(name: str) -> str:
     """How a pygame key name is printed on a key cap."""
-    return _SHOWN.get(name, name.upper() if len(name) == 1 else name.title())
+    return texts.KEY_CAPS.get(name, name.upper() if len(name) == 1 else name.title())
 
 
 def draw_keycap(
@@ -58,10 +56,10 @@ def action_rows(
 def feedback_rows(keys: KeyBindings) -> list[tuple[tuple[str, ...], str]]:
     """(keys, meaning) of reward, punish, hold and "I don't know"."""
     return [
-        ((keys.reward,), "good: reward the last action"),
-        ((keys.punish,), "bad: punish the last action"),
-        ((keys.hold,), "hold on / off (I am busy)"),
-        ((keys.unsure,), "I don't know (hold down)"),
+        ((keys.reward,), texts.LEGEND_REWARD),
+        ((keys.punish,), texts.LEGEND_PUNISH),
+        ((keys.hold,), texts.LEGEND_HOLD),
+        ((keys.unsure,), texts.LEGEND_UNSURE),
     ]
 
 
