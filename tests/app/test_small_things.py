@@ -223,12 +223,17 @@ def test_a_store_in_a_folder_that_does_not_exist_is_refused_not_created(tmp_path
     assert not (tmp_path / "no").exists()
 
 
-def test_the_readme_set_up_line_gets_the_cpu_build_on_any_machine():
+def test_the_readme_set_up_line_works_here_and_says_how_to_get_the_cpu_build_elsewhere():
+    """The line itself is the one CI runs (pip set up for CPU wheels, no network but the registries);
+    the text after it gives an ordinary machine the CPU index and says what the default wheel costs."""
     from pathlib import Path
 
     readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
     start = readme.index("## Start here")
     setup = readme[start : readme.index("```", readme.index("```bash", start) + 7)]
-    assert "pip install torch==2.13.0 --index-url https://download.pytorch.org/whl/cpu" in setup
-    after = readme[start : start + 1500]
-    assert "several GB" in after and "default wheel" in after
+    assert ".venv/bin/pip install torch==2.13.0 && .venv/bin/pip install -e '.[test]'" in setup
+    ci = (Path(__file__).resolve().parents[2] / ".ci" / "run").read_text(encoding="utf-8")
+    assert "pip install --quiet torch==2.13.0" in ci  # the same torch, installed the same way
+    after = readme[start : readme.index("The tests:", start)]
+    assert "pip install torch==2.13.0 --index-url https://download.pytorch.org/whl/cpu" in after
+    assert "several GB" in after and "default" in after
