@@ -62,7 +62,7 @@ def roster(store: StudyStore) -> tuple[RosterLine, ...]:
             progress = ledger.progress(pid)
             completed, phases = progress.completed, len(progress.plan)
             if progress.current is not None:
-                current = progress.current.id + (" (redo)" if progress.redoing else "")
+                current = progress.current.id + (" (started)" if progress.redoing else "")  # under way, or to be redone
         lines.append(
             RosterLine(
                 pid,
