@@ -15,7 +15,7 @@ pytestmark = pytest.mark.slow
 
 
 def test_the_full_protocol_of_the_paper_at_sixty_times_speed(tmp_path):
-    """Five minutes of practice, five ten-minute sessions, fifteen forms: the default study, time-scaled."""
+    """Five minutes of practice, five ten-minute sessions, fifteen questionnaires and the other forms: the default study."""
     store = tmp_path / "study.sqlite"
     start = time.monotonic()
     assert (
@@ -43,7 +43,18 @@ def test_the_full_protocol_of_the_paper_at_sixty_times_speed(tmp_path):
         for session in teaching:
             steps = reader.steps(session.session_id)
             assert steps[-1].monotonic_time == pytest.approx(600.0, abs=0.2)  # ten minutes of session time
-        assert len({a.form_id for a in reader.answers("P001")}) == 15
+        rows = reader.connection.execute(
+            "SELECT instrument, COUNT(*) FROM forms WHERE participant_id = 'P001' GROUP BY instrument"
+        )
+        assert dict(rows.fetchall()) == {  # the three questionnaires after each session, and the other forms
+            "sus": 5,
+            "tlx": 5,
+            "acceptance": 5,
+            "demographics": 1,
+            "session_comment": 5,
+            "ranking": 1,
+            "open_question": 1,
+        }
         assert reader.participant("P001").status == "finished"
     assert elapsed < 600, f"the time-scaled protocol took {elapsed:.0f} s"
 
