@@ -253,9 +253,12 @@ def _run_reproduce(args: argparse.Namespace) -> int:
         chosen = {"teacher": teacher, "learner_settings": learner_settings, "profile": args.profile}
         if args.target == "fig6":
             path = reproduce_fig6(args.out, **common, **chosen)
+            shape = path.parent / "fig6-shape.csv"  # claim (e); the figure itself is a PNG
+            if shape.is_file():
+                print(shape.read_text(encoding="utf-8"))
         else:
             path = reproduce_table(args.target, args.out, rows=rows, **chosen, **common)
-        print(path.read_text())
+            print(path.read_text(encoding="utf-8"))
     print(f"written: {path}")
     return 0
 

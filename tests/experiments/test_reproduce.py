@@ -39,6 +39,16 @@ def test_fig6_is_a_png_plot(tmp_path):
         assert image.format == "PNG" and image.size[0] > 600
 
 
+def test_the_fig6_command_prints_the_shape_of_claim_e_not_the_png(tmp_path, capsys):
+    """It used to print the PNG as text and end with "error: utf-8" after the figure was written."""
+    from app.cli import main
+
+    argv = ["reproduce", "fig6", "--seeds", "1", "--episodes", "16", "--workers", "1", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("row,no_mistakes_in_aq") and f"written: {tmp_path / 'fig6.png'}" in out
+
+
 def test_fig7_objective_normalisation():
     from experiments.reproduce import normalised_objective
 
