@@ -38,32 +38,12 @@ from data.errors import DataError
 from data.exports import answers_table
 from data.form_answers import ranking_table, text_answers_table
 from data.ledger import StudyLedger
-from data.store import StudyStore
+from data.store import STEP_COLUMNS, StudyStore
 
 TABLE_NAMES = ("participants", "answers", "text_answers", "rankings", "forms", "sessions", "episodes", "events", "steps")
 """The tables written, in this order."""
-_STEP_COLUMNS = (
-    "session_id",
-    "step_index",
-    "episode_index",
-    "episode_step",
-    "monotonic_time",
-    "wall_time",
-    "observation_dtype",
-    "observation_shape",
-    "observation_codec",
-    "policy_action",
-    "executed_action",
-    "env_reward",
-    "feedback_kind",
-    "feedback_label",
-    "passive",
-    "epistemic_uncertainty",
-    "aleatoric_uncertainty",
-    "query",
-    "query_cause",
-    "updated",
-)
+_STEP_COLUMNS = tuple(c for c in STEP_COLUMNS if c != "observation")
+"""The stored step's columns but the observation itself (its dtype, shape and codec stay)."""
 
 
 def _read(store: StudyStore, sql: str) -> pd.DataFrame:
@@ -99,9 +79,7 @@ def _answers(store: StudyStore) -> pd.DataFrame:
 
 
 def _forms(store: StudyStore) -> pd.DataFrame:
-    has_texts = store.connection.execute(
-        "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'text_answers'"
-    ).fetchone()
+    has_texts = store.has_text_answers_table()
     texts = "(SELECT COUNT(*) FROM text_answers t WHERE t.form_id = f.form_id)" if has_texts else "0"
     frame = _read(
         store,

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import pandas as pd
 
+from data.records import AnswerRecord, TextAnswerRecord
 from data.store import StudyStore
 from questionnaires import SingleChoiceResponse
 
@@ -53,15 +54,22 @@ TEXT_COLUMNS = (
 CHOICE_COLUMNS = ("participant_id", "form_id", "instrument", "version", "item", "condition", "value", "label")
 
 
+def _where(answer: AnswerRecord | TextAnswerRecord) -> dict[str, object]:
+    """Whose answer it is and to which item of which form: the first columns of every table here."""
+    return {
+        "participant_id": answer.participant_id,
+        "form_id": answer.form_id,
+        "instrument": answer.instrument,
+        "version": answer.version,
+        "item": answer.item,
+    }
+
+
 def ranking_table(store: StudyStore) -> pd.DataFrame:
     """Every ranked option of every ranking form (see the module docstring)."""
     rows = [
         {
-            "participant_id": answer.participant_id,
-            "form_id": answer.form_id,
-            "instrument": answer.instrument,
-            "version": answer.version,
-            "item": answer.item,
+            **_where(answer),
             "phase_id": answer.phase_id,
             "attempt": answer.attempt,
             "condition": option,
@@ -83,11 +91,7 @@ def text_answers_table(store: StudyStore) -> pd.DataFrame:
     """Every free-text answer (see the module docstring)."""
     rows = [
         {
-            "participant_id": answer.participant_id,
-            "form_id": answer.form_id,
-            "instrument": answer.instrument,
-            "version": answer.version,
-            "item": answer.item,
+            **_where(answer),
             "condition": answer.condition,
             "phase_id": answer.phase_id,
             "attempt": answer.attempt,
@@ -110,11 +114,7 @@ def choice_answers_table(store: StudyStore) -> pd.DataFrame:
         if isinstance(response, SingleChoiceResponse):
             rows.append(
                 {
-                    "participant_id": answer.participant_id,
-                    "form_id": answer.form_id,
-                    "instrument": answer.instrument,
-                    "version": answer.version,
-                    "item": answer.item,
+                    **_where(answer),
                     "condition": answer.condition,
                     "value": answer.value,
                     "label": response.label(answer.value),

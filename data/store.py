@@ -144,7 +144,7 @@ def _insert_sql(table: str, columns: tuple[str, ...]) -> str:
     return f"INSERT INTO {table} ({', '.join(columns)}) VALUES ({', '.join('?' * len(columns))})"
 
 
-_STEP_COLUMNS = (
+STEP_COLUMNS = (
     "session_id",
     "step_index",
     "episode_index",
@@ -167,7 +167,8 @@ _STEP_COLUMNS = (
     "query_cause",
     "updated",
 )
-_INSERT_STEP = _insert_sql("steps", _STEP_COLUMNS)
+"""The columns of a stored step, in the table's order (``data.export_records`` leaves ``observation`` out)."""
+_INSERT_STEP = _insert_sql("steps", STEP_COLUMNS)
 _EPISODE_COLUMNS = tuple(f.name for f in dataclasses.fields(EpisodeRecord))
 _PARTICIPANT_COLUMNS = tuple(f.name for f in dataclasses.fields(ParticipantRecord))
 _INSERT_PARTICIPANT = _insert_sql("participants", _PARTICIPANT_COLUMNS)
@@ -830,7 +831,8 @@ class StudyStore:
             return [r[0] for r in rows]
         return []
 
-    def _has_text_answers_table(self) -> bool:
+    def has_text_answers_table(self) -> bool:
+        """The store has the ``text_answers`` table (a store made before it gets it when opened for writing)."""
         row = self._connection.execute(
             "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?", (TEXT_ANSWERS_NAME,)
         ).fetchone()
@@ -838,7 +840,7 @@ class StudyStore:
 
     def _add_text_answers_table(self) -> None:
         """Give a store made before free-text and ranking answers existed their table (nothing else changes)."""
-        if not self._has_text_answers_table():
+        if not self.has_text_answers_table():
             with self._transaction("adding the table of free-text and ranking answers"):
                 self._connection.execute(TEXT_ANSWERS)
 
@@ -1385,12 +1387,12 @@ class StudyStore:
         """The decisions of a session in order (observations as ``ObservationBlob``; see ``decode_observation``)."""
         self._require_open()
         cursor = self._connection.execute(
-            f"SELECT {', '.join(_STEP_COLUMNS)} FROM steps WHERE session_id = ? ORDER BY step_index",
+            f"SELECT {', '.join(STEP_COLUMNS)} FROM steps WHERE session_id = ? ORDER BY step_index",
             (int(session_id),),
         )
         records = []
         for row in cursor:
-            values = dict(zip(_STEP_COLUMNS, row, strict=True))
+            values = dict(zip(STEP_COLUMNS, row, strict=True))
             data, dtype, shape, codec = (
                 values.pop(k) for k in ("observation", "observation_dtype", "observation_shape", "observation_codec")
             )
@@ -1526,6 +1528,20 @@ class StudyStore:
                 f"(form {row[0]}); a phase attempt stores one form, so this {key} form is not stored"
             )
 
+    def _form_rows(self, sql: str, participant_id: str | None) -> list[tuple[Any, ...]]:
+        """Rows of ``sql`` (columns participant, instrument, version, item, ..., form_id last; forms aliased ``f``),
+        of one participant when given, by form then the item order of the form's instrument."""
+        params: tuple[Any, ...] = ()
+        if participant_id is not None:
+            sql, params = sql + " WHERE f.participant_id = ?", (self.participant(participant_id).participant_id,)
+        rows = self._connection.execute(sql, params).fetchall()
+        item_order = {
+            (instrument.id, instrument.version): {item: n for n, item in enumerate(instrument.item_ids)}
+            for instrument in self.stored_instruments().instruments
+        }
+        rows.sort(key=lambda r: (r[-1], item_order[(r[1], r[2])][r[3]]))
+        return rows
+
     def answers(self, participant_id: str | None = None) -> tuple[AnswerRecord, ...]:
         """Every stored answer (of one participant when given), by form then form order of items."""
         self._require_open()
@@ -1533,36 +1549,18 @@ class StudyStore:
             "SELECT f.participant_id, f.instrument, f.version, a.item, a.value, a.wall_time, f.condition, "
             "f.phase_id, f.attempt, f.session_id, f.form_id FROM answers a JOIN forms f USING (form_id)"
         )
-        params: tuple[Any, ...] = ()
-        if participant_id is not None:
-            sql, params = sql + " WHERE f.participant_id = ?", (self.participant(participant_id).participant_id,)
-        rows = self._connection.execute(sql, params).fetchall()
-        item_order = {
-            (instrument.id, instrument.version): {item: n for n, item in enumerate(instrument.item_ids)}
-            for instrument in self.stored_instruments().instruments
-        }
-        rows.sort(key=lambda r: (r[10], item_order[(r[1], r[2])][r[3]]))
-        return tuple(AnswerRecord(*row) for row in rows)
+        return tuple(AnswerRecord(*row) for row in self._form_rows(sql, participant_id))
 
     def text_answers(self, participant_id: str | None = None) -> tuple[TextAnswerRecord, ...]:
         """Every stored free-text and ranking answer (of one participant when given), by form then form order."""
         self._require_open()
-        if not self._has_text_answers_table():  # a store made before them, read-only
+        if not self.has_text_answers_table():  # a store made before them, read-only
             return ()
         sql = (
             "SELECT f.participant_id, f.instrument, f.version, t.item, t.kind, t.text, t.wall_time, f.condition, "
             "f.phase_id, f.attempt, f.session_id, f.form_id FROM text_answers t JOIN forms f USING (form_id)"
         )
-        params: tuple[Any, ...] = ()
-        if participant_id is not None:
-            sql, params = sql + " WHERE f.participant_id = ?", (self.participant(participant_id).participant_id,)
-        rows = self._connection.execute(sql, params).fetchall()
-        item_order = {
-            (instrument.id, instrument.version): {item: n for n, item in enumerate(instrument.item_ids)}
-            for instrument in self.stored_instruments().instruments
-        }
-        rows.sort(key=lambda r: (r[11], item_order[(r[1], r[2])][r[3]]))
-        return tuple(TextAnswerRecord(*row) for row in rows)
+        return tuple(TextAnswerRecord(*row) for row in self._form_rows(sql, participant_id))
 
     # ------------------------------------------------------------------ events
 

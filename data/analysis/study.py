@@ -161,17 +161,11 @@ DECLINED = "prefer not to say"
 
 
 def _text_answers(store: StudyStore) -> pd.DataFrame:
-    """The stored free-text and ranking answers (``text_answers``; none in a store made before that table)."""
-    present = store.connection.execute(
-        "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'text_answers'"
-    ).fetchone()
-    if present is None:
-        return pd.DataFrame(columns=list(TEXT_COLUMNS))
-    sql = (
-        "SELECT t.form_id, f.participant_id, f.instrument, f.version, t.item, t.kind, t.text "
-        "FROM text_answers t JOIN forms f USING (form_id) ORDER BY t.form_id"
-    )
-    return pd.read_sql_query(sql, store.connection)
+    """The stored free-text and ranking answers (``StudyStore.text_answers``; none in a store made before them)."""
+    rows = [
+        (t.form_id, t.participant_id, t.instrument, t.version, t.item, t.kind, t.text) for t in store.text_answers()
+    ]
+    return pd.DataFrame(rows, columns=list(TEXT_COLUMNS))
 
 
 def _instrument_items(store: StudyStore, instrument: str) -> dict[str, dict[str, tuple[str, ...]]]:
