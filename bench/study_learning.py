@@ -1,0 +1,258 @@
+"""Does a ten-minute study session teach the agent to ski? Scripted participants through the study's sessions.
+
+The protocol is ``docs/results/study-learning/protocol.md`` (fixed before the
+runs). For each scripted participant i (1..N) this runs the teaching sessions of
+the study's person number i (the same condition order and session seeds,
+``study_protocol.participant_schedule``), each a real ``app.live.LiveSession``
+(the study's teaching screen without the pygame drawing: the same plan, feedback
+gate, background updates, store and final evaluation) driven at 60 frames per
+second of session time on a stepped clock, with ``session.HumanLikeParticipant``
+pressing and releasing the session's keys. Every background update and the final
+evaluation are waited for in place, so a session is reproducible from its seeds.
+
+Each session's outcome is written to ``OUT/sessions/<participant>-<condition>.json``
+when it ends (the run resumes: a session with a file is not run again, and a
+file is never overwritten); the table (``OUT/study-learning.md`` and ``.csv``)
+is regenerated from all files at the end (``experiments.study_learning``).
+
+Run: ``python bench/study_learning.py --participants 5 --out docs/results/study-learning/v1``
+(``--decision-rate``, ``--update-interval``, ``--profile`` replace the study's
+settings for a comparison; ``--minutes`` shortens the sessions for a smoke run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import tempfile
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, replace
+from pathlib import Path
+from typing import Any
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from app.live.teaching import LiveSession  # noqa: E402
+from app.settings import LiveSettings  # noqa: E402
+from data import SessionRecord, StudyLedger, StudyStore  # noqa: E402
+from experiments.study_learning import csv_rows, markdown  # noqa: E402
+from learner import CONDITIONS  # noqa: E402
+from learner.settings import LEARNER_PROFILES, profile_settings  # noqa: E402
+from session import HumanLikeParticipant, HumanLikeSettings, StoreRecorder, TeachingPlan, apply_key_actions  # noqa: E402
+from study_protocol import StudyConfig, default_config, participant_schedule  # noqa: E402
+from tasks import get_task  # noqa: E402
+
+FPS = 60.0
+"""Frames per second of session time (the app's display rate); the participant acts between frames."""
+STEADY_WALL = 1_700_000_000.0
+
+
+class _WallClock:
+    """A fixed wall clock for the store's records (the benchmark has no person and no real time)."""
+
+    def __init__(self) -> None:
+        self.now = STEADY_WALL
+
+    def __call__(self) -> float:
+        self.now += 0.001
+        return self.now
+
+
+def session_key(participant: int, condition: str) -> str:
+    """The file name (without .json) of a participant's session."""
+    return f"P{participant:03d}-{condition}"
+
+
+def _plan(
+    config: StudyConfig, condition: str, seed: int, *, rate: float, interval: float | None, profile: str, minutes: float
+) -> TeachingPlan:
+    live = LiveSettings()
+    return TeachingPlan(
+        task=get_task(config.task),
+        condition=condition,
+        seed=seed,
+        decision_rate_hz=rate,
+        minutes=minutes,
+        evaluation_episodes=live.evaluation_episodes,
+        evaluation_max_steps=live.evaluation_max_steps,
+        episode_pause_s=live.episode_pause_s,
+        max_catch_up=live.catch_up(rate, FPS, 1.0),
+        learner_settings=profile_settings(profile, {}),
+        blocking_waits=True,
+        update_interval_s=interval,
+    )
+
+
+def run_session(job: dict[str, Any]) -> dict[str, Any]:
+    """One teaching session of one scripted participant; its outcome (a JSON-ready dict)."""
+    import torch
+
+    torch.set_num_threads(1)
+    config: StudyConfig = job["config"]
+    plan = _plan(
+        config,
+        job["condition"],
+        job["seed"],
+        rate=job["rate"],
+        interval=job["interval"],
+        profile=job["profile"],
+        minutes=job["minutes"],
+    )
+    task = plan.task
+    actions = tuple(dict.fromkeys(a for name, a in task.key_map.items() if not name.startswith("[")))
+    script_seed = np.random.SeedSequence(job["script_seed"], spawn_key=(job["position"],))
+    participant = HumanLikeParticipant(
+        HumanLikeSettings(), task.make_oracle(), actions, np.random.default_rng(script_seed)
+    )
+    wall = _WallClock()
+    started = time.perf_counter()
+    with tempfile.TemporaryDirectory() as folder:
+        store = StudyStore.create(Path(folder) / "study.sqlite", replace(config, name="study-learning-bench"))
+        with store:
+            StudyLedger(store).add_participant("SCRIPT001", kind="scripted")
+            session_id = store.start_session(
+                SessionRecord(
+                    "SCRIPT001", "teaching", task.name, wall(), condition=plan.condition, seed=plan.seed,
+                    settings=plan.record(),
+                )
+            )
+            recorder = StoreRecorder(store, session_id, "SCRIPT001", wall, store_observations=False)
+            session = LiveSession(plan, recorder)
+            session.start()
+            participant.begin_session()
+            dt = 1.0 / FPS
+            while not session.over:
+                view = session.loop.view() if session.accepting_feedback else None
+                apply_key_actions(participant.act(view, session.time), session)
+                session.advance(dt)
+            summary = session.summary()
+    return {
+        "key": session_key(job["participant"], job["condition"]),
+        "participant": job["participant"],
+        "condition": job["condition"],
+        "position": job["position"],
+        "seed": job["seed"],
+        "script_seed": job["script_seed"],
+        "evaluation_returns": summary["evaluation_returns"],
+        "teaching_returns": summary["teaching_returns"],
+        "counts": {k: summary[k] for k in session.counts.as_dict()},
+        "updates": session.agent.updates,
+        "in_episode_updates": summary.get("in_episode_updates"),
+        "session_seconds": summary["session_seconds"],
+        "participant_tally": _tally(participant),
+        "plan": plan.record(),
+        "wall_seconds": round(time.perf_counter() - started, 1),
+    }
+
+
+def _tally(participant: HumanLikeParticipant) -> dict[str, Any]:
+    tally = participant.tally
+    return asdict(tally) if hasattr(tally, "__dataclass_fields__") else dict(tally)
+
+
+def jobs(args: argparse.Namespace, config: StudyConfig) -> list[dict[str, Any]]:
+    """Every session of the run, in the participants' order."""
+    rate = args.decision_rate if args.decision_rate is not None else config.decision_rate_hz
+    if rate is None:
+        rate = get_task(config.task).decision_rate_hz
+    interval = config.update_interval_s if args.update_interval == "study" else _interval(args.update_interval)
+    profile = args.profile or config.learner_profile
+    minutes = args.minutes if args.minutes is not None else config.session_minutes
+    out = []
+    for participant in range(1, args.participants + 1):
+        schedule = participant_schedule(config, participant - 1)
+        for position, (condition, seed) in enumerate(zip(schedule.conditions, schedule.seeds, strict=True), start=1):
+            out.append(
+                {
+                    "config": config,
+                    "participant": participant,
+                    "condition": condition,
+                    "position": position,
+                    "seed": seed,
+                    "script_seed": participant - 1,
+                    "rate": rate,
+                    "interval": interval,
+                    "profile": profile,
+                    "minutes": minutes,
+                }
+            )
+    return out
+
+
+def _interval(text: str) -> float | None:
+    if text.lower() == "none":
+        return None
+    value = float(text)
+    if not value > 0:
+        raise SystemExit(f"--update-interval: expected a number of seconds > 0, 'none' or 'study', got {text!r}")
+    return value
+
+
+def _write_new(path: Path, text: str) -> None:
+    """Write ``text`` to a new file (never overwrites: a session already written is kept)."""
+    with open(path, "x", encoding="utf-8") as handle:
+        handle.write(text)
+
+
+def report(out: Path, conditions: tuple[str, ...]) -> str:
+    """Regenerate the table from every session file in ``out``."""
+    outcomes = [json.loads(p.read_text()) for p in sorted((out / "sessions").glob("*.json"))]
+    text = markdown(outcomes, conditions, title="Study-learning benchmark: what ten-minute sessions taught")
+    (out / "study-learning.md").write_text(text, encoding="utf-8")
+    rows = csv_rows(outcomes, conditions)
+    if rows:
+        with open(out / "study-learning.csv", "w", newline="", encoding="utf-8") as handle:
+            writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+    return text
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--participants", type=int, default=5, help="scripted participants (default 5)")
+    parser.add_argument("--out", type=Path, required=True, help="output folder (resumable)")
+    parser.add_argument("--decision-rate", type=float, help="decisions per second (default: the study's)")
+    parser.add_argument(
+        "--update-interval",
+        default="study",
+        help="seconds between in-episode updates, 'none' (episode ends only) or 'study' (default: the study's)",
+    )
+    parser.add_argument("--profile", choices=sorted(LEARNER_PROFILES), help="learner profile (default: the study's)")
+    parser.add_argument("--minutes", type=float, help="session length (default: the study's)")
+    parser.add_argument("--workers", type=int, default=1, help="sessions run at once (default 1)")
+    parser.add_argument("--report-only", action="store_true", help="regenerate the table from the stored sessions")
+    args = parser.parse_args()
+    if args.participants < 1:
+        parser.error(f"--participants: expected at least 1, got {args.participants}")
+    config = default_config()
+    unknown = [c for c in config.conditions if c not in CONDITIONS]
+    if unknown:
+        parser.error(f"the study's conditions {unknown} are not learner conditions")
+    sessions = args.out / "sessions"
+    sessions.mkdir(parents=True, exist_ok=True)
+    if not args.report_only:
+        todo = [j for j in jobs(args, config) if not (sessions / f"{session_key(j['participant'], j['condition'])}.json").exists()]
+        print(f"{len(todo)} sessions to run ({args.workers} at once)", flush=True)
+        with ProcessPoolExecutor(max_workers=args.workers) as pool:
+            for future in as_completed([pool.submit(run_session, job) for job in todo]):
+                outcome = future.result()
+                _write_new(sessions / f"{outcome['key']}.json", json.dumps(outcome, indent=1))
+                mean = float(np.mean(outcome["evaluation_returns"])) if outcome["evaluation_returns"] else float("nan")
+                print(
+                    f"{outcome['key']}: return {mean:,.0f}, feedback "
+                    f"{sum(outcome['counts'][k] for k in ('corrections', 'rewards', 'punishments'))}, "
+                    f"{outcome['counts']['decisions']} decisions, {outcome['updates']} updates, "
+                    f"{outcome['wall_seconds']} s",
+                    flush=True,
+                )
+    print(report(args.out, config.conditions))
+
+
+if __name__ == "__main__":
+    main()
