@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import errno
+import math
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -34,6 +35,7 @@ class Command:
 
 _share = number_type(float, "a number between 0 and 1", lambda value: 0.0 <= value <= 1.0)
 _scale = number_type(float, "a positive number", lambda value: value > 0)
+_interval = number_type(float, "a finite number of seconds > 0", lambda value: math.isfinite(value) and value > 0)
 
 
 def _learner_setting(text: str) -> tuple[str, object]:
@@ -310,8 +312,8 @@ def _add_app_options(parser: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help=f"learner setting override for pilots and tests (recorded with each session); VALUE is {EXPECTED}; "
-        "repeatable (default: none, the learner's settings)",
+        help=f"learner setting override for pilots and tests (recorded with each session), on top of the study's "
+        f"learner profile; VALUE is {EXPECTED}; repeatable (default: none, the profile's settings)",
     )
     group.add_argument("--no-observations", action="store_true", help="do not store each step's observation")
     group = parser.add_argument_group("scripted participant and screenshots")
@@ -483,6 +485,12 @@ def _add_play(parser: argparse.ArgumentParser) -> None:
         help="store, created if missing; its folder must exist (default studies/play.sqlite)",
     )
     parser.add_argument("--decision-rate", type=_scale, help="decisions per second (default: the task's)")
+    parser.add_argument(
+        "--update-interval",
+        type=_interval,
+        metavar="SECONDS",
+        help="session seconds between the agent's updates within an episode (default: at episode ends only)",
+    )
     _add_app_options(parser)
 
 
@@ -493,7 +501,9 @@ def _run_play(args: argparse.Namespace) -> int:
     if args.seed < 0:
         raise ValueError(f"--seed: expected a number >= 0, got {args.seed}")
     settings = _app_settings(args, decision_rate=args.decision_rate)
-    request = PlayRequest(args.condition, args.seed, args.minutes, args.participant, args.store)
+    request = PlayRequest(
+        args.condition, args.seed, args.minutes, args.participant, args.store, update_interval_s=args.update_interval
+    )
     run = run_play(settings, request, args.task)
     _finish_app_run(run, args)
     print(f"icreate play: {run.reason}; session stored in {run.store_path}")

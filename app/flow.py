@@ -1,8 +1,9 @@
 """What the study flow and the free-play flow share: the store, the scene context, and how a teaching screen is built.
 
 Both flows turn the app's settings into a ``session.TeachingPlan`` the same way
-(the decision rate, the catch-up, the evaluation, the learner settings, stepped
-clocks waiting for background work) and a teaching screen around a
+(the decision rate, the catch-up, the evaluation, the learner settings: a learner
+profile's with the ``--learner`` overrides on top, the interval of updates within
+an episode, stepped clocks waiting for background work) and a teaching screen around a
 ``LiveSession`` whose steps go to the store through a ``session.StoreRecorder``;
 its waits and its interruption heed ``stop_requested`` (a signal, ``app.signals``).
 
@@ -26,6 +27,7 @@ from app.scenes.base import SceneContext
 from app.scenes.teaching import TeachingScene
 from app.settings import AppSettings
 from data import EventRecord, StudyStore
+from learner import profile_settings
 from session import StoreRecorder, TeachingPlan, WallTime
 from session.background import BackgroundEvaluation, record_abandoned_evaluations
 from tasks import Task
@@ -84,8 +86,21 @@ class SessionFlow:
         run = self.settings.run
         return self.settings.live.catch_up(decision_rate_hz, self.settings.display.fps, run.time_scale)
 
-    def teaching_plan(self, condition: str, seed: int, minutes: float | None, decision_rate_hz: float) -> TeachingPlan:
-        """The plan of a teaching session under the app's settings."""
+    def teaching_plan(
+        self,
+        condition: str,
+        seed: int,
+        minutes: float | None,
+        decision_rate_hz: float,
+        *,
+        update_interval_s: float | None = None,
+        learner_profile: str = "regularised",
+    ) -> TeachingPlan:
+        """The plan of a teaching session under the app's settings.
+
+        Its learner settings are ``learner_profile``'s (``learner.LEARNER_PROFILES``) with the app's
+        ``--learner`` overrides on top; ``update_interval_s`` is ``TeachingPlan.update_interval_s``.
+        """
         live = self.settings.live
         return TeachingPlan(
             task=self.task,
@@ -97,9 +112,10 @@ class SessionFlow:
             evaluation_max_steps=live.evaluation_max_steps,
             episode_pause_s=live.episode_pause_s,
             max_catch_up=self.catch_up(decision_rate_hz),
-            learner_settings=live.learner_settings,
+            learner_settings=profile_settings(learner_profile, **live.learner_settings),
             blocking_waits=self.settings.run.clock == "stepped",
             background_evaluation=self.background_evaluation,
+            update_interval_s=update_interval_s,
         )
 
     def recorder(self, session_id: int) -> StoreRecorder:

@@ -26,7 +26,7 @@ from pathlib import Path
 
 from app.errors import SetupError
 from data import ParticipantRecord, StudyStore
-from learner import CONDITIONS
+from learner import CONDITIONS, LEARNER_PROFILES
 from study_protocol import StudyConfig, check_config, config_hash, default_config, load_config, write_config
 from tasks import TASKS
 
@@ -72,8 +72,12 @@ def check_store_folder(path: Path) -> None:
 
 
 def known_names() -> dict[str, frozenset[str]]:
-    """The condition and task names a configuration may use (from the learner and tasks packages)."""
-    return {"known_conditions": frozenset(CONDITIONS), "known_tasks": frozenset(TASKS)}
+    """The condition, task and learner-profile names a configuration may use (from the learner and tasks packages)."""
+    return {
+        "known_conditions": frozenset(CONDITIONS),
+        "known_tasks": frozenset(TASKS),
+        "known_profiles": frozenset(LEARNER_PROFILES),
+    }
 
 
 def read_config(path: Path) -> StudyConfig:

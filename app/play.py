@@ -34,6 +34,8 @@ class PlayRequest:
     minutes: float | None = None
     participant_id: str = "demo"
     store_path: Path = PLAY_STORE
+    update_interval_s: float | None = None
+    """Session seconds between the agent's updates within an episode (``TeachingPlan``); None: at episode ends."""
 
 
 def open_play_store(path: Path, task: Task, *, app_metadata: dict[str, str]) -> StudyStore:
@@ -67,7 +69,9 @@ class PlayFlow(SessionFlow):
     def first_scene(self) -> Scene:
         rate = self.settings.live.decision_rate_hz or self.task.decision_rate_hz
         request = self.request
-        plan = self.teaching_plan(request.condition, request.seed, request.minutes, rate)
+        plan = self.teaching_plan(
+            request.condition, request.seed, request.minutes, rate, update_interval_s=request.update_interval_s
+        )
         session_id = self.store.start_session(
             SessionRecord(
                 participant_id=self.participant_id,

@@ -472,6 +472,7 @@ class StudyFlow(SessionFlow):
         super().settle_evaluations(reason)
 
     def _decision_rate(self) -> float:
+        """The app's ``decision_rate_hz`` if set, else the study's (15 Hz by default), else the task's."""
         live = self.settings.live.decision_rate_hz
         return live or self.config.decision_rate_hz or self.task.decision_rate_hz
 
@@ -494,7 +495,14 @@ class StudyFlow(SessionFlow):
         return PracticeScene(self.ctx, PracticeSession(plan, self.recorder(session_id)), instructions)
 
     def _teaching_scene(self, phase: Phase) -> Scene:
-        plan = self.teaching_plan(phase.condition, phase.seed or 0, phase.minutes, self._decision_rate())
+        plan = self.teaching_plan(
+            phase.condition,
+            phase.seed or 0,
+            phase.minutes,
+            self._decision_rate(),
+            update_interval_s=self.config.update_interval_s,
+            learner_profile=self.config.learner_profile,
+        )
         session_id = self.ledger.start_phase_session(
             self.participant_id, phase.id, wall_time=self.wall_time(), settings=plan.record()
         )

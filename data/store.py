@@ -423,6 +423,7 @@ def _stored_config(text: str) -> StudyConfig:
         known_tasks={study.get("task", "")},
         known_questionnaires=study.get("questionnaires", ()),
         known_forms=[name for names in dict(study.get("forms", {})).values() for name in names],
+        known_profiles={study.get("learner_profile", "")},
     )
 
 

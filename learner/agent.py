@@ -15,10 +15,13 @@
    of pi.
 
 The caller then executes ``result.action`` (line 26). ``end_episode()`` runs lines
-36-37: a bounded update of pi, then of A. With ``background=True`` that update
-trains a copy of the networks in a worker thread while ``step`` keeps deciding
-with the current weights; the trained weights are swapped in at the start of the
-first ``step`` after the update finished (per-step updates pause meanwhile).
+36-37: a bounded update of pi, then of A. ``update()`` starts that same bounded
+update in the middle of an episode without ending it (the session starts it on a
+time interval, in the place of line 32's update every b steps). With
+``background=True`` an update trains a copy of the networks in a worker thread
+while ``step`` keeps deciding with the current weights; the trained weights are
+swapped in at the start of the first ``step`` after the update finished
+(per-step updates pause meanwhile). Updates never overlap.
 
 The agent never reads the wall clock or touches files: ``now`` is the caller's
 clock in seconds, and ``to_bytes`` / ``from_bytes`` leave storage to the caller.
@@ -390,7 +393,7 @@ class Agent:
 
     @property
     def update_pending(self) -> bool:
-        """A background episode update is still training."""
+        """A background update (at an episode's end or within one) is still training."""
         return self._pending is not None and not self._pending.done()
 
     def predict(self, obs) -> Prediction:
@@ -589,26 +592,49 @@ class Agent:
         """
         self._cancelled.set()
 
+    def update(self, background: bool = False) -> bool:
+        """The bounded update of pi, then of A (when AQ is on), started within an episode without ending it.
+
+        Algorithm 3 updates pi every b steps (line 32); here the content of the
+        episodic update (lines 36-37: ``episode_update_steps`` gradient steps of pi,
+        then as many of A when the condition needs the mistake model) is started by
+        the caller, e.g. a session on a time interval. The episode number, t, the
+        passive-reward timer and the episode's tallies are untouched.
+
+        True when an update started. False, and nothing is done, when D is empty,
+        ``episode_update_steps`` is 0 or a background update is still training:
+        updates never overlap, and this never waits. With ``background=True`` the
+        update trains a copy in a worker thread and its weights are swapped in at
+        the first ``step`` (or ``predict``, ``wait``) after it finished.
+        """
+        self._collect_finished_update()  # a finished update's weights first: the next one trains on them
+        if self._pending is not None:
+            return False
+        s = self.settings
+        if self.dataset_size == 0 or s.episode_update_steps == 0:
+            return False
+        mistake_steps = s.episode_update_steps if self.condition.needs_mistake_model else 0
+        self._run_update(policy_steps=s.episode_update_steps, mistake_steps=mistake_steps, background=background)
+        return True
+
     def end_episode(self, background: bool = False) -> EpisodeSummary:
         """Algorithm 3 lines 36-37: update pi, then A (when AQ is on), and start a new episode.
 
-        With ``background=True`` the update trains a copy in a worker thread and
-        this call returns at once; the weights are swapped in by a later ``step``.
-        A previous background update is waited for first, so updates never overlap.
+        The update is ``update(background)``. With ``background=True`` it trains a
+        copy in a worker thread and this call returns at once; the weights are
+        swapped in by a later ``step``. A previous background update (of an earlier
+        episode end or within this episode) is waited for first, so updates never
+        overlap and every episode end starts one when D has data.
         """
         self.wait()
         s = self.settings
-        start = self.dataset_size > 0 and s.episode_update_steps > 0
         summary = EpisodeSummary(
             episode=self.episode,
             counts=self._counts.counts(),
             dataset_size=self.dataset_size,
-            update_started=start,
+            update_started=self.update(background=background),
             thresholds=self.thresholds,
         )
-        if start:
-            mistake_steps = s.episode_update_steps if self.condition.needs_mistake_model else 0
-            self._run_update(policy_steps=s.episode_update_steps, mistake_steps=mistake_steps, background=background)
         if s.target_query_rate is not None and self._recent_epistemic:
             self.thresholds = QueryThresholds(
                 target_rate_threshold(np.fromiter(self._recent_epistemic, float), s.target_query_rate),

@@ -9,6 +9,7 @@ reproducible from the one recorded seed.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -47,9 +48,26 @@ class TeachingPlan:
     background_evaluation: bool = False
     """Close the session as completed when its teaching is over and let the final evaluation run on in the
     background (``session.background``), stored when done, instead of waiting for it before the session ends."""
+    update_interval_s: float | None = None
+    """Seconds of session time between the starts of the agent's updates within an episode (``Agent.update``,
+    the episodic update's content); None updates at episode ends only."""
 
     def __post_init__(self) -> None:
         get_condition(self.condition)  # a clear error for an unknown condition, before anything starts
+        interval = self.update_interval_s
+        if interval is not None and (
+            isinstance(interval, bool) or not isinstance(interval, int | float) or not math.isfinite(interval)
+        ):
+            raise ValueError(
+                f"update_interval_s: expected None or a finite number of seconds > 0, got {type(interval).__name__} "
+                f"{interval!r}"
+            )
+        if interval is not None:
+            if interval <= 0:
+                raise ValueError(
+                    f"update_interval_s: expected None or a finite number of seconds > 0, got {interval!r}"
+                )
+            object.__setattr__(self, "update_interval_s", float(interval))
         object.__setattr__(self, "learner_settings", dict(self.learner_settings))
 
     @property
@@ -84,4 +102,5 @@ class TeachingPlan:
             "people_env_kwargs": dict(self.task.people_env_kwargs),
             "blocking_waits": self.blocking_waits,
             "background_evaluation": self.background_evaluation,
+            "update_interval_s": self.update_interval_s,
         }

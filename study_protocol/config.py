@@ -14,8 +14,18 @@ holds one ``[study]`` table::
     session_minutes = 10
     questionnaires = ["sus", "tlx", "acceptance"]
     break_minutes = 0
-    # decision_rate_hz = 10   (omit to use the task's own rate)
+    decision_rate_hz = 15
+    update_interval_s = 10
+    learner_profile = "expressive"
     forms = { after_consent = [], before_practice = ["demographics"], after_session = ["session_comment"], end = ["ranking", "open_question"] }
+
+``decision_rate_hz`` is the agent's decisions per second (omitted: the task's own
+rate for people). ``update_interval_s`` is the session time between the starts of
+the agent's updates within an episode (omitted: updates at episode ends only; a
+Skiing episode lasts about a minute, so a ten-minute session would learn 6-9
+times). ``learner_profile`` names the learner's settings (the learner's
+``LEARNER_PROFILES``: "regularised", the defaults, or "expressive", without the
+L2 penalty; omitted: "regularised").
 
 ``forms`` places the study's other forms (instrument ids, in order) at four
 positions of the plan (``FORM_POSITIONS``): after the consent, before the
@@ -25,9 +35,17 @@ existed) runs none, so a store made from it keeps its plan; the defaults (and so
 a newly written default file) run the four forms above. A ranking of the
 conditions runs only at the end, when every condition has been met.
 
-Condition and task names are checked against sets the caller injects (the
-learner and tasks packages own the real lists; this package must not import
-them, so the defaults below are the paper's names).
+The learning settings follow the same rule: the defaults (and so a newly written
+default file) are the values above, but a file without ``decision_rate_hz``,
+``update_interval_s`` or ``learner_profile`` (written before they existed) keeps
+the behaviour of then: the task's rate, updates at episode ends only, the
+regularised learner. Such a file's configuration also hashes as it did then
+(``config_hash`` leaves those two later fields out while they hold the values of
+a file without them), so an existing store keeps its configuration hash.
+
+Condition, task and learner-profile names are checked against sets the caller
+injects (the learner and tasks packages own the real lists; this package must
+not import them, so the defaults below are the paper's and the learner's names).
 """
 
 from __future__ import annotations
@@ -39,6 +57,7 @@ import tomllib
 from collections.abc import Collection, Mapping
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 from common.checks import kind_of
@@ -50,6 +69,16 @@ DEFAULT_CONDITIONS = frozenset(PAPER_CONDITIONS)
 DEFAULT_TASKS = frozenset({"cartpole", "skiing", "pong", "enduro"})
 DEFAULT_QUESTIONNAIRES = ("sus", "tlx", "acceptance")
 DEFAULT_SEED = 20240611
+DEFAULT_PROFILES = frozenset({"regularised", "expressive"})
+"""The learner's profile names (``learner.LEARNER_PROFILES``; the entry point injects the real set)."""
+LEGACY_VALUES: Mapping[str, Any] = MappingProxyType(
+    {"decision_rate_hz": None, "update_interval_s": None, "learner_profile": "regularised"}
+)
+"""What a file without these keys (written before they existed) runs: the task's rate, updates at
+episode ends only, the regularised learner (the defaults of a new study differ, see ``StudyConfig``)."""
+FIELDS_ADDED_LATER = ("update_interval_s", "learner_profile")
+"""Fields added after stores existed: ``config_hash`` includes them only when they differ from
+``LEGACY_VALUES``, so the configuration of an existing store hashes as it did when it was created."""
 FORM_POSITIONS = ("after_consent", "before_practice", "after_session", "end")
 """Where in the plan a form may run (see ``FormPlan``)."""
 
@@ -111,8 +140,14 @@ class StudyConfig:
     """Instrument ids answered after each session, in this order."""
     break_minutes: float = 0.0
     """A break between one condition's questionnaires and the next session (0 = none)."""
-    decision_rate_hz: float | None = None
-    """Agent decisions per second; None keeps the task's own rate."""
+    decision_rate_hz: float | None = 15.0
+    """Agent decisions per second; None keeps the task's own rate (a file without it: None)."""
+    update_interval_s: float | None = 10.0
+    """Seconds of session time between the starts of the agent's updates within an episode; None updates at
+    episode ends only (a file without it: None)."""
+    learner_profile: str = "expressive"
+    """The learner's settings by name (``learner.LEARNER_PROFILES``), with the app's ``--learner`` overrides on
+    top (a file without it: "regularised", the learner's defaults)."""
     forms: FormPlan = DEFAULT_FORMS
     """The other forms and where they run (a file without ``forms`` runs none: ``NO_FORMS``)."""
 
@@ -161,14 +196,18 @@ def config_from_mapping(
     known_tasks: Collection[str] | None = None,
     known_questionnaires: Collection[str] | None = None,
     known_forms: Collection[str] | None = None,
+    known_profiles: Collection[str] | None = None,
 ) -> StudyConfig:
     """Check the ``[study]`` table's fields and build the configuration (missing fields take defaults).
 
     ``known_conditions`` extends the paper's five conditions (pass
     ``learner.CONDITIONS`` from the entry point); ``known_tasks`` replaces the
-    default task names; ``known_questionnaires`` defaults to the built-in scored
-    instruments and ``known_forms`` to every built-in one (a missing ``forms`` table
-    means no forms, see the module docstring).
+    default task names and ``known_profiles`` the default learner-profile names
+    (pass ``learner.LEARNER_PROFILES``); ``known_questionnaires`` defaults to the
+    built-in scored instruments and ``known_forms`` to every built-in one. A
+    missing ``forms`` table means no forms, and a missing ``decision_rate_hz``,
+    ``update_interval_s`` or ``learner_profile`` the values of a file written
+    before they existed (``LEGACY_VALUES``; see the module docstring).
     """
     unknown_top = sorted(set(data) - {"study"})
     if unknown_top:
@@ -226,10 +265,19 @@ def config_from_mapping(
     values["break_minutes"] = _number(
         file, key("break_minutes"), study.get("break_minutes", defaults.break_minutes), minimum=0, strict=False
     )
-    rate = study.get("decision_rate_hz")
-    values["decision_rate_hz"] = (
-        None if rate is None else _number(file, key("decision_rate_hz"), rate, minimum=0, strict=True)
-    )
+    for name in ("decision_rate_hz", "update_interval_s"):  # absent: LEGACY_VALUES (None), as a file of before
+        number = study.get(name)
+        values[name] = None if number is None else _number(file, key(name), number, minimum=0, strict=True)
+    profiles_known = frozenset(known_profiles) if known_profiles is not None else DEFAULT_PROFILES
+    profile = study.get("learner_profile", LEGACY_VALUES["learner_profile"])
+    if "learner_profile" in study and (not isinstance(profile, str) or profile not in profiles_known):
+        raise ConfigError(
+            file,
+            key("learner_profile"),
+            f"expected a learner profile name (one of: {', '.join(sorted(profiles_known))}), "
+            f"got {kind_of(profile)} {profile!r}",
+        )
+    values["learner_profile"] = profile
     values["forms"] = _forms(file, key("forms"), study.get("forms"), values["questionnaires"], known_forms)
     return StudyConfig(**values)
 
@@ -316,13 +364,17 @@ def _toml_value(value: Any) -> str:
     return repr(value)
 
 
+OMITTED = {"decision_rate_hz": "use the task's own rate", "update_interval_s": "update at episode ends only"}
+"""What an omitted optional field means, in the comment that ``config_to_toml`` writes in its place."""
+
+
 def config_to_toml(config: StudyConfig) -> str:
     """The configuration as a ``[study]`` TOML table that ``parse_config`` reads back unchanged."""
     lines = ["# ICREATe user study configuration (read by study_protocol.load_config).", "[study]"]
     for name in FIELD_NAMES:
         value = getattr(config, name)
         if value is None:
-            lines.append(f"# {name} = ...  (omitted: use the task's own rate)")
+            lines.append(f"# {name} = ...  (omitted: {OMITTED[name]})")
         else:
             lines.append(f"{name} = {_toml_value(value)}")
     return "\n".join(lines) + "\n"
@@ -349,8 +401,16 @@ def config_as_dict(config: StudyConfig) -> dict[str, Any]:
 
 
 def config_hash(config: StudyConfig) -> str:
-    """SHA-256 of the canonical JSON of the fields: equal configurations hash equal."""
-    canonical = json.dumps(config_as_dict(config), sort_keys=True, separators=(",", ":"))
+    """SHA-256 of the canonical JSON of the fields: equal configurations hash equal.
+
+    The fields of ``FIELDS_ADDED_LATER`` are left out while they hold ``LEGACY_VALUES``
+    (as in a file written before they existed), so such a configuration hashes as then.
+    """
+    values = config_as_dict(config)
+    for name in FIELDS_ADDED_LATER:
+        if values[name] == LEGACY_VALUES[name]:
+            del values[name]
+    canonical = json.dumps(values, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(canonical.encode("utf-8")).hexdigest()
 
 

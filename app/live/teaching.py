@@ -29,10 +29,22 @@ as the agent never trains two updates at once. The session clock holds during
 that wait (``update_waits``): the participant loses no teaching time to it, and
 the screen says that the agent is learning.
 
-Stepped clocks wait for background work (``TeachingPlan.blocking_waits``); those
-waits poll ``stop_requested`` (a signal, ``app.signals``) and give up when it
-says so. An ``interrupt`` after a stop request leaves at once: the background
-update and the final evaluation are abandoned instead of waited for.
+With ``TeachingPlan.update_interval_s`` the agent also updates within an episode:
+after a decision, when no update is training and at least that much session
+time has passed since the last update started (at an episode's end or within
+one; the session's start counts as the first), ``agent.update(background=True)``
+starts the same bounded update as at an episode's end without ending the
+episode (``in_episode_updates`` counts them). A Skiing episode lasts about a
+minute, so without it a ten-minute session would learn only 6-9 times.
+
+Stepped clocks wait for background work (``TeachingPlan.blocking_waits``): every
+background update is waited for right after it starts (at an episode's end or
+within one; the final one is waited for by the evaluator), so its weights are in
+before the next decision and a stepped run is deterministic: the same plan and
+the same presses store the same steps. Those waits poll ``stop_requested`` (a
+signal, ``app.signals``) and give up when it says so. An ``interrupt`` after a
+stop request leaves at once: the background update and the final evaluation are
+abandoned instead of waited for.
 
 States: running -> between_episodes -> running ... -> finishing -> evaluating -> finished
 (or interrupted).
@@ -62,6 +74,7 @@ from session import (
     TeachingSession,
 )
 from session.background import STARTED, BackgroundEvaluation, started_payload
+from session.clock import TIME_TOLERANCE_S
 
 WAIT_POLL_S = 0.02
 """How often a blocking wait for background work looks at the stop request."""
@@ -117,6 +130,10 @@ class LiveSession(PacedSession):
         self.update_waits: list[float] = []
         """App seconds each episode waited for the update before it, beyond the pause (the clock held)."""
         self._waiting_for_update = False
+        self.in_episode_updates = 0
+        """Updates started within an episode (``TeachingPlan.update_interval_s``)."""
+        self._last_update_start = 0.0
+        """Session time at which the latest update started (the session's start before any)."""
         self._perf = perf_counter
         self._evaluator: PolicyEvaluator | None = None
         self._on_background_evaluation = on_background_evaluation
@@ -163,7 +180,7 @@ class LiveSession(PacedSession):
 
     @property
     def training_active(self) -> bool:
-        """A background episode update (or the final evaluation) is running."""
+        """A background update (at an episode's end or within one) or the final evaluation is running."""
         if self.state is SessionState.EVALUATING:
             return True
         if self.state in (SessionState.FINISHED, SessionState.INTERRUPTED):
@@ -315,6 +332,25 @@ class LiveSession(PacedSession):
             self.loop.close_episode()
             self.state = SessionState.BETWEEN_EPISODES
             self._between_since = self.time
+        else:
+            self._update_within_episode(now)
+
+    def _update_within_episode(self, now: float) -> None:
+        """Start the agent's update in the background when ``update_interval_s`` has passed since the last start."""
+        interval = self.plan.update_interval_s
+        if interval is None or self.agent.update_pending or self._is_time_up():
+            return
+        if now - self._last_update_start < interval - TIME_TOLERANCE_S:
+            return
+        if self.agent.update(background=True):
+            self.in_episode_updates += 1
+            self._update_started(now)
+
+    def _update_started(self, now: float) -> None:
+        """A background update started at ``now``: remember when, and with a stepped clock wait for it here."""
+        self._last_update_start = now
+        if self.plan.blocking_waits:
+            self._update_done()
 
     def _update_done(self) -> bool:
         """The previous background update has finished (waited for here with ``blocking_waits``, unless a stop comes)."""
@@ -332,7 +368,9 @@ class LiveSession(PacedSession):
         return self._evaluator.done
 
     def _next_episode(self) -> None:
-        self.loop.update(background=True)
+        summary = self.loop.update(background=True)
+        if summary is not None and summary.update_started:
+            self._update_started(self.time)
         self._discard_pending("between episodes")
         self.loop.begin_episode()
         self.ticker.restart()
@@ -400,6 +438,7 @@ class LiveSession(PacedSession):
             "teaching_returns": [round(r, 3) for r in self.returns],
             "evaluation_returns": [round(e.episode_return, 3) for e in self.evaluation],
             "dropped_decisions": self.ticker.dropped,
+            "in_episode_updates": self.in_episode_updates,
             "update_waits": len(self.update_waits),
             "update_wait_s": round(sum(self.update_waits), 3),
             "longest_update_wait_s": round(max(self.update_waits, default=0.0), 3),

@@ -92,6 +92,8 @@ def test_play_teaches_any_task_with_the_same_screen_and_store(tmp_path):
         (["play", "--learner", "nonsense"], "argument --learner: expects NAME=VALUE"),
         (["play", "--learner", "device=cuda"], "device: expected a number or true/false, none, a quoted"),
         (["play", "--window", "big"], "expected WIDTHxHEIGHT"),
+        (["play", "--update-interval", "0"], "argument --update-interval: expected a finite number of seconds > 0"),
+        (["play", "--update-interval", "inf"], "argument --update-interval: expected a finite number of seconds > 0"),
     ],
 )
 def test_bad_arguments_are_refused_by_the_parser(argv, message, capsys):
@@ -152,3 +154,15 @@ def test_play_trains_and_evaluates_at_the_normal_priority(tmp_path):
     assert run_play(settings, request, "cartpole", observer=observe).reason == "finished"
     assert {name for name, _ in seen} >= {"icreate-update"}
     assert {difference for _, difference in seen} == {0}
+
+
+def test_play_updates_within_episodes_with_an_update_interval(tmp_path):
+    store_path = tmp_path / "play.sqlite"
+    argv = ["play", "--task", "cartpole", "--condition", "EAQ", "--minutes", "0.1", "--headless", "--script"]
+    argv += ["--time-scale", "6", "--store", str(store_path), "--learner", "episode_update_steps=20"]
+    assert main([*argv, "--update-interval", "0.5", "--evaluation-episodes", "0"]) == 0
+    with StudyStore.open(store_path, read_only=True) as store:
+        (session,) = store.sessions("demo")
+        assert session.settings["update_interval_s"] == 0.5 and session.status == "completed"
+        (end,) = store.events(kind="session_end")
+        assert end.payload["in_episode_updates"] > 0

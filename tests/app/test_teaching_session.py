@@ -254,3 +254,93 @@ def test_the_session_clock_holds_while_the_next_episode_waits_for_the_update(mak
     end = line_store.events(kind="session_interrupted")[-1].payload
     assert end["update_waits"] == len(session.update_waits)
     assert end["longest_update_wait_s"] == pytest.approx(max(session.update_waits), abs=1e-3)
+
+
+def _run_stepped(session, frames=None, dt=0.1):
+    """Advance a stepped-clock session by ``dt`` per frame until it is over (or for ``frames`` frames)."""
+    session.advance(0.0)
+    count = 0
+    while not session.over and (frames is None or count < frames):
+        session.advance(dt)
+        count += 1
+
+
+@pytest.mark.parametrize(("interval", "expected"), [(5.0, 11), (None, 0)])
+def test_updates_start_within_an_episode_every_interval_of_session_time(make_session, line_store, interval, expected):
+    # one episode the whole minute: only the interval starts updates (at 5, 10, ... 55 s of the 0.0 .. 59.9 s)
+    session = make_session(
+        "PL", minutes=1.0, episode_steps=1000, blocking_waits=True, update_interval_s=interval, evaluation_episodes=0
+    )
+    session.press_action(RIGHT)  # held: a correction at every decision, data for every update
+    _run_stepped(session)
+    assert session.state is SessionState.FINISHED and session.counts.decisions == 600
+    assert session.in_episode_updates == expected
+    assert session.agent.updates == expected + 1  # and the last update at the session's end
+    assert [s.episode_index for s in stored(line_store, session)] == [0] * 600  # no episode was ended for them
+    start = line_store.events(kind="session_start")[-1].payload
+    end = line_store.events(kind="session_end")[-1].payload
+    assert start["update_interval_s"] == interval and end["in_episode_updates"] == expected
+
+
+def test_the_interval_counts_from_the_last_update_at_an_episode_end(make_session, line_store):
+    # 15 s: episodes of 4 s (40 decisions) at 0, 4.2, 8.4 and 12.6 s (pauses of 0.2 s), the last cut at 15 s;
+    # an interval of 3 s: one update 3 s into each whole episode, none in the last 2.4 s
+    session = make_session("EAQ", minutes=0.25, episode_steps=40, blocking_waits=True, update_interval_s=3.0)
+    session.press_action(LEFT)
+    _run_stepped(session)
+    assert [e.length for e in line_store.episodes(session.recorder.session_id) if not e.evaluation] == [40] * 3 + [24]
+    assert session.in_episode_updates == 3
+    assert session.agent.updates == 3 + 3 + 1  # within the episodes, at their three ends, at the session's end
+
+
+def _scripted_presses(session, frames):
+    """The same presses at the same frames, whatever the session does (discarded between episodes)."""
+    session.advance(0.0)
+    for frame in range(frames):
+        if session.over:
+            break
+        if frame % 4 == 0:
+            action = RIGHT if frame % 8 == 0 else LEFT
+            session.press_action(action)
+            session.release_action(action)
+        elif frame % 7 == 3:
+            session.reward()
+        elif frame % 11 == 5:
+            session.punish()
+        session.advance(0.1)
+    while not session.over:
+        session.advance(0.1)
+
+
+def test_a_stepped_run_with_updates_within_episodes_is_deterministic(make_session, line_store):
+    runs = []
+    for _ in range(2):
+        session = make_session(
+            "EAQPR",
+            minutes=0.2,
+            episode_steps=30,
+            blocking_waits=True,
+            update_interval_s=1.0,
+            learner={"episode_update_steps": 60},
+        )
+        _scripted_presses(session, 130)
+        assert session.state is SessionState.FINISHED and session.in_episode_updates > 5
+        runs.append(
+            [
+                (s.episode_index, s.episode_step, s.monotonic_time, s.policy_action, s.executed_action)
+                + (s.feedback_kind, s.query, s.passive, s.epistemic_uncertainty, s.aleatoric_uncertainty)
+                for s in stored(line_store, session)
+            ]
+        )
+        runs[-1].append(session.in_episode_updates)
+    assert runs[0] == runs[1]
+    assert len({step[3] for step in runs[0][:-1]}) > 1  # the policy changed its mind: the updates mattered
+
+
+@pytest.mark.parametrize("bad", [0, -1.0, float("nan"), float("inf"), "5", True])
+def test_a_plan_refuses_an_update_interval_that_is_not_a_positive_number(line_task, bad):
+    from session import TeachingPlan
+
+    with pytest.raises(ValueError, match="update_interval_s: expected None or a finite number of seconds > 0, got"):
+        TeachingPlan(line_task, "PL", 0, 10.0, 1.0, update_interval_s=bad)
+    assert TeachingPlan(line_task, "PL", 0, 10.0, 1.0, update_interval_s=5).update_interval_s == 5.0

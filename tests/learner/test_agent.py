@@ -553,3 +553,84 @@ def test_a_cancelled_background_update_stops_at_once_and_the_weights_stay():
     assert not agent.update_pending and agent.last_update is None
     np.testing.assert_array_equal(agent.predict(states[0]).head_outputs, before)
     assert agent.step(states[1], None, now=1.0).action in (0, 1)  # it still decides, with the weights it had
+
+
+EPISODE_PARTS = ("episode", "t", "total_steps", "previous", "on_hold", "timer", "last_now", "counts")
+"""What an update within an episode leaves as it was (parts of ``Agent.state_dict``)."""
+
+
+def _taught(condition="EAQPR", seed=4, **settings):
+    """An agent in the middle of an episode: 20 corrected steps, a reward, silent queries."""
+    agent = Agent((4,), 2, condition, seed=seed, **(FAST | settings))
+    states = _states(24, seed=9)
+    for i, s in enumerate(states[:20]):
+        agent.step(s, Correction(i % 2), now=0.1 * i)
+    agent.step(states[20], REWARD, now=2.0)
+    for i, s in enumerate(states[21:]):
+        agent.step(s, None, now=2.1 + 0.1 * i)
+    return agent, states
+
+
+def _episode_parts(agent):
+    state = agent.state_dict()
+    return {name: state[name] for name in EPISODE_PARTS}
+
+
+@pytest.mark.parametrize(("condition", "mistake_steps"), [("EAQPR", 60), ("PL", 0)])
+def test_an_update_within_an_episode_is_the_episodic_update_and_keeps_the_episode(condition, mistake_steps):
+    within, ended = _taught(condition)[0], _taught(condition)[0]
+    states = _states(24, seed=9)
+    before = within.predict(states[0]).head_outputs
+    parts = _episode_parts(within)
+    assert within.update() is True
+    assert within.updates == 1 and within.last_update.policy_steps == 60
+    assert within.last_update.mistake_steps == mistake_steps  # A only when the condition needs the mistake model
+    assert (within.last_update.mistake_loss is None) == (mistake_steps == 0)
+    assert not np.array_equal(within.predict(states[0]).head_outputs, before)
+    after = _episode_parts(within)
+    for name in EPISODE_PARTS:  # the episode goes on: its number, t, passive-reward timer and tallies as they were
+        if name == "previous":
+            assert np.array_equal(after[name]["observation"]["values"], parts[name]["observation"]["values"])
+            assert after[name]["action"] == parts[name]["action"]
+        else:
+            assert after[name] == parts[name], name
+    assert within.step(states[0], None, now=3.0).t == 24 and within.episode == 0
+    # the same update as at an episode's end: the same random draws, the same weights
+    ended.end_episode()
+    np.testing.assert_array_equal(within.predict(states[1]).head_outputs, ended.predict(states[1]).head_outputs)
+
+
+def test_an_update_within_an_episode_starts_only_with_data_steps_and_no_update_pending():
+    empty = Agent((4,), 2, "EAQ", seed=0, **FAST)
+    empty.step(_states(1)[0], None, now=0.0)
+    assert empty.update() is False and empty.update(background=True) is False
+    assert empty.updates == 0 and not empty.update_pending
+    no_steps, _ = _taught(episode_update_steps=0)
+    assert no_steps.update() is False and no_steps.updates == 0 and no_steps.last_update is None
+    agent, states = _taught(episode_update_steps=1_000_000)  # hours of training: still pending below
+    try:
+        assert agent.update(background=True) is True and agent.update_pending
+        start = time.monotonic()
+        assert agent.update(background=True) is False and agent.update() is False  # never overlaps, never waits
+        assert time.monotonic() - start < 1.0 and agent.updates == 1
+        assert agent.step(states[0], None, now=3.0).t == 24  # it decides meanwhile, in the same episode
+    finally:
+        agent.cancel_update()
+        agent.close()
+
+
+def test_a_background_update_within_an_episode_is_swapped_in_at_a_later_step():
+    sync, background = _taught()[0], _taught()[0]
+    states = _states(24, seed=9)
+    before = background.predict(states[0]).head_outputs
+    assert sync.update() is True and background.update(background=True) is True
+    result = background.step(states[1], None, now=3.0)  # decides with the current weights while the copy trains
+    assert result.t == 24 and result.episode == 0
+    background.wait()
+    after = background.predict(states[0]).head_outputs
+    assert not np.array_equal(before, after)
+    np.testing.assert_allclose(after, sync.predict(states[0]).head_outputs, rtol=1e-5, atol=1e-6)
+    assert background.update(background=True) is True  # the next one starts once the first is in
+    background.wait()
+    assert background.updates == 2 and background.episode == 0
+    background.close()

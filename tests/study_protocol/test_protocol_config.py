@@ -6,6 +6,7 @@ import pytest
 
 from study_protocol import (
     DEFAULT_FORMS,
+    LEGACY_VALUES,
     NO_FORMS,
     ConfigError,
     FormPlan,
@@ -26,7 +27,8 @@ def test_the_default_is_the_papers_user_study():
     assert config.task == "skiing"
     assert (config.practice_minutes, config.session_minutes, config.break_minutes) == (5.0, 10.0, 0.0)
     assert config.questionnaires == ("sus", "tlx", "acceptance")
-    assert config.decision_rate_hz is None
+    assert config.decision_rate_hz == 15.0  # the study's settings of learning (a file without them: as before)
+    assert (config.update_interval_s, config.learner_profile) == (10.0, "expressive")
     assert config.n_conditions == 5
 
 
@@ -56,7 +58,62 @@ def test_every_field_round_trips_through_toml():
 
 def test_missing_fields_take_the_defaults_but_a_file_without_forms_runs_none():
     config = parse_config("[study]\nseed = 3\nsession_minutes = 8\n")
-    assert config == replace(default_config(), seed=3, session_minutes=8.0, forms=NO_FORMS)
+    assert config == replace(default_config(), seed=3, session_minutes=8.0, forms=NO_FORMS, **LEGACY_VALUES)
+
+
+OLD_DEFAULT_FILE = """# ICREATe user study configuration (read by study_protocol.load_config).
+[study]
+name = "icreate-user-study"
+seed = 20240611
+conditions = ["PL", "EQ", "AQ", "EAQ", "EAQPR"]
+task = "skiing"
+practice_minutes = 5
+session_minutes = 10
+questionnaires = ["sus", "tlx", "acceptance"]
+break_minutes = 0
+# decision_rate_hz = ...  (omitted: use the task's own rate)
+forms = { after_consent = [], before_practice = ["demographics"], after_session = ["session_comment"], end = ["ranking", "open_question"] }
+"""
+"""The default file as written before the study's learning settings existed (and so the config of its stores)."""
+OLD_DEFAULT_HASH = "f4155a36949d88c4a2f9f32a572ef198399cd039ef6e0902e94bf94ab8d5b786"
+OLD_SHORT_FILE = '[study]\nname = "old-study"\nseed = 11\nconditions = ["PL", "EAQPR"]\ntask = "skiing"\n'
+OLD_SHORT_HASH = "00f6ee7cfa0bca50105464400140d3ef1121a2ba1a65996e9d63afe294e4bb72"
+"""Their hashes as computed then (the store holds them): a store made from either keeps its hash."""
+
+
+@pytest.mark.parametrize(("text", "expected"), [(OLD_DEFAULT_FILE, OLD_DEFAULT_HASH), (OLD_SHORT_FILE, OLD_SHORT_HASH)])
+def test_a_file_without_the_learning_settings_keeps_its_behaviour_and_its_hash(text, expected):
+    config = parse_config(text)
+    assert (config.decision_rate_hz, config.update_interval_s, config.learner_profile) == (None, None, "regularised")
+    assert config_hash(config) == expected
+    written = config_to_toml(config)  # as a store made from it writes it
+    assert "# update_interval_s = ...  (omitted: update at episode ends only)" in written
+    assert parse_config(written) == config and config_hash(parse_config(written)) == expected
+    assert check_config(config) == config  # built in code, checked as a file: the same
+
+
+def test_the_learning_settings_are_read_written_and_hashed(tmp_path):
+    config = parse_config('[study]\ndecision_rate_hz = 12\nupdate_interval_s = 7.5\nlearner_profile = "regularised"\n')
+    assert (config.decision_rate_hz, config.update_interval_s, config.learner_profile) == (12.0, 7.5, "regularised")
+    assert parse_config(config_to_toml(config)) == config
+    assert 'learner_profile = "expressive"' in write_default_config(tmp_path / "s.toml").read_text()
+    assert "update_interval_s = 10\n" in (tmp_path / "s.toml").read_text()
+    hashes = {
+        config_hash(c)
+        for c in (
+            default_config(),
+            replace(default_config(), update_interval_s=None),
+            replace(default_config(), update_interval_s=5.0),
+            replace(default_config(), learner_profile="regularised"),
+        )
+    }
+    assert len(hashes) == 4
+
+
+def test_an_injected_profile_set_replaces_the_default_one():
+    assert parse_config('[study]\nlearner_profile = "tiny"\n', known_profiles={"tiny"}).learner_profile == "tiny"
+    with pytest.raises(ConfigError, match=r"learner profile name \(one of: tiny\), got a string 'expressive'"):
+        parse_config('[study]\nlearner_profile = "expressive"\n', known_profiles={"tiny"})
 
 
 def test_a_known_conditions_argument_extends_the_paper_conditions():
@@ -86,6 +143,20 @@ def test_an_injected_task_set_replaces_the_default_one():
         ('session_minutes = "10"', "study.session_minutes", "expected a number, got a string '10'"),
         ("break_minutes = true", "study.break_minutes", "expected a number, got a boolean True"),
         ("decision_rate_hz = 0", "study.decision_rate_hz", "expected a number > 0, got 0"),
+        ("update_interval_s = 0", "study.update_interval_s", "expected a number > 0, got 0"),
+        ("update_interval_s = -2.5", "study.update_interval_s", "expected a number > 0, got -2.5"),
+        ('update_interval_s = "10"', "study.update_interval_s", "expected a number, got a string '10'"),
+        ("update_interval_s = nan", "study.update_interval_s", "expected a number, got a number nan"),
+        (
+            'learner_profile = "fancy"',
+            "study.learner_profile",
+            "expected a learner profile name (one of: expressive, regularised), got a string 'fancy'",
+        ),
+        (
+            "learner_profile = 0",
+            "study.learner_profile",
+            "expected a learner profile name (one of: expressive, regularised), got an integer 0",
+        ),
         ("seed = -4", "study.seed", "expected a non-negative integer, got an integer -4"),
         ("seed = 1.5", "study.seed", "expected a non-negative integer, got a number 1.5"),
         (
