@@ -3,7 +3,10 @@
 - ``session.teacher``: the ``Teacher`` protocol and the ``TeachingView`` a teacher decides on.
 - ``session.gate``: a person's key presses as a ``Teacher`` (``FeedbackGate``).
 - ``session.simulated``: the oracle teacher with mistakes of Sect. 4.1.1 (``SimulatedTeacher``).
-- ``session.scripted``: the scripted participant's rules of headless study runs (``ScriptedTeacher``).
+- ``session.scripted``: the scripted participant's tapping rules of headless study runs (``ScriptedTeacher``).
+- ``session.humanlike``: a scripted participant that holds corrections and taps evaluations as people do
+  (``HumanLikeParticipant``, its key actions, ``apply_key_actions``).
+- ``session.oracle``: a task's oracle consulted at looks, reset once per episode (``EpisodeOracle``).
 - ``session.loop``: ``TeachingSession``, decide -> feedback -> step -> record -> episode end -> update.
 - ``session.evaluation``: the one greedy evaluation of a final policy.
 - ``session.background``: a final evaluation that goes on after its session closed, stored when done.
@@ -17,7 +20,19 @@ from session.environment import EpisodeEnvironment
 from session.errors import EvaluationCancelled, SessionError
 from session.evaluation import EvaluationEpisode, EvaluationProgress, PolicyEvaluator, evaluate_policy
 from session.gate import FeedbackGate, Given, feedback_kind
+from session.humanlike import (
+    HumanLikeParticipant,
+    HumanLikeSettings,
+    HumanLikeTally,
+    KeyAction,
+    KeyTarget,
+    PressCorrection,
+    ReleaseCorrection,
+    Tap,
+    apply_key_actions,
+)
 from session.loop import SessionCounts, TeachingSession
+from session.oracle import EpisodeOracle
 from session.plan import TeachingPlan
 from session.recorders import EPISODE_LOG_COLUMNS, EpisodeLog, Recorder, StoreRecorder, WallTime
 from session.scripted import ScriptedTeacher
@@ -30,15 +45,23 @@ __all__ = [
     "DecisionTicker",
     "EpisodeEnvironment",
     "EpisodeLog",
+    "EpisodeOracle",
     "EvaluationCancelled",
     "EvaluationEpisode",
     "EvaluationProgress",
     "FeedbackGate",
     "Given",
+    "HumanLikeParticipant",
+    "HumanLikeSettings",
+    "HumanLikeTally",
+    "KeyAction",
+    "KeyTarget",
     "LabelAudit",
     "LabelTally",
     "PolicyEvaluator",
+    "PressCorrection",
     "Recorder",
+    "ReleaseCorrection",
     "ScriptedTeacher",
     "SessionCounts",
     "SessionError",
@@ -46,6 +69,7 @@ __all__ = [
     "SimulatedClock",
     "SimulatedTeacher",
     "StoreRecorder",
+    "Tap",
     "TeacherConfig",
     "TeacherObservation",
     "TeacherTally",
@@ -54,6 +78,7 @@ __all__ = [
     "TeachingSession",
     "TeachingView",
     "WallTime",
+    "apply_key_actions",
     "evaluate_policy",
     "feedback_kind",
 ]

@@ -27,6 +27,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from learner import HOLD_OFF, HOLD_ON, PUNISHMENT, REWARD, UNSURE, Correction, Feedback
+from session.oracle import EpisodeOracle
 from session.teacher import TeachingView
 from tasks import Oracle
 
@@ -54,14 +55,11 @@ class ScriptedTeacher:
         """The actions it can press a key for, in the key map's order (wrong corrections are drawn from them)."""
         self.rng = rng
         self._hold_until: float | None = None
-        self._oracle_episode: Hashable | None = None
+        self._expert = EpisodeOracle(oracle)
 
     def expert_action(self, env: Any, observation: Any, episode: Hashable) -> int:
         """The oracle's action now; ``episode`` names the episode, so the oracle is reset when it changes."""
-        if episode != self._oracle_episode:
-            self.oracle.reset(env)
-            self._oracle_episode = episode
-        return int(self.oracle.act(env, observation))
+        return self._expert.action(env, observation, episode)
 
     def begin_session(self) -> None:
         """A new teaching screen: no hold carries over."""
@@ -87,9 +85,7 @@ class ScriptedTeacher:
         chance = s.query_feedback_probability if view.query_shown else s.feedback_probability
         if rng.random() >= chance:
             return ()
-        expert = self.expert_action(view.env, view.observation, (id(view.env), view.episode))
-        if view.previous_action is not None:
-            self.oracle.observe(view.previous_action)
+        expert = self._expert.look(view)
         mistaken = rng.random() < s.mistake_rate
         if rng.random() < s.correction_share or view.previous_action is None:
             action = expert

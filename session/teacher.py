@@ -10,6 +10,9 @@ one it has. Behind the protocol:
 - ``session.scripted.ScriptedTeacher``: the scripted participant's rules of headless
   study runs (what it presses, the app turns into key events).
 
+``session.humanlike.HumanLikeParticipant`` is no ``Teacher``: like a person it
+presses and releases keys (for a gate) at its own times, not once per decision.
+
 A ``TeachingView`` is what a teacher may look at when it decides: the environment
 and its observation s_t, the step within the episode, the action executed at t-1,
 the query window as shown (the smiley of the previous decision), and, for simulated
