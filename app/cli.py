@@ -318,6 +318,14 @@ def _add_app_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--script", action="store_true", help="a scripted participant instead of a person")
     group.add_argument("--script-seed", type=int, default=0, help="seed of the scripted participant (default 0)")
     group.add_argument(
+        "--script-style",
+        choices=("human_like", "tapping"),
+        default="human_like",
+        help="how the scripted participant teaches: human_like holds correction keys over stretches and taps "
+        "rewards and punishments, with late reactions, look-aways and mistakes; tapping taps one key per look "
+        "(default human_like)",
+    )
+    group.add_argument(
         "--mistake-rate", type=_share, default=0.2, help="share of the script's wrong feedback (default 0.2)"
     )
     group.add_argument("--script-log", type=Path, help="write what the script pressed and answered (JSON)")
@@ -361,6 +369,7 @@ def _app_settings(args: argparse.Namespace, *, decision_rate: float | None = Non
         ),
         script=ScriptSettings(
             seed=args.script_seed,
+            style=args.script_style,
             mistake_rate=args.mistake_rate,
             decline_consent=getattr(args, "script_decline_consent", False),
         )

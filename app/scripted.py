@@ -7,12 +7,21 @@ same input layer as a real keyboard and mouse.
 
 - Reaction times follow TAMER's Gamma(2, 0.28) s model plus a minimum, in app time.
 - Practice: it plays the task's oracle (the expert) by holding the oracle's key.
-- Teaching: at each look it asks its rules (``session.ScriptedTeacher``, the same
-  ``Teacher`` a session could use directly) what to give: a correction with the
+- Teaching, style ``human_like`` (the default): every frame it hands what it sees
+  (the session's ``TeachingView`` while the session takes feedback, else nothing)
+  to ``session.HumanLikeParticipant`` and turns its key actions into key events: a
+  held correction is a KEYDOWN of the action's key and, at its release, the KEYUP
+  (the gate repeats the correction at every decision in between); rewards,
+  punishments and "I don't know" are tapped. Held keys are released whenever the
+  session stops taking feedback, a window covers the game or the screen changes.
+- Teaching, style ``tapping``: at each look it asks its rules (``session.ScriptedTeacher``,
+  the same ``Teacher`` a session could use directly) what to give: a correction with the
   oracle's action, a reward / punishment of the last action, hold, "I don't know",
   or nothing, with mistakes at the script's rate; it taps the key of that value.
   Keys are tapped (pressed and released in one frame), so each press is exactly
-  one piece of feedback; it counts what it pressed per session.
+  one piece of feedback.
+- Either way it counts what it pressed per session (a held correction once: the
+  store counts its repeats).
 - Forms: it answers every item in order, with the mouse (clicking the box or
   tick) or the keyboard (Tab to the item, digits or arrows and Enter), sometimes
   changes one answer from the review page, then submits; it keeps its answers.
@@ -48,9 +57,9 @@ from app.scenes.summary import SummaryScene
 from app.scenes.teaching import TeachingScene
 from app.settings import KeyBindings, ScriptSettings
 from common.vocabulary import FeedbackKind
-from learner import Correction, Evaluation, Feedback, Hold
+from learner import PUNISHMENT, REWARD, Correction, Evaluation, Feedback, Hold
 from questionnaires import FreeTextResponse, NumberResponse, RankingResponse, TickScaleResponse
-from session import ScriptedTeacher
+from session import HumanLikeParticipant, KeyAction, PressCorrection, ReleaseCorrection, ScriptedTeacher, Tap
 from tasks import Task
 
 
@@ -107,7 +116,10 @@ class ScriptRecord:
     """What the script did: presses per teaching session, the forms it filled, a log of its actions."""
 
     presses: dict[int, Counter] = field(default_factory=dict)
-    """Store session id -> feedback kind ('correction', 'reward', 'punishment', 'hold', 'unsure') -> presses."""
+    """Store session id -> feedback kind ('correction', 'reward', 'punishment', 'hold', 'unsure') -> presses.
+
+    A held correction key counts once; the decisions that repeat it are counted by the session (``repeats``).
+    """
     forms: list[dict[str, Any]] = field(default_factory=list)
     """One entry per submitted form, in order: instrument id, answers, items changed from the review."""
     actions: list[tuple[float, str, str]] = field(default_factory=list)
@@ -140,7 +152,13 @@ class ScriptedParticipant:
             if not name.startswith("[") and action not in self._action_keys:
                 self._action_keys[action] = name
         self.teacher = ScriptedTeacher(settings, task.make_oracle(), tuple(self._action_keys), self.rng)
-        """What it gives at a look at the game (and its expert, which it also plays in practice)."""
+        """What it gives at a look at the game in the tapping style (and its expert, which it plays in practice)."""
+        self.human_like = (
+            HumanLikeParticipant(settings.human_like_settings, task.make_oracle(), tuple(self._action_keys), self.rng)
+            if settings.style == "human_like"
+            else None
+        )
+        """How it teaches in the human-like style (None in the tapping style)."""
         self._scene: Scene | None = None
         self._next_at = 0.0
         self._state: dict[str, Any] = {}
@@ -161,14 +179,21 @@ class ScriptedParticipant:
     # ------------------------------------------------------------------ the loop's interface
     def events(self, scene: Scene, overlay: Scene | None, now: float) -> list[pygame.event.Event]:
         """The events of this frame."""
+        released = self._let_go(now) if scene is not self._scene or overlay is not None else []
         if scene is not self._scene:
             self._scene = scene
             self._state = {}
             self.teacher.begin_session()
+            if self.human_like is not None:
+                self.human_like.begin_session()
             self._held_key = None
             self._wait(now, self.settings.reading_s)
-        if overlay is not None or now < self._next_at:
-            return []
+        if overlay is not None:
+            return released
+        if isinstance(scene, TeachingScene) and self.human_like is not None:
+            return released + self._teaching_human_like(scene, now)
+        if now < self._next_at:
+            return released
         if isinstance(scene, TeachingScene):
             return self._teaching(scene, now)
         if isinstance(scene, PracticeScene):
@@ -240,6 +265,53 @@ class ScriptedParticipant:
         self._wait(now, self.reaction())
         given = self.teacher.feedback(session.loop.view(), now)
         return [event for value in given for event in self._press_feedback(value, now, counts)]
+
+    def _teaching_human_like(self, scene: TeachingScene, now: float) -> list[pygame.event.Event]:
+        """Every frame: the human-like participant's key actions as key events (``view=None`` lets go of held keys)."""
+        assert self.human_like is not None
+        session = scene.session
+        if scene.view != "running" or not session.accepting_feedback:
+            released = self._let_go(now)
+            if now < self._next_at:
+                return released
+            if scene.view == "intro":
+                return released + self._press(scene, "start", now)
+            if scene.view == "complete" and session.over:
+                return released + self._press(scene, "continue", now)
+            return released
+        counts = self.record.presses.setdefault(session.recorder.session_id, Counter())
+        actions = self.human_like.act(session.loop.view(), now)
+        return [event for action in actions for event in self._key_action(action, now, counts)]
+
+    def _let_go(self, now: float) -> list[pygame.event.Event]:
+        """No decision to watch: the human-like participant releases its held key (KEYUP) and plans nothing."""
+        if self.human_like is None:
+            return []
+        return [event for action in self.human_like.act(None, now) for event in self._key_action(action, now, None)]
+
+    def _key_action(self, action: KeyAction, now: float, counts: Counter | None) -> list[pygame.event.Event]:
+        """The key events of one key action, counted (presses only) and noted."""
+        if isinstance(action, PressCorrection | ReleaseCorrection):
+            key = self._action_keys[action.action]
+            name = self.task.action_names[action.action]
+            if isinstance(action, ReleaseCorrection):
+                self._note(now, f"release {name}")
+                return [key_event(pygame.KEYUP, key)]
+            if counts is not None:
+                counts[FeedbackKind.CORRECTION] += 1
+            self._note(now, f"hold {name}")
+            return [key_event(pygame.KEYDOWN, key)]
+        assert isinstance(action, Tap)
+        if counts is not None:
+            counts[action.kind] += 1
+        if action.feedback == REWARD:
+            self._note(now, "reward")
+            return tap(self.keys.reward)
+        if action.feedback == PUNISHMENT:
+            self._note(now, "punish")
+            return tap(self.keys.punish)
+        self._note(now, "unsure")
+        return tap(self.keys.unsure)
 
     def _press_feedback(self, value: Feedback, now: float, counts: Counter) -> list[pygame.event.Event]:
         """Tap the key of one feedback value, counted and noted (nothing for an action without a key)."""

@@ -25,8 +25,11 @@ from common.checks import (
     require_optional_int,
     require_positive,
 )
+from session.humanlike import HumanLikeSettings
 
 ClockKind = Literal["wall", "stepped"]
+ScriptStyle = Literal["human_like", "tapping"]
+SCRIPT_STYLES: tuple[str, ...] = get_args(ScriptStyle)
 
 
 @dataclass(frozen=True)
@@ -206,28 +209,39 @@ class LiveSettings:
 
 @dataclass(frozen=True)
 class ScriptSettings:
-    """The scripted participant of headless runs (``app.scripted``)."""
+    """The scripted participant of headless runs (``app.scripted``).
+
+    Two styles of teaching: ``human_like`` (``session.HumanLikeParticipant``: it holds
+    correction keys over stretches and taps evaluations, with ``human_like_settings``)
+    and ``tapping`` (``session.ScriptedTeacher``: one tapped key per look, with the
+    chances below). ``mistake_rate`` is shared by both; the practice, the forms and
+    the other screens are the same in both.
+    """
 
     seed: int = 0
     """Seed of every random choice of the script (reaction times, answers, mistakes)."""
+    style: ScriptStyle = "human_like"
+    """How it teaches: ``human_like`` (held corrections, tapped evaluations) or ``tapping`` (one tap per look)."""
     mistake_rate: float = 0.2
-    """Share of the feedback that is wrong (a wrong correction, or a flipped evaluation)."""
+    """Share of the feedback that is wrong (a wrong correction, or a flipped evaluation), in either style."""
+    human_like: HumanLikeSettings | None = None
+    """The human-like style's chances and times (None: the defaults, with ``mistake_rate``); see ``human_like_settings``."""
     feedback_probability: float = 0.4
-    """Chance of giving feedback at a look at the game when the agent does not ask."""
+    """Chance of giving feedback at a look at the game when the agent does not ask; tapping style."""
     query_feedback_probability: float = 0.6
-    """Chance of giving feedback at a look at the game while the smiley is shown."""
+    """Chance of giving feedback at a look at the game while the smiley is shown; tapping style."""
     correction_share: float = 0.6
-    """Share of corrections (the rest are rewards and punishments)."""
+    """Share of corrections (the rest are rewards and punishments); tapping style."""
     reaction_shape: float = 2.0
-    """Gamma shape of the reaction time (TAMER's Gamma(2, 0.28) s model)."""
+    """Gamma shape of the reaction time (TAMER's Gamma(2, 0.28) s model), outside the human-like teaching."""
     reaction_scale: float = 0.28
     """Gamma scale of the reaction time in seconds."""
     minimum_reaction_s: float = 0.25
-    """No person reacts faster than this."""
+    """No person reacts faster than this (the human-like teaching has its own reaction times)."""
     hold_probability: float = 0.02
-    """Chance per look of putting the interaction on hold for a few seconds."""
+    """Chance per look of putting the interaction on hold for a few seconds; tapping style."""
     unsure_probability: float = 0.03
-    """Chance per look of pressing "I don't know"."""
+    """Chance per look of pressing "I don't know"; tapping style."""
     mouse_share: float = 0.6
     """Share of form answers given with the mouse (the rest with the keyboard)."""
     review_change_probability: float = 0.3
@@ -253,6 +267,21 @@ class ScriptSettings:
         require_positive(self.reaction_scale, "reaction_scale", error=AppError)
         require_at_least(self.minimum_reaction_s, "minimum_reaction_s", 0.0, error=AppError)
         require_at_least(self.reading_s, "reading_s", 0.0, error=AppError)
+        if self.style not in SCRIPT_STYLES:
+            raise AppError(f"script style must be one of {', '.join(SCRIPT_STYLES)}, got {self.style!r}")
+        if self.human_like is not None:
+            if not isinstance(self.human_like, HumanLikeSettings):
+                raise AppError(f"human_like must be None or HumanLikeSettings, got {type(self.human_like).__name__}")
+            if self.human_like.mistake_rate != self.mistake_rate:
+                raise AppError(
+                    f"human_like.mistake_rate must equal the script's mistake_rate ({self.mistake_rate:g}), "
+                    f"got {self.human_like.mistake_rate!r}"
+                )
+
+    @property
+    def human_like_settings(self) -> HumanLikeSettings:
+        """The human-like style's settings, with the script's ``mistake_rate``."""
+        return self.human_like if self.human_like is not None else HumanLikeSettings(mistake_rate=self.mistake_rate)
 
 
 @dataclass(frozen=True)

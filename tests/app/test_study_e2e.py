@@ -4,7 +4,7 @@ The first run is cut by a frame limit in the middle of the protocol (as if the
 app went away); the second resumes the participant and finishes. Then the
 store is checked: five teaching sessions in the allocated order, every form
 answered as the script answered it and scored, feedback counts equal to what
-the script pressed, passive rewards only in EAQPR, no smiley in PL, and the
+the script pressed (a held correction once, and its repeats), passive rewards only in EAQPR, no smiley in PL, and the
 resumed run continuing at the interrupted phase.
 """
 
@@ -154,6 +154,7 @@ def test_feedback_counts_equal_what_the_script_pressed(finished_study):
     for log in logs:
         for session_id, counts in log["presses"].items():
             pressed.setdefault(int(session_id), Counter()).update(counts)
+    repeats = 0
     with StudyStore.open(store, read_only=True) as reader:
         teaching = [s for s in reader.sessions("P001") if s.kind == "teaching"]
         assert set(pressed) <= {s.session_id for s in teaching}
@@ -165,10 +166,18 @@ def test_feedback_counts_equal_what_the_script_pressed(finished_study):
                 if e.session_id == session.session_id
                 for kind in e.payload["kinds"]
             )
-            expected = pressed.get(session.session_id, Counter())
+            expected = Counter(pressed.get(session.session_id, Counter()))
+            (closed,) = [  # a held correction key is pressed once and repeated at every decision while held
+                e.payload
+                for e in reader.events("P001")
+                if e.session_id == session.session_id and e.kind in ("session_end", "session_interrupted")
+            ]
+            expected["correction"] += closed["repeats"]
+            repeats += closed["repeats"]
             assert {k: stored[k] + discarded[k] for k in FEEDBACK_KINDS} == {k: expected[k] for k in FEEDBACK_KINDS}
         total = sum((pressed[s.session_id] for s in teaching if s.session_id in pressed), Counter())
-        assert total["correction"] > 0 and total["reward"] + total["punishment"] > 0
+        # the default (human-like) script holds its correction keys; its rare taps are tested in tests/session
+        assert total["correction"] > 0 and repeats > total["correction"]
 
 
 def test_passive_rewards_only_in_eaqpr_and_no_smiley_in_pl(finished_study):
@@ -209,4 +218,5 @@ def test_each_evaluation_runs_on_after_its_session_and_is_stored_once(finished_s
         (closed,) = [i for i, k in enumerate(kinds) if k == ("session_end", sid)]
         assert started < closed < ended
         between = [kind for kind, _ in kinds[closed:ended]]
-        assert "questionnaire_submitted" in between or "app_exit" in between
+        at_exit = kinds[ended + 1 : ended + 2] == [("app_exit", None)]  # the app waited for it as it closed
+        assert "questionnaire_submitted" in between or "app_exit" in between or at_exit
