@@ -21,7 +21,7 @@ from app.scenes.base import SceneContext
 from app.scenes.teaching import TeachingScene
 from app.scripted import ScriptedParticipant
 from app.settings import GamepadBindings, KeyBindings, ScriptSettings
-from session import HumanLikeSettings, PressCorrection, TeachingView
+from session import HumanLikeParticipant, HumanLikeSettings, PressCorrection, TeachingView, apply_key_actions
 
 
 class TeachingFlow:
@@ -152,3 +152,19 @@ def test_the_command_line_takes_the_style_and_the_mistake_rate_for_either(tmp_pa
     with pytest.raises(SystemExit):
         parser.parse_args([*argv, "--script-style", "typing"])
     assert "--script-style: invalid choice: 'typing'" in capsys.readouterr().err
+
+
+def test_key_actions_drive_a_live_session_directly_without_key_events(make_session, run_until, line_task):
+    """What a benchmark does: ``apply_key_actions`` on the ``LiveSession`` itself, in session time."""
+    session = make_session("EAQPR", minutes=0.3, blocking_waits=True)
+    person = HumanLikeParticipant(HumanLikeSettings(), line_task.make_oracle(), (0, 1, 2), np.random.default_rng(4))
+
+    def step(s):
+        view = s.loop.view() if s.accepting_feedback else None
+        apply_key_actions(person.act(view, s.time), s)
+        return s.over
+
+    run_until(session, step)
+    assert person.held_action is None and session.gate.held_action is None
+    assert session.counts.corrections == person.tally.stretches + session.counts.repeats
+    assert session.counts.repeats > 2 * person.tally.stretches > 0
