@@ -238,8 +238,9 @@ class HumanLikeParticipant:
         self, settings: HumanLikeSettings, oracle: Oracle, actions: Sequence[int], rng: np.random.Generator
     ) -> None:
         self.settings = settings
-        self.oracle = EpisodeOracle(oracle)
-        """The expert it teaches with (reset once per episode)."""
+        self.oracle = oracle
+        """The task's oracle expert it teaches with."""
+        self._expert = EpisodeOracle(oracle)
         self.actions = tuple(int(a) for a in actions)
         """The actions it has a key for, in the key map's order (it can correct only with these)."""
         if not self.actions:
@@ -315,6 +316,9 @@ class HumanLikeParticipant:
     def _look(self, view: TeachingView, now: float) -> tuple[KeyAction, ...]:
         """One look: what it will do a reaction time from now (draws in a fixed order)."""
         s, rng = self.settings, self.rng
+        agent = self._held if self._held is not None else view.previous_action
+        if agent is None:  # the episode's first decision is still to come: nothing to see yet, look again next call
+            return ()
         self.tally.looks += 1
         reaction = s.minimum_reaction_s + float(rng.gamma(s.reaction_shape, s.reaction_scale))
         if rng.random() < s.look_away_probability:
@@ -325,10 +329,7 @@ class HumanLikeParticipant:
         if view.query_shown and rng.random() < s.unsure_probability:
             self._plan(now, reaction, [_Planned(Tap(UNSURE))])
             return ()
-        agent = self._held if self._held is not None else view.previous_action
-        if agent is None:  # the episode's first decision is still to come: nothing to judge yet
-            return ()
-        expert = self.oracle.look(view)
+        expert = self._expert.look(view)
         own = self._held is not None or self._released_at_decision == (view.episode, view.episode_step)
         planned: list[_Planned] = []
         if expert != agent:
