@@ -33,6 +33,41 @@ from session.background import BackgroundEvaluation, record_abandoned_evaluation
 from tasks import Task
 
 
+def live_teaching_plan(
+    task: Task,
+    settings: AppSettings,
+    condition: str,
+    seed: int,
+    minutes: float | None,
+    decision_rate_hz: float,
+    *,
+    update_interval_s: float | None = None,
+    learner_profile: str = "regularised",
+    background_evaluation: bool = False,
+) -> TeachingPlan:
+    """The plan of a teaching session under the app's ``settings`` (the study's, ``icreate play``'s, a benchmark's).
+
+    Its learner settings are ``learner_profile``'s (``learner.LEARNER_PROFILES``) with the app's
+    ``--learner`` overrides on top; ``update_interval_s`` is ``TeachingPlan.update_interval_s``; a
+    stepped clock waits for background work in place (``TeachingPlan.blocking_waits``).
+    """
+    live, run = settings.live, settings.run
+    return TeachingPlan(
+        task=task,
+        condition=condition,
+        seed=seed,
+        decision_rate_hz=decision_rate_hz,
+        minutes=minutes,
+        evaluation_episodes=live.evaluation_episodes,
+        evaluation_max_steps=live.evaluation_max_steps,
+        episode_pause_s=live.episode_pause_s,
+        max_catch_up=live.catch_up(decision_rate_hz, settings.display.fps, run.time_scale),
+        learner_settings=profile_settings(learner_profile, **live.learner_settings),
+        blocking_waits=run.clock == "stepped",
+        background_evaluation=background_evaluation,
+        update_interval_s=update_interval_s,
+    )
+
 class SessionFlow:
     """The part of a flow that stores sessions and builds teaching screens."""
 
@@ -96,26 +131,17 @@ class SessionFlow:
         update_interval_s: float | None = None,
         learner_profile: str = "regularised",
     ) -> TeachingPlan:
-        """The plan of a teaching session under the app's settings.
-
-        Its learner settings are ``learner_profile``'s (``learner.LEARNER_PROFILES``) with the app's
-        ``--learner`` overrides on top; ``update_interval_s`` is ``TeachingPlan.update_interval_s``.
-        """
-        live = self.settings.live
-        return TeachingPlan(
-            task=self.task,
-            condition=condition,
-            seed=seed,
-            decision_rate_hz=decision_rate_hz,
-            minutes=minutes,
-            evaluation_episodes=live.evaluation_episodes,
-            evaluation_max_steps=live.evaluation_max_steps,
-            episode_pause_s=live.episode_pause_s,
-            max_catch_up=self.catch_up(decision_rate_hz),
-            learner_settings=profile_settings(learner_profile, **live.learner_settings),
-            blocking_waits=self.settings.run.clock == "stepped",
-            background_evaluation=self.background_evaluation,
+        """The plan of a teaching session under the app's settings (``live_teaching_plan``)."""
+        return live_teaching_plan(
+            self.task,
+            self.settings,
+            condition,
+            seed,
+            minutes,
+            decision_rate_hz,
             update_interval_s=update_interval_s,
+            learner_profile=learner_profile,
+            background_evaluation=self.background_evaluation,
         )
 
     def recorder(self, session_id: int) -> StoreRecorder:

@@ -29,20 +29,24 @@ import os
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, replace
+from dataclasses import fields, replace
 from pathlib import Path
 from typing import Any
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ["SDL_VIDEODRIVER"] = "dummy"
+os.environ["SDL_AUDIODRIVER"] = "dummy"
+os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 import numpy as np  # noqa: E402
 
+from app.flow import live_teaching_plan  # noqa: E402
 from app.live.teaching import LiveSession  # noqa: E402
-from app.settings import LiveSettings  # noqa: E402
+from app.settings import AppSettings, DisplaySettings, RunSettings  # noqa: E402
 from data import SessionRecord, StudyLedger, StudyStore  # noqa: E402
 from experiments.study_learning import csv_rows, markdown  # noqa: E402
 from learner import CONDITIONS  # noqa: E402
-from learner.settings import LEARNER_PROFILES, profile_settings  # noqa: E402
+from learner.settings import LEARNER_PROFILES  # noqa: E402
 from session import HumanLikeParticipant, HumanLikeSettings, StoreRecorder, TeachingPlan, apply_key_actions  # noqa: E402
 from study_protocol import StudyConfig, default_config, participant_schedule  # noqa: E402
 from tasks import get_task  # noqa: E402
@@ -68,23 +72,18 @@ def session_key(participant: int, condition: str) -> str:
     return f"P{participant:03d}-{condition}"
 
 
-def _plan(
-    config: StudyConfig, condition: str, seed: int, *, rate: float, interval: float | None, profile: str, minutes: float
-) -> TeachingPlan:
-    live = LiveSettings()
-    return TeachingPlan(
-        task=get_task(config.task),
-        condition=condition,
-        seed=seed,
-        decision_rate_hz=rate,
-        minutes=minutes,
-        evaluation_episodes=live.evaluation_episodes,
-        evaluation_max_steps=live.evaluation_max_steps,
-        episode_pause_s=live.episode_pause_s,
-        max_catch_up=live.catch_up(rate, FPS, 1.0),
-        learner_settings=profile_settings(profile, {}),
-        blocking_waits=True,
-        update_interval_s=interval,
+def _plan(config: StudyConfig, job: dict[str, Any]) -> TeachingPlan:
+    """The session's plan as the study app builds it (``app.flow.live_teaching_plan``), on a stepped clock."""
+    settings = AppSettings(display=DisplaySettings(fps=FPS), run=RunSettings(clock="stepped", headless=True))
+    return live_teaching_plan(
+        get_task(config.task),
+        settings,
+        job["condition"],
+        job["seed"],
+        job["minutes"],
+        job["rate"],
+        update_interval_s=job["interval"],
+        learner_profile=job["profile"],
     )
 
 
@@ -94,15 +93,7 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
 
     torch.set_num_threads(1)
     config: StudyConfig = job["config"]
-    plan = _plan(
-        config,
-        job["condition"],
-        job["seed"],
-        rate=job["rate"],
-        interval=job["interval"],
-        profile=job["profile"],
-        minutes=job["minutes"],
-    )
+    plan = _plan(config, job)
     task = plan.task
     actions = tuple(dict.fromkeys(a for name, a in task.key_map.items() if not name.startswith("[")))
     script_seed = np.random.SeedSequence(job["script_seed"], spawn_key=(job["position"],))
@@ -151,8 +142,13 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
 
 
 def _tally(participant: HumanLikeParticipant) -> dict[str, Any]:
+    """The participant's tally as JSON (its Counter of taps as a plain dict)."""
     tally = participant.tally
-    return asdict(tally) if hasattr(tally, "__dataclass_fields__") else dict(tally)
+    return {f.name: _plain(getattr(tally, f.name)) for f in fields(tally)}
+
+
+def _plain(value: Any) -> Any:
+    return {str(k): v for k, v in value.items()} if isinstance(value, dict) else value
 
 
 def jobs(args: argparse.Namespace, config: StudyConfig) -> list[dict[str, Any]]:
