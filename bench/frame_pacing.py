@@ -33,8 +33,10 @@ one must wait for it (updates never overlap).
 Run: ``python bench/frame_pacing.py`` (``--seconds`` per block, default 30;
 ``--rounds``, default 2; ``--tasks cartpole,skiing``; ``--dir`` for the stores,
 default a temporary folder; it should be on the disk a study would use, as
-fsync costs nothing on a RAM disk). CartPole's short episodes keep background
-training running most of the time; Skiing is the study's task.
+fsync costs nothing on a RAM disk; ``--decision-rate 15 --update-interval 10``: the
+study's settings, decisions at the game's speed and updates within episodes).
+CartPole's short episodes keep background training running most of the time;
+Skiing is the study's task.
 """
 
 from __future__ import annotations
@@ -126,13 +128,22 @@ def frames_with_fsync(starts: np.ndarray, syncs: list[tuple[float, float, bool]]
     return marked
 
 
-def measure(task: str, seconds: float, fps: float, directory: Path, block: int) -> dict[str, np.ndarray | int | str]:
+def measure(
+    task: str,
+    seconds: float,
+    fps: float,
+    directory: Path,
+    block: int,
+    *,
+    decision_rate_hz: float | None = None,
+    update_interval_s: float | None = None,
+) -> dict[str, np.ndarray | int | str]:
     """One real-time teaching session of ``task``: per-frame figures of its teaching screen, decisions, fsyncs."""
     frames: list[FrameInfo] = []
     settings = AppSettings(
         display=DisplaySettings(fps=fps),
         run=RunSettings(clock="wall", time_scale=1.0, headless=True, frame_limit=int((seconds + 8) * fps)),
-        live=LiveSettings(evaluation_episodes=1),
+        live=LiveSettings(evaluation_episodes=1, decision_rate_hz=decision_rate_hz),
         script=ScriptSettings(seed=1, reading_s=0.5),
     )
     request = PlayRequest(
@@ -141,6 +152,7 @@ def measure(task: str, seconds: float, fps: float, directory: Path, block: int) 
         minutes=seconds / 60.0,
         participant_id="bench",
         store_path=directory / f"{task}-{block}.sqlite",
+        update_interval_s=update_interval_s,
     )
     with timed_fsyncs() as syncs:
         run = run_play(settings, request, task, observer=frames.append)
@@ -206,6 +218,12 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=2, help="rounds of (bare, app) blocks per task (default 2)")
     parser.add_argument("--fps", type=float, default=60.0)
     parser.add_argument("--tasks", default="cartpole,skiing,goalkeeper", help="comma-separated task names")
+    parser.add_argument("--decision-rate", type=float, help="decisions per second (default: the task's)")
+    parser.add_argument(
+        "--update-interval",
+        type=float,
+        help="session seconds between updates within an episode (the study's: 10; default: episode ends only)",
+    )
     parser.add_argument("--dir", default=None, help="folder for the scratch stores (default: a temporary folder)")
     args = parser.parse_args()
     budget = 1.0 / args.fps
@@ -222,7 +240,15 @@ def main() -> None:
         for round_index in range(args.rounds):
             for task in tasks:
                 bare = frame_stats(bare_loop(args.seconds, args.fps), budget)
-                app = measure(task, args.seconds, args.fps, Path(scratch), len(app_blocks))
+                app = measure(
+                    task,
+                    args.seconds,
+                    args.fps,
+                    Path(scratch),
+                    len(app_blocks),
+                    decision_rate_hz=args.decision_rate,
+                    update_interval_s=args.update_interval,
+                )
                 bare_blocks.append(bare)
                 app_blocks.append(app)
                 a = frame_stats(app["intervals"], budget)
