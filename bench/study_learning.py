@@ -48,6 +48,8 @@ from experiments.study_learning import csv_rows, markdown  # noqa: E402
 from learner import CONDITIONS  # noqa: E402
 from learner.settings import LEARNER_PROFILES  # noqa: E402
 from session import HumanLikeParticipant, HumanLikeSettings, StoreRecorder, TeachingPlan, apply_key_actions  # noqa: E402
+from session.audit import LabelAudit  # noqa: E402
+from session.oracle import EpisodeOracle  # noqa: E402
 from study_protocol import StudyConfig, default_config, participant_schedule  # noqa: E402
 from tasks import get_task  # noqa: E402
 
@@ -113,12 +115,15 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
                 )
             )
             recorder = StoreRecorder(store, session_id, "SCRIPT001", wall, store_observations=False)
-            session = LiveSession(plan, recorder)
+            auditor = _Auditor(task.make_oracle())
+            audit = LabelAudit(recorder, auditor.action)
+            session = LiveSession(plan, audit)  # a Recorder like the store's, every call handed on
             session.start()
             participant.begin_session()
             dt = 1.0 / FPS
             while not session.over:
                 view = session.loop.view() if session.accepting_feedback else None
+                auditor.see(view)
                 apply_key_actions(participant.act(view, session.time), session)
                 session.advance(dt)
             summary = session.summary()
@@ -136,9 +141,37 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
         "in_episode_updates": summary.get("in_episode_updates"),
         "session_seconds": summary["session_seconds"],
         "participant_tally": _tally(participant),
+        "label_audit": {**audit.tally.as_dict(), "unaudited_decisions": auditor.misses},
         "plan": plan.record(),
         "wall_seconds": round(time.perf_counter() - started, 1),
     }
+
+
+class _Auditor:
+    """The oracle's action at the state the next decision sees (a separate oracle, reset per episode).
+
+    ``see`` is called before every frame's ``advance``; the label audit asks for the action while the
+    decision of that frame is recorded (after the environment stepped). A frame runs at most one
+    decision at 15 per second and 60 frames per second; a second decision in one frame is not
+    audited (``misses``).
+    """
+
+    def __init__(self, oracle) -> None:
+        self._oracle = EpisodeOracle(oracle)
+        self._action: int | None = None
+        self._handed = False
+        self.misses = 0
+
+    def see(self, view) -> None:
+        self._handed = False
+        self._action = None if view is None else self._oracle.action(view.env, view.observation, view.episode)
+
+    def action(self) -> int | None:
+        if self._handed:
+            self.misses += 1
+            return None
+        self._handed = True
+        return self._action
 
 
 def _tally(participant: HumanLikeParticipant) -> dict[str, Any]:
