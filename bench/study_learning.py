@@ -28,6 +28,7 @@ import json
 import os
 import tempfile
 import time
+from collections import Counter
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import fields, replace
 from pathlib import Path
@@ -42,13 +43,21 @@ import numpy as np  # noqa: E402
 
 from app.flow import live_teaching_plan  # noqa: E402
 from app.live.teaching import LiveSession  # noqa: E402
-from app.settings import AppSettings, DisplaySettings, RunSettings  # noqa: E402
+from app.settings import AppSettings, DisplaySettings, RunSettings, ScriptSettings  # noqa: E402
 from data import SessionRecord, StudyLedger, StudyStore  # noqa: E402
 from experiments.study_learning import csv_rows, markdown  # noqa: E402
-from learner import CONDITIONS  # noqa: E402
+from learner import CONDITIONS, PUNISHMENT, REWARD, Correction, Hold  # noqa: E402
 from learner.settings import LEARNER_PROFILES  # noqa: E402
-from session import HumanLikeParticipant, HumanLikeSettings, StoreRecorder, TeachingPlan, apply_key_actions  # noqa: E402
+from session import (  # noqa: E402
+    HumanLikeParticipant,
+    HumanLikeSettings,
+    ScriptedTeacher,  # noqa: E402
+    StoreRecorder,
+    TeachingPlan,
+    apply_key_actions,
+)
 from session.audit import LabelAudit  # noqa: E402
+from session.gate import feedback_kind  # noqa: E402
 from session.oracle import EpisodeOracle  # noqa: E402
 from study_protocol import StudyConfig, default_config, participant_schedule  # noqa: E402
 from tasks import get_task  # noqa: E402
@@ -99,9 +108,11 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
     task = plan.task
     actions = tuple(dict.fromkeys(a for name, a in task.key_map.items() if not name.startswith("[")))
     script_seed = np.random.SeedSequence(job["script_seed"], spawn_key=(job["position"],))
-    participant = HumanLikeParticipant(
-        HumanLikeSettings(), task.make_oracle(), actions, np.random.default_rng(script_seed)
-    )
+    rng = np.random.default_rng(script_seed)
+    if job.get("style", "human_like") == "tapping":
+        participant = TappingParticipant(ScriptSettings(), task.make_oracle(), actions, rng)
+    else:
+        participant = HumanLikeParticipant(HumanLikeSettings(), task.make_oracle(), actions, rng)
     wall = _WallClock()
     started = time.perf_counter()
     with tempfile.TemporaryDirectory() as folder:
@@ -124,7 +135,9 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
             while not session.over:
                 view = session.loop.view() if session.accepting_feedback else None
                 auditor.see(view)
-                apply_key_actions(participant.act(view, session.time), session)
+                participant.drive(session, view) if isinstance(participant, TappingParticipant) else apply_key_actions(
+                    participant.act(view, session.time), session
+                )
                 session.advance(dt)
             summary = session.summary()
     return {
@@ -134,6 +147,7 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
         "position": job["position"],
         "seed": job["seed"],
         "script_seed": job["script_seed"],
+        "style": job.get("style", "human_like"),
         "evaluation_returns": summary["evaluation_returns"],
         "teaching_returns": summary["teaching_returns"],
         "counts": {k: summary[k] for k in session.counts.as_dict()},
@@ -145,6 +159,50 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
         "plan": plan.record(),
         "wall_seconds": round(time.perf_counter() - started, 1),
     }
+
+
+class TappingParticipant:
+    """The app's tapping script (``ScriptSettings``, style "tapping") on a live session without pygame.
+
+    As ``app.scripted.ScriptedParticipant`` does with the tapping style: while a decision runs it
+    looks once per reaction time (minimum + Gamma(shape, scale) s of ``ScriptSettings``), asks its
+    rules (``session.ScriptedTeacher``) what to give and taps that one key at once; while no
+    decision runs it looks again 0.2 s later. Its draws come from one generator in that order.
+    """
+
+    def __init__(self, settings: ScriptSettings, oracle, actions, rng: np.random.Generator) -> None:
+        self.settings = settings
+        self.rng = rng
+        self.teacher = ScriptedTeacher(settings, oracle, actions, rng)
+        self._next_at = 0.0
+        self.tally: Counter = Counter()
+
+    def begin_session(self) -> None:
+        self.teacher.begin_session()
+
+    def drive(self, session: LiveSession, view) -> None:
+        now = session.time
+        if now < self._next_at:
+            return
+        if view is None:
+            self._next_at = now + 0.2
+            return
+        s = self.settings
+        self._next_at = now + s.minimum_reaction_s + float(self.rng.gamma(s.reaction_shape, s.reaction_scale))
+        for value in self.teacher.feedback(view, now):
+            self.tally[feedback_kind(value)[0]] += 1
+            if isinstance(value, Hold):
+                session.toggle_hold()
+            elif isinstance(value, Correction):
+                session.press_action(value.action)
+                session.release_action(value.action)
+            elif value == REWARD:
+                session.reward()
+            elif value == PUNISHMENT:
+                session.punish()
+            else:
+                session.press_unsure()
+                session.release_unsure()
 
 
 class _Auditor:
@@ -174,9 +232,11 @@ class _Auditor:
         return self._action
 
 
-def _tally(participant: HumanLikeParticipant) -> dict[str, Any]:
+def _tally(participant: HumanLikeParticipant | TappingParticipant) -> dict[str, Any]:
     """The participant's tally as JSON (its Counter of taps as a plain dict)."""
     tally = participant.tally
+    if isinstance(tally, Counter):
+        return {str(k): v for k, v in tally.items()}
     return {f.name: _plain(getattr(tally, f.name)) for f in fields(tally)}
 
 
@@ -208,6 +268,7 @@ def jobs(args: argparse.Namespace, config: StudyConfig) -> list[dict[str, Any]]:
                     "interval": interval,
                     "profile": profile,
                     "minutes": minutes,
+                    "style": args.participant_style,
                 }
             )
     return out
@@ -253,6 +314,13 @@ def main() -> None:
         help="seconds between in-episode updates, 'none' (episode ends only) or 'study' (default: the study's)",
     )
     parser.add_argument("--profile", choices=sorted(LEARNER_PROFILES), help="learner profile (default: the study's)")
+    parser.add_argument(
+        "--participant-style",
+        choices=("human_like", "tapping"),
+        default="human_like",
+        help="the scripted participant: human_like (session.HumanLikeParticipant, default) or tapping (the app's "
+        "earlier script, one tapped key per look)",
+    )
     parser.add_argument("--minutes", type=float, help="session length (default: the study's)")
     parser.add_argument("--workers", type=int, default=1, help="sessions run at once (default 1)")
     parser.add_argument("--report-only", action="store_true", help="regenerate the table from the stored sessions")
