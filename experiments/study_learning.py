@@ -62,6 +62,22 @@ def evaluation_return(outcome: Mapping[str, Any]) -> float:
     return float(np.mean(returns))
 
 
+def finished_teaching_returns(outcome: Mapping[str, Any]) -> list[float]:
+    """The returns of the teaching episodes that ran to their end.
+
+    A session ends on time, so its last teaching episode is cut short (its return is only the
+    clock so far) and is left out; the rest ended by the game.
+    """
+    return [float(r) for r in outcome["teaching_returns"][:-1]]
+
+
+def label_accuracy(outcomes: Sequence[Mapping[str, Any]], kind: str) -> float:
+    """Right labels of ``kind`` ('teacher' or 'passive') over all of them, pooled over the audited sessions."""
+    audits = [o["label_audit"] for o in outcomes if o.get("label_audit")]
+    total = sum(a[f"{kind}_labels"] for a in audits)
+    return sum(a[f"{kind}_labels_right"] for a in audits) / total if total else math.nan
+
+
 @dataclass(frozen=True)
 class ConditionRow:
     """One condition's line of the benchmark table."""
@@ -72,6 +88,7 @@ class ConditionRow:
     return_ci_low: float
     return_ci_high: float
     teaching_return_mean: float
+    """Mean over participants of the mean return of their finished teaching episodes (the last one cut by the end)."""
     feedback_instances: float
     queries: float
     passive_rewards: float
@@ -80,6 +97,10 @@ class ConditionRow:
     updates: float
     paper_return: float | None
     paper_feedback: float | None
+    teacher_label_accuracy: float = math.nan
+    """Share of the participant's labels that agree with the oracle where they land (sessions with an audit)."""
+    passive_label_accuracy: float = math.nan
+    """Share of the passive rewards that labelled the oracle's action (sessions with an audit)."""
 
 
 def _mean(values: Iterable[float]) -> float:
@@ -103,7 +124,7 @@ def condition_rows(outcomes: Sequence[Mapping[str, Any]], conditions: Sequence[s
                 return_mean=_mean(returns),
                 return_ci_low=low,
                 return_ci_high=high,
-                teaching_return_mean=_mean(_mean(o["teaching_returns"]) for o in own if o["teaching_returns"]),
+                teaching_return_mean=_mean(_mean(finished) for o in own if (finished := finished_teaching_returns(o))),
                 feedback_instances=_mean(feedback_instances(o["counts"]) for o in own),
                 queries=_mean(o["counts"]["queries"] for o in own),
                 passive_rewards=_mean(o["counts"]["passive_rewards"] for o in own),
@@ -112,6 +133,8 @@ def condition_rows(outcomes: Sequence[Mapping[str, Any]], conditions: Sequence[s
                 updates=_mean(o["updates"] for o in own),
                 paper_return=TABLE5_PERFORMANCE.get(condition),
                 paper_feedback=TABLE5_FEEDBACK.get(condition),
+                teacher_label_accuracy=label_accuracy(own, "teacher"),
+                passive_label_accuracy=label_accuracy(own, "passive"),
             )
         )
     return tuple(rows)
@@ -182,6 +205,10 @@ def _number(value: float | None, digits: int = 0) -> str:
     return f"{value:,.{digits}f}"
 
 
+def _percent(value: float) -> str:
+    return "-" if math.isnan(value) else f"{100 * value:.0f}%"
+
+
 def markdown(outcomes: Sequence[Mapping[str, Any]], conditions: Sequence[str], *, title: str) -> str:
     """The benchmark's report: the table, the paired differences to PL and the verdicts."""
     rows = condition_rows(outcomes, conditions)
@@ -193,8 +220,9 @@ def markdown(outcomes: Sequence[Mapping[str, Any]], conditions: Sequence[str], *
         "greedy evaluation episodes, averaged over participants, with a 95% bootstrap interval over participants.",
         "",
         "| condition | n | return | 95% interval | paper (Table 5) | feedback instances | paper | queries | "
-        "passive rewards | decisions | teaching episodes | teaching return | updates |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "passive rewards | decisions | teaching episodes | teaching return (finished episodes) | updates | "
+        "labels right | passive labels right |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
@@ -202,7 +230,8 @@ def markdown(outcomes: Sequence[Mapping[str, Any]], conditions: Sequence[str], *
             f"[{_number(r.return_ci_low)}, {_number(r.return_ci_high)}] | {_number(r.paper_return)} | "
             f"{_number(r.feedback_instances)} | {_number(r.paper_feedback)} | {_number(r.queries)} | "
             f"{_number(r.passive_rewards)} | {_number(r.decisions)} | {_number(r.episodes, 1)} | "
-            f"{_number(r.teaching_return_mean)} | {_number(r.updates, 1)} |"
+            f"{_number(r.teaching_return_mean)} | {_number(r.updates, 1)} | {_percent(r.teacher_label_accuracy)} | "
+            f"{_percent(r.passive_label_accuracy)} |"
         )
     lines += ["", "Paired differences to PL (return of the condition minus PL's, same participant):", ""]
     for condition in conditions:

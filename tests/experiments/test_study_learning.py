@@ -16,7 +16,9 @@ from experiments.study_learning import (
 )
 
 
-def outcome(participant, condition, returns, *, corrections=10, rewards=2, punishments=1, queries=5, teaching=(-7000.0,)):
+def outcome(
+    participant, condition, returns, *, corrections=10, rewards=2, punishments=1, queries=5, teaching=(-7000.0, -3000.0)
+):
     return {
         "key": f"P{participant:03d}-{condition}",
         "participant": participant,
@@ -108,3 +110,21 @@ def test_the_report_of_a_complete_run_states_every_verdict():
     assert "performance ordering: reproduced" in text
     assert "feedback ordering: not reproduced" in text  # equal counts: no inequality holds
     assert not math.isnan(condition_rows(_all(means), TABLE5_ORDER)[0].teaching_return_mean)
+
+
+def test_the_teaching_return_leaves_out_the_episode_cut_short_by_the_sessions_end():
+    rows = condition_rows([outcome(1, "PL", [-9000], teaching=(-12000, -10000, -2500))], ("PL",))
+    assert rows[0].teaching_return_mean == -11000
+    assert rows[0].episodes == 3  # every teaching episode is counted, the cut one too
+
+
+def test_label_accuracy_is_pooled_over_the_audited_sessions_only():
+    audited = outcome(1, "EAQPR", [-9000])
+    audited["label_audit"] = {"teacher_labels": 30, "teacher_labels_right": 15, "passive_labels": 10, "passive_labels_right": 1}
+    other = outcome(2, "EAQPR", [-9000])
+    other["label_audit"] = {"teacher_labels": 10, "teacher_labels_right": 9, "passive_labels": 0, "passive_labels_right": 0}
+    unaudited = outcome(3, "EAQPR", [-9000])
+    row = condition_rows([audited, other, unaudited], ("EAQPR",))[0]
+    assert row.teacher_label_accuracy == pytest.approx(24 / 40) and row.passive_label_accuracy == pytest.approx(0.1)
+    assert math.isnan(condition_rows([unaudited], ("EAQPR",))[0].teacher_label_accuracy)
+    assert "| 60% | 10% |" in markdown([audited, other, unaudited], ("EAQPR",), title="t")
