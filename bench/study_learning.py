@@ -135,9 +135,10 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
             while not session.over:
                 view = session.loop.view() if session.accepting_feedback else None
                 auditor.see(view)
-                participant.drive(session, view) if isinstance(participant, TappingParticipant) else apply_key_actions(
-                    participant.act(view, session.time), session
-                )
+                if isinstance(participant, TappingParticipant):
+                    participant.drive(session, view)
+                else:
+                    apply_key_actions(participant.act(view, session.time), session)
                 session.advance(dt)
             summary = session.summary()
     return {
