@@ -46,13 +46,16 @@ from app.live.teaching import LiveSession  # noqa: E402
 from app.settings import AppSettings, DisplaySettings, RunSettings, ScriptSettings  # noqa: E402
 from data import SessionRecord, StudyLedger, StudyStore  # noqa: E402
 from experiments.study_learning import csv_rows, markdown  # noqa: E402
-from learner import CONDITIONS, PUNISHMENT, REWARD, Correction, Hold  # noqa: E402
+from learner import CONDITIONS, Correction, Hold  # noqa: E402
 from learner.settings import LEARNER_PROFILES  # noqa: E402
 from session import (  # noqa: E402
     HumanLikeParticipant,
     HumanLikeSettings,
-    ScriptedTeacher,  # noqa: E402
+    PressCorrection,
+    ReleaseCorrection,
+    ScriptedTeacher,
     StoreRecorder,
+    Tap,
     TeachingPlan,
     apply_key_actions,
 )
@@ -193,17 +196,11 @@ class TappingParticipant:
         for value in self.teacher.feedback(view, now):
             self.tally[feedback_kind(value)[0]] += 1
             if isinstance(value, Hold):
-                session.toggle_hold()
-            elif isinstance(value, Correction):
-                session.press_action(value.action)
-                session.release_action(value.action)
-            elif value == REWARD:
-                session.reward()
-            elif value == PUNISHMENT:
-                session.punish()
+                session.toggle_hold()  # a toggle, not a key action of the human-like participant's
+            elif isinstance(value, Correction):  # a tapped correction key: pressed and released at once
+                apply_key_actions((PressCorrection(value.action), ReleaseCorrection(value.action)), session)
             else:
-                session.press_unsure()
-                session.release_unsure()
+                apply_key_actions((Tap(value),), session)
 
 
 class _Auditor:
