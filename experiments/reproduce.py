@@ -12,8 +12,9 @@ normalised objective over teaching time of ICREATe on the MuJoCo robot tasks.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +23,7 @@ from experiments.claims import CLAIMS, evaluate_claims, fig6_shape
 from experiments.evidence import row_evidence
 from experiments.metrics import convergence_episode, final_return, trailing_mean
 from experiments.run import RunResult, RunSpec, task_teacher
-from experiments.sweep import run_sweep
+from experiments.sweep import load_finished, run_sweep
 from experiments.tables import TABLE1, TABLES, Table, TableRow
 
 TARGETS = (*TABLES, "fig6", "fig7", "claims")
@@ -178,6 +179,23 @@ def claims_markdown(name: str, comparisons: Sequence[dict], verdicts: Sequence[d
     return "\n".join(lines) + "\n"
 
 
+def _stored_rows(
+    table: Table, rows: Sequence[TableRow], seeds: int, out_dir: Path | str, spec_of: Callable[..., RunSpec]
+) -> dict[int, RowSummary]:
+    """Summaries of the ``rows`` whose ``seeds`` runs with these settings are all stored in ``out_dir``.
+
+    A table run with ``--rows`` rewrites the table's files; without this they would keep only the rows
+    of that command and drop the rows an earlier command finished. Nothing is run here; a row with a
+    missing or differently-set run is left out.
+    """
+    found = {}
+    for row in rows:
+        stored = [load_finished(Path(out_dir), spec_of(table, row, seed)) for seed in range(seeds)]
+        if all(result is not None for result in stored):
+            found[row.number] = summarize(row, stored)
+    return found
+
+
 def reproduce_table(
     name: str,
     out_dir: Path | str,
@@ -218,7 +236,17 @@ def reproduce_table(
         for s in range(seeds)
     ]
     results = run_sweep(specs, out_dir, workers=workers, ray_address=ray_address, progress=progress)
-    by_row = [summarize(r, results[i * seeds : (i + 1) * seeds]) for i, r in enumerate(chosen)]
+    summaries = {r.number: summarize(r, results[i * seeds : (i + 1) * seeds]) for i, r in enumerate(chosen)}
+    spec_of = partial(
+        row_spec,
+        episodes=episodes,
+        evaluation_episodes=evaluation_episodes,
+        teacher=teacher,
+        learner_settings=learner_settings,
+        profile=profile,
+    )
+    summaries.update(_stored_rows(table, [r for r in table.rows if r.number not in summaries], seeds, out_dir, spec_of))
+    by_row = [summaries[number] for number in sorted(summaries)]
     teaching = specs[0].teacher.feedback_episodes
     out_dir = Path(out_dir)
     path = out_dir / f"{name}.md"

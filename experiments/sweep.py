@@ -3,7 +3,8 @@
 Every finished run is written to ``<out>/runs/<key>.json.gz`` (gzip-compressed JSON,
 atomically, via a temporary file and a rename; a plain ``.json`` of an earlier version
 is read too) as soon as it ends, so an interrupted sweep resumes
-where it stopped: runs whose file exists are read back, not rerun. Each run is
+where it stopped: runs whose file exists are read back, not rerun. A stored run with other
+settings under the same key is refused, never replaced (``refuse_other_settings``). Each run is
 deterministic given its ``RunSpec``, so results are identical whichever backend
 (or how many workers) ran them.
 """
@@ -16,6 +17,7 @@ import os
 import tempfile
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict
 from multiprocessing import get_context
 from pathlib import Path
 
@@ -54,15 +56,56 @@ def read_result(path: Path) -> RunResult:
     return RunResult.from_dict(json.loads(raw))
 
 
-def load_finished(out_dir: Path, spec: RunSpec) -> RunResult | None:
-    """The stored result of ``spec``, or None if it has not finished (or was for another spec)."""
+def _stored_path(out_dir: Path, spec: RunSpec) -> Path | None:
+    """The file that holds the run under ``spec``'s key, or None."""
     path = result_path(out_dir, spec)
     if not path.exists():
         path = path.with_suffix("")  # <key>.json, written before results were compressed
         if not path.exists():
             return None
+    return path
+
+
+def load_finished(out_dir: Path, spec: RunSpec) -> RunResult | None:
+    """The stored result of ``spec``, or None if it has not finished (or was for another spec)."""
+    path = _stored_path(out_dir, spec)
+    if path is None:
+        return None
     result = read_result(path)
     return result if result.spec == spec else None
+
+
+def spec_differences(stored: RunSpec, wanted: RunSpec) -> list[str]:
+    """'field: stored -> wanted' for every setting in which two runs differ (``teacher.*`` one by one)."""
+    old, new = asdict(stored), asdict(wanted)
+    changes = []
+    for name in old:
+        if name == "teacher":
+            changes += [
+                f"teacher.{k}: {old[name][k]!r} -> {new[name][k]!r}" for k in old[name] if old[name][k] != new[name][k]
+            ]
+        elif old[name] != new[name]:
+            changes.append(f"{name}: {old[name]!r} -> {new[name]!r}")
+    return changes
+
+
+def refuse_other_settings(out_dir: Path, specs: Sequence[RunSpec]) -> None:
+    """Raise if a run of ``specs`` is stored in ``out_dir`` with other settings under the same key.
+
+    The sweep would otherwise rerun it and replace the stored run: a results folder holds one setting
+    of each run, and a run with other settings (episodes, teacher, profile) belongs in another folder.
+    """
+    for spec in specs:
+        path = _stored_path(out_dir, spec)
+        if path is None:
+            continue
+        stored = read_result(path).spec
+        if stored != spec:
+            changes = "; ".join(spec_differences(stored, spec)) or "the stored spec does not match"
+            raise ValueError(
+                f"{path} holds run {spec.key} with other settings ({changes}); nothing was run or replaced. "
+                "Use another output folder (--out) for these settings, or move the stored runs away."
+            )
 
 
 def run_sweep(
@@ -82,6 +125,7 @@ def run_sweep(
     keys = [s.key for s in specs]
     if len(set(keys)) != len(keys):
         raise ValueError("every run of a sweep needs a distinct key (label and seed)")
+    refuse_other_settings(out_dir, specs)
     results: dict[str, RunResult] = {}
     todo = []
     for spec in specs:

@@ -66,3 +66,22 @@ def test_fig7_plots_every_robot_task(tmp_path):
     with Image.open(path) as image:
         assert image.format == "PNG"
     assert len(list((tmp_path / "runs").glob("fig7-*.json.gz"))) == 4
+
+
+def test_a_table_run_with_rows_keeps_the_rows_an_earlier_command_finished(tmp_path):
+    """A long table runs in row groups (``--rows 1,2`` then ``--rows 7``): each command rewrites the
+    table, and it used to keep only its own rows."""
+    reproduce_table("table1", tmp_path, seeds=1, episodes=2, rows=[15], workers=1, progress=False)
+    reproduce_table("table1", tmp_path, seeds=1, episodes=2, rows=[19], workers=1, progress=False)
+    assert sorted(pd.read_csv(tmp_path / "table1.csv").number) == [15, 19]
+    text = (tmp_path / "table1.md").read_text()
+    assert text.index("| 15 | ICREATe |") < text.index("| 19 | CEILing |")
+    # a row needs every seed: with 2 seeds, row 15's single stored run does not make a row
+    reproduce_table("table1", tmp_path, seeds=2, episodes=2, rows=[19], workers=1, progress=False)
+    assert list(pd.read_csv(tmp_path / "table1.csv").number) == [19]
+
+
+def test_runs_with_other_settings_are_not_a_tables_rows(tmp_path):
+    reproduce_table("table1", tmp_path, seeds=1, episodes=2, rows=[15], workers=1, progress=False)
+    reproduce_table("table1", tmp_path, seeds=1, episodes=3, rows=[19], workers=1, progress=False)
+    assert list(pd.read_csv(tmp_path / "table1.csv").number) == [19]

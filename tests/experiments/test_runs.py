@@ -198,3 +198,19 @@ def test_stored_results_are_compressed_and_byte_stable(tmp_path):
     first, second = result_path(tmp_path / "a", spec), result_path(tmp_path / "b", spec)
     assert first.suffix == ".gz" and first.read_bytes() == second.read_bytes()
     assert json.loads(gzip.decompress(first.read_bytes()))["spec"]["teacher"]["model"] == "paper"
+
+
+def test_a_stored_run_with_other_settings_is_refused_not_replaced(tmp_path, monkeypatch):
+    """The key is the row and seed only: a sweep with other episodes into the same folder used to
+    rerun and replace the stored run."""
+    run_sweep([_spec(episodes=1)], tmp_path, workers=1, progress=False)
+    stored = result_path(tmp_path, _spec(episodes=1)).read_bytes()
+    ran = []
+    monkeypatch.setattr(sweep, "_run_in_worker", lambda spec: ran.append(spec))
+    with pytest.raises(ValueError, match=r"other settings \(teacher.feedback_episodes: 1 -> 2\).*--out"):
+        run_sweep([_spec(seed=1, episodes=2), _spec(episodes=2)], tmp_path, workers=1, progress=False)
+    assert ran == [] and result_path(tmp_path, _spec(episodes=1)).read_bytes() == stored
+    with pytest.raises(ValueError, match=r"profile: 'regularised' -> 'expressive'"):
+        from dataclasses import replace
+
+        run_sweep([replace(_spec(episodes=1), profile="expressive")], tmp_path, workers=1, progress=False)
