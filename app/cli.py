@@ -206,6 +206,11 @@ def _add_reproduce(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("runs/reproduce"), help="output folder (resumable)")
     parser.add_argument("--workers", type=positive_int, help="local worker processes (default: all cores)")
     parser.add_argument("--ray-address", help="run on a Ray cluster at this address ('local' starts one)")
+    parser.add_argument(
+        "--status",
+        action="store_true",
+        help="run nothing: print which runs of the table (or fig6) are stored in --out with these settings",
+    )
 
 
 def _overrides(pairs: Sequence[str], settings_type: type, flag: str) -> dict[str, object]:
@@ -244,6 +249,12 @@ def _run_reproduce(args: argparse.Namespace) -> int:
         path = claims_summary(args.out)
         print(path.read_text())
         print(f"written: {path}")
+        return 0
+    if args.status:
+        from experiments.reproduce import run_status
+
+        chosen = {"teacher": teacher, "learner_settings": learner_settings, "profile": args.profile}
+        print(run_status(args.target, args.out, seeds=args.seeds, episodes=args.episodes, rows=rows, **chosen), end="")
         return 0
     args.out.mkdir(parents=True, exist_ok=True)
     common = {"seeds": args.seeds, "episodes": args.episodes, "workers": args.workers, "ray_address": args.ray_address}

@@ -23,7 +23,7 @@ from experiments.claims import CLAIMS, evaluate_claims, fig6_shape
 from experiments.evidence import row_evidence
 from experiments.metrics import convergence_episode, final_return, trailing_mean
 from experiments.run import RunResult, RunSpec, task_teacher
-from experiments.sweep import load_finished, run_sweep
+from experiments.sweep import load_finished, result_path, run_sweep
 from experiments.tables import TABLE1, TABLES, Table, TableRow
 
 TARGETS = (*TABLES, "fig6", "fig7", "claims")
@@ -274,6 +274,67 @@ def reproduce_table(
         ]
     ).to_csv(out_dir / f"{name}.csv", index=False)
     return path
+
+
+def run_status(
+    target: str,
+    out_dir: Path | str,
+    *,
+    seeds: int = 5,
+    episodes: int | None = None,
+    rows: Sequence[int] | None = None,
+    teacher: Mapping[str, object] | None = None,
+    learner_settings: Mapping[str, object] | None = None,
+    profile: str = "regularised",
+) -> str:
+    """What of a table (or Fig. 6, Table 1's rows 15-16) is stored in ``out_dir`` with these settings.
+
+    One line per row: the seeds stored and those still to run; then the total. Nothing is run or
+    written. A run stored under a row's key with other settings counts as missing and is named (the
+    sweep would refuse it).
+    """
+    if target not in (*TABLES, "fig6"):
+        raise ValueError(f"the status covers the tables and fig6; expected one of: {', '.join((*TABLES, 'fig6'))}")
+    table = TABLE1 if target == "fig6" else TABLES[target]
+    wanted = (15, 16) if target == "fig6" else rows
+    chosen = [r for r in table.rows if wanted is None or r.number in wanted]
+    if not chosen:
+        raise ValueError(f"no rows selected; {target} has rows 1..{len(table.rows)}")
+    lines, done = [f"{target} in {out_dir}: {_seeds(seeds)} per row"], 0
+    for row in chosen:
+        stored, other = [], []
+        for seed in range(seeds):
+            spec = row_spec(
+                table,
+                row,
+                seed,
+                episodes=episodes,
+                evaluation_episodes=5,
+                teacher=teacher,
+                learner_settings=learner_settings,
+                profile=profile,
+            )
+            if load_finished(Path(out_dir), spec) is not None:
+                stored.append(seed)
+            elif result_path(Path(out_dir), spec).exists():
+                other.append(seed)
+        missing = [seed for seed in range(seeds) if seed not in stored]
+        done += len(stored)
+        aq = ", no mistakes in AQ" if row.no_mistakes_in_aq else ""
+        line = f"  row {row.number:>2} {row.name} ({row.feedback}{aq}): {len(stored)} of {seeds} stored"
+        if missing:
+            line += f"; to run: {_seed_list(missing)}"
+        if other:
+            line += f" ({_seed_list(other)} {'is' if len(other) == 1 else 'are'} stored with other settings)"
+        lines.append(line)
+    total = len(chosen) * seeds
+    lines.append(f"  {done} of {total} runs stored" + ("; complete" if done == total else f"; {total - done} to run"))
+    return "\n".join(lines) + "\n"
+
+
+def _seed_list(seeds: Sequence[int]) -> str:
+    """'seed 3', 'seeds 0, 1, 2'."""
+    return f"seed{'s' if len(seeds) > 1 else ''} {', '.join(map(str, seeds))}"
 
 
 def _pyplot():

@@ -85,3 +85,27 @@ def test_runs_with_other_settings_are_not_a_tables_rows(tmp_path):
     reproduce_table("table1", tmp_path, seeds=1, episodes=2, rows=[15], workers=1, progress=False)
     reproduce_table("table1", tmp_path, seeds=1, episodes=3, rows=[19], workers=1, progress=False)
     assert list(pd.read_csv(tmp_path / "table1.csv").number) == [19]
+
+
+def test_the_status_names_what_is_stored_and_what_is_still_to_run(tmp_path, capsys):
+    from app.cli import main
+    from experiments.reproduce import run_status
+
+    reproduce_table("table1", tmp_path, seeds=1, episodes=2, rows=[15], workers=1, progress=False)
+    text = run_status("table1", tmp_path, seeds=2, episodes=2, rows=[15, 19])
+    assert "row 15 ICREATe (C+E, no mistakes in AQ): 1 of 2 stored; to run: seed 1\n" in text
+    assert "row 19 CEILing (C+E): 0 of 2 stored; to run: seeds 0, 1\n" in text
+    assert text.endswith("1 of 4 runs stored; 3 to run\n")
+    assert "1 of 1 stored" in run_status("table1", tmp_path, seeds=1, episodes=2, rows=[15])
+    assert run_status("table1", tmp_path, seeds=1, episodes=2, rows=[15]).endswith("; complete\n")
+    other = run_status("table1", tmp_path, seeds=1, episodes=3, rows=[15])
+    assert "0 of 1 stored; to run: seed 0 (seed 0 is stored with other settings)" in other
+    assert "row 16" in run_status("fig6", tmp_path, seeds=1, episodes=2)
+    files = sorted(p.name for p in tmp_path.rglob("*"))
+    argv = ["reproduce", "table1", "--status", "--rows", "15", "--seeds", "1", "--episodes", "2", "--out", str(tmp_path)]
+    argv += ["--profile", "regularised"]  # the command's default is the protocol's 'expressive'; these runs are not
+    assert main(argv) == 0
+    assert "1 of 1 runs stored; complete" in capsys.readouterr().out
+    assert sorted(p.name for p in tmp_path.rglob("*")) == files  # nothing run or written
+    with pytest.raises(ValueError, match="the status covers the tables and fig6"):
+        run_status("fig7", tmp_path)
