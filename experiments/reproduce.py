@@ -181,8 +181,8 @@ def claims_markdown(name: str, comparisons: Sequence[dict], verdicts: Sequence[d
 
 def _stored_rows(
     table: Table, rows: Sequence[TableRow], seeds: int, out_dir: Path | str, spec_of: Callable[..., RunSpec]
-) -> dict[int, RowSummary]:
-    """Summaries of the ``rows`` whose ``seeds`` runs with these settings are all stored in ``out_dir``.
+) -> dict[int, list[RunResult]]:
+    """The runs of the ``rows`` whose ``seeds`` runs with these settings are all stored in ``out_dir``.
 
     A table run with ``--rows`` rewrites the table's files; without this they would keep only the rows
     of that command and drop the rows an earlier command finished. Nothing is run here; a row with a
@@ -192,8 +192,38 @@ def _stored_rows(
     for row in rows:
         stored = [load_finished(Path(out_dir), spec_of(table, row, seed)) for seed in range(seeds)]
         if all(result is not None for result in stored):
-            found[row.number] = summarize(row, stored)
+            found[row.number] = stored
     return found
+
+
+def learning_curves(table: Table, runs: Mapping[int, Sequence[RunResult]], path: Path) -> Path:
+    """``<table>-curves.png``: per row, the teaching episodes' return (mean over seeds, the band one
+    std) and the greedy evaluation after teaching (our Return, a dot) beside the paper's (dashed)."""
+    plt = _pyplot()
+    numbers = sorted(runs)
+    columns = min(4, len(numbers))
+    lines = math.ceil(len(numbers) / columns)
+    figure, axes = plt.subplots(lines, columns, figsize=(3.2 * columns, 2.4 * lines), sharey=True, squeeze=False)
+    by_number = {r.number: r for r in table.rows}
+    for axis, number in zip(axes.flat, numbers, strict=False):
+        row, chunk = by_number[number], runs[number]
+        curves = np.array([r.teaching_returns for r in chunk], dtype=float)
+        mean, std = curves.mean(0), curves.std(0)
+        x = np.arange(1, len(mean) + 1)
+        axis.plot(x, mean, lw=1)
+        axis.fill_between(x, mean - std, mean + std, alpha=0.2)
+        ours = np.mean([final_return(r.teaching_returns, r.evaluation_returns) for r in chunk])
+        axis.plot([len(mean) + 1], [ours], "o", ms=4, label="ours, greedy")
+        axis.axhline(row.paper_return, ls="--", lw=0.8, color="grey", label="paper")
+        aq = ", no mistakes in AQ" if row.no_mistakes_in_aq else ""
+        axis.set_title(f"{number}. {row.name} ({row.feedback}{aq})", fontsize=7)
+        axis.tick_params(labelsize=6)
+    for axis in list(axes.flat)[len(numbers) :]:
+        axis.axis("off")
+    axes.flat[0].legend(fontsize=6)
+    figure.supxlabel("teaching episode", fontsize=8)
+    figure.supylabel("return", fontsize=8)
+    return _write(plt, figure, path)
 
 
 def reproduce_table(
@@ -211,8 +241,8 @@ def reproduce_table(
     profile: str = "regularised",
     progress: bool = True,
 ) -> Path:
-    """Run and write one table (``<name>.md``, ``.csv``) and its claims (``<name>-claims.md``, ``.csv``);
-    returns the table's Markdown path."""
+    """Run and write one table (``<name>.md``, ``.csv``), its claims (``<name>-claims.md``, ``.csv``) and
+    its learning curves (``<name>-curves.png``); returns the table's Markdown path."""
     if name not in TABLES:
         raise ValueError(f"unknown table {name!r}; expected one of: {', '.join(TARGETS)}")
     if seeds < 1:
@@ -236,7 +266,7 @@ def reproduce_table(
         for s in range(seeds)
     ]
     results = run_sweep(specs, out_dir, workers=workers, ray_address=ray_address, progress=progress)
-    summaries = {r.number: summarize(r, results[i * seeds : (i + 1) * seeds]) for i, r in enumerate(chosen)}
+    runs = {r.number: results[i * seeds : (i + 1) * seeds] for i, r in enumerate(chosen)}
     spec_of = partial(
         row_spec,
         episodes=episodes,
@@ -245,10 +275,12 @@ def reproduce_table(
         learner_settings=learner_settings,
         profile=profile,
     )
-    summaries.update(_stored_rows(table, [r for r in table.rows if r.number not in summaries], seeds, out_dir, spec_of))
-    by_row = [summaries[number] for number in sorted(summaries)]
+    runs.update(_stored_rows(table, [r for r in table.rows if r.number not in runs], seeds, out_dir, spec_of))
+    rows_by_number = {r.number: r for r in table.rows}
+    by_row = [summarize(rows_by_number[number], runs[number]) for number in sorted(runs)]
     teaching = specs[0].teacher.feedback_episodes
     out_dir = Path(out_dir)
+    learning_curves(table, runs, out_dir / f"{name}-curves.png")
     path = out_dir / f"{name}.md"
     path.write_text(markdown_table(table, by_row, seeds, teaching, specs[0]))
     import pandas as pd

@@ -109,3 +109,9 @@ def test_the_status_names_what_is_stored_and_what_is_still_to_run(tmp_path, caps
     assert sorted(p.name for p in tmp_path.rglob("*")) == files  # nothing run or written
     with pytest.raises(ValueError, match="the status covers the tables and fig6"):
         run_status("fig7", tmp_path)
+
+
+def test_a_table_draws_the_learning_curves_of_its_rows(tmp_path):
+    reproduce_table("table1", tmp_path, seeds=2, episodes=3, rows=[15, 19], workers=1, progress=False)
+    with Image.open(tmp_path / "table1-curves.png") as image:
+        assert image.format == "PNG" and image.size[0] > 400
