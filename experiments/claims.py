@@ -17,6 +17,11 @@ positive when A is better. p-values are Holm-adjusted over every comparison of o
 A comparison "holds" when A is better with adjusted p < 0.05, is "reversed" when B is better with
 adjusted p < 0.05, and shows "no difference" otherwise. A claim is "reproduced" when all its
 comparisons hold, "not reproduced" when none does, "partly" otherwise.
+
+Beside the verdicts, and without changing them, the claims files say how many comparisons point the
+paper's way (A's mean ahead; descriptive, no test) and the smallest Holm-adjusted p the table's seeds
+allow (``smallest_holm_p``): where it is 0.05 or more no comparison can hold, and "not reproduced"
+means that the test could not decide at that number of seeds.
 """
 
 from __future__ import annotations
@@ -152,6 +157,22 @@ def holm(p_values: Sequence[float]) -> list[float]:
     return adjusted.tolist()
 
 
+def smallest_p(pairs: int) -> float:
+    """The smallest two-sided exact p of ``pairs`` non-zero paired differences: all of one sign, 2 / 2^n.
+
+    With 5 pairs it is 0.0625: no comparison of 5 seeds can reach p < 0.05, whatever the Returns.
+    """
+    if pairs < 1:
+        raise ValueError(f"a test needs at least one non-zero difference, got {pairs}")
+    return min(1.0, 2.0 / 2.0**pairs)
+
+
+def smallest_holm_p(pairs: int, comparisons: int) -> float:
+    """The smallest Holm-adjusted p of a table of ``comparisons`` tests of ``pairs`` pairs each (its first
+    step multiplies the smallest p by the number of comparisons)."""
+    return min(1.0, comparisons * smallest_p(pairs))
+
+
 def outcome(mean_difference: float, adjusted_p: float) -> str:
     """'holds', 'reversed' or 'no difference' (module docstring)."""
     if adjusted_p < ALPHA:
@@ -208,6 +229,7 @@ def evaluate_claims(
                     "comparisons": len(outcomes),
                     "hold": sum(o == "holds" for o in outcomes),
                     "reversed": sum(o == "reversed" for o in outcomes),
+                    "ahead": sum(r["mean_difference"] > 0 for r in rows if r["claim"] == claim),
                     "verdict": verdict(outcomes),
                 }
             )

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from experiments.claims import CLAIMS, evaluate_claims, fig6_shape
+from experiments.claims import ALPHA, CLAIMS, evaluate_claims, fig6_shape, smallest_holm_p, smallest_p
 from experiments.evidence import row_evidence
 from experiments.metrics import convergence_episode, final_return, trailing_mean
 from experiments.run import RunResult, RunSpec, task_teacher
@@ -155,12 +155,17 @@ def claims_markdown(name: str, comparisons: Sequence[dict], verdicts: Sequence[d
     lines = [
         f"Claims of the paper tested on {name} (`experiments.claims`).",
         "",
-        "| claim | verdict | comparisons holding |",
+        "| claim | verdict | comparisons holding | A's mean ahead (descriptive) |",
     ]
-    lines.append("|---|---|---|")
+    lines.append("|---|---|---|---|")
     for v in verdicts:
         extra = f", {v['reversed']} reversed" if v["reversed"] else ""
-        lines.append(f"| ({v['claim']}) {v['text']} | {v['verdict']} | {v['hold']} of {v['comparisons']}{extra} |")
+        lines.append(
+            f"| ({v['claim']}) {v['text']} | {v['verdict']} | {v['hold']} of {v['comparisons']}{extra} | "
+            f"{v['ahead']} of {v['comparisons']} |"
+        )
+    if comparisons:
+        lines += ["", power_statement(comparisons)]
     lines += [
         "",
         "| claim | row A > row B | pairs | mean A | mean B | rank-biserial r | p | p (Holm) | outcome |",
@@ -177,6 +182,22 @@ def claims_markdown(name: str, comparisons: Sequence[dict], verdicts: Sequence[d
         "comparisons; holds = A better at Holm p < 0.05.",
     ]
     return "\n".join(lines) + "\n"
+
+
+def power_statement(comparisons: Sequence[dict]) -> str:
+    """What the table's seeds allow: the smallest Holm-adjusted p of its comparisons (``experiments.claims``)."""
+    pairs = max(c["pairs"] for c in comparisons)
+    floor = smallest_holm_p(pairs, len(comparisons))
+    text = (
+        f"Power: with {pairs} pairs the smallest two-sided exact p is {smallest_p(pairs):.3g}, and Holm over "
+        f"{len(comparisons)} comparisons makes the smallest adjusted p {floor:.3g}"
+    )
+    if floor >= ALPHA:
+        return text + (
+            ": **no comparison can hold at this number of seeds, whatever the Returns**; a verdict of "
+            "'not reproduced' here means the test could not decide (the direction is in r and the means)."
+        )
+    return text + "."
 
 
 def _stored_rows(

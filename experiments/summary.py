@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from experiments.claims import CLAIM_TEXTS, verdict
+from experiments.claims import ALPHA, CLAIM_TEXTS, smallest_holm_p, verdict
 
 
 def _setting_tables(folder: Path) -> list[tuple[str, pd.DataFrame, pd.DataFrame]]:
@@ -43,16 +43,21 @@ def claims_summary(root: Path | str) -> Path:
         "",
         "One row per claim, setting (teacher model - learner profile) and table; `experiments.claims` defines the "
         "tests (paired Wilcoxon over seeds, Holm over a table's comparisons). Seeds: the fewest and most seeds "
-        "behind the table's rows.",
+        "behind the table's rows. A's mean ahead: comparisons whose mean difference points the paper's way "
+        "(descriptive, no test). Smallest Holm p possible: what the table's seeds allow (2 / 2^pairs times its "
+        "number of comparisons); where it is 0.05 or more no comparison can hold and the verdict could not be decided.",
         "",
-        "| claim | setting | table | seeds | verdict | comparisons (mean A vs mean B, Holm p) |",
-        "|---|---|---|---|---|---|",
+        "| claim | setting | table | seeds | verdict | A's mean ahead | smallest Holm p possible | "
+        "comparisons (mean A vs mean B, Holm p) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     shapes = []
     for folder in settings:
         for name, table, comparisons in _setting_tables(folder):
             low, high = int(table["seeds"].min()), int(table["seeds"].max())
             seeds = str(low) if low == high else f"{low}-{high}"
+            floor = smallest_holm_p(int(comparisons["pairs"].max()), len(comparisons))
+            possible = f"{floor:.2g}" + ("" if floor < ALPHA else " (cannot hold)")
             for claim, text in CLAIM_TEXTS.items():
                 chosen = comparisons[comparisons["claim"] == claim]
                 if chosen.empty:
@@ -61,8 +66,10 @@ def claims_summary(root: Path | str) -> Path:
                     f"{r.better_row} > {r.worse_row}: {r.mean_better:.1f} vs {r.mean_worse:.1f} (p {r.p_holm:.2g}, {r.outcome})"
                     for r in chosen.itertuples()
                 )
+                ahead = f"{int((chosen['mean_difference'] > 0).sum())} of {len(chosen)}"
                 lines.append(
-                    f"| ({claim}) {text} | {folder.name} | {name} | {seeds} | {verdict(list(chosen['outcome']))} | {detail} |"
+                    f"| ({claim}) {text} | {folder.name} | {name} | {seeds} | {verdict(list(chosen['outcome']))} | "
+                    f"{ahead} | {possible} | {detail} |"
                 )
         shape_file = folder / "fig6-shape.csv"
         if shape_file.exists():

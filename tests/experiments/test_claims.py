@@ -80,6 +80,39 @@ def test_evaluate_claims_on_known_returns():
     assert by_rows[(15, 16)]["p_holm"] == pytest.approx(3 * 2 / 1024)
     assert by_rows[(15, 16)]["outcome"] == "holds"
     assert {v["claim"]: v["verdict"] for v in verdicts} == {"b": "not reproduced", "d": "reproduced"}
+    # 16 (190-199) is below 15 (200) on 9 seeds and level on one: A ahead in 15 > 16; 15 = 9 and 9 = 13 are level
+    assert {v["claim"]: v["ahead"] for v in verdicts} == {"b": 0, "d": 1}
+
+
+def test_the_smallest_reachable_p_known_answers():
+    from experiments.claims import smallest_holm_p, smallest_p
+
+    assert smallest_p(5) == 2 / 32 == 0.0625  # 5 seeds: never below 0.05, whatever the Returns
+    assert smallest_p(10) == pytest.approx(2 / 1024)
+    assert smallest_p(1) == 1.0
+    assert smallest_holm_p(5, 13) == 0.8125 > smallest_holm_p(10, 13) == pytest.approx(13 * 2 / 1024)
+    assert smallest_holm_p(10, 22) == pytest.approx(0.04296875)  # Table 1: only a clean sweep of 10 seeds holds
+    # the bound is reached: 5 pairs all one way give exactly 2 / 2^5
+    assert wilcoxon_signed_rank([1.0, 2, 3, 4, 5], [0.0] * 5).p_value == pytest.approx(smallest_p(5))
+    with pytest.raises(ValueError, match="at least one non-zero difference, got 0"):
+        smallest_p(0)
+
+
+def test_the_claims_file_says_when_the_seeds_cannot_decide():
+    from experiments.claims import ATARI_CLAIMS
+    from experiments.reproduce import claims_markdown
+
+    five = {n: [float(n)] * 5 for n in range(1, 13)}  # ties: every comparison is level
+    five[10] = [10.0, 11, 12, 13, 14]
+    text = claims_markdown("table2", *evaluate_claims(ATARI_CLAIMS, five))
+    assert "with 5 pairs the smallest two-sided exact p is 0.0625" in text
+    assert "Holm over 13 comparisons makes the smallest adjusted p 0.812" in text
+    assert "no comparison can hold at this number of seeds" in text
+    assert "| (c) ICREATe beats HG-DAgger and D-TAMER | not reproduced | 0 of 2 | 2 of 2 |" in text
+    ten = {n: [float(n) + i for i in range(10)] for n in (15, 16)}
+    ten[15] = [200.0] * 10
+    text = claims_markdown("table1", *evaluate_claims(TABLE1_CLAIMS, ten))
+    assert "makes the smallest adjusted p 0.00195." in text and "cannot hold" not in text
 
 
 def test_bootstrap_interval():

@@ -27,8 +27,8 @@ def test_the_summary_gives_each_claim_its_verdict_per_setting(tmp_path):
     text = claims_summary(tmp_path).read_text()
     lines = [line for line in text.splitlines() if line.startswith("| (d)")]
     assert len(lines) == 2
-    assert "| error_driven-expressive | table1 | 5 | not reproduced | 15 > 16: 100.0 vs 100.0" in lines[0]
-    assert "| paper-expressive | table1 | 10 | reproduced | 15 > 16: 200.0 vs 154.5" in lines[1]
+    assert "| error_driven-expressive | table1 | 5 | not reproduced | 0 of 1 | 0.062 (cannot hold) | 15 > 16: 100.0 vs 100.0" in lines[0]
+    assert "| paper-expressive | table1 | 10 | reproduced | 1 of 1 | 0.002 | 15 > 16: 200.0 vs 154.5" in lines[1]
     assert "| paper-expressive | 16 (mistakes in AQ) | 0.93 -> 0.16 (falls) | 0.00 -> peak 0.76 at episode 13" in text
     assert "rises then falls" in text
 
