@@ -15,6 +15,8 @@ import gzip
 import json
 import os
 import tempfile
+import threading
+import time
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict
@@ -151,8 +153,29 @@ def run_sweep(
     return [results[s.key] for s in specs]
 
 
+def exit_with_parent(parent: int, interval_s: float = 1.0) -> None:
+    """Pool initializer: a daemon thread ends this worker once the sweep that started it is gone.
+
+    Without it, killing a sweep (``pkill -f "icreate reproduce"`` reaches the parent only) left its
+    workers running their runs to the end as orphans, holding the cores for the next sweep; what
+    they computed was never stored.
+    """
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(interval_s)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True, name="exit-with-parent").start()
+
+
 def _run_locally(todo, out_dir, workers, results, bar) -> None:
-    with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=get_context("spawn")) as pool:
+    with ProcessPoolExecutor(
+        max_workers=min(workers, len(todo)),
+        mp_context=get_context("spawn"),
+        initializer=exit_with_parent,
+        initargs=(os.getpid(),),
+    ) as pool:
         futures = {pool.submit(_run_in_worker, spec): spec for spec in todo}
         for future in as_completed(futures):
             spec = futures[future]

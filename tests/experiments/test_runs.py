@@ -214,3 +214,69 @@ def test_a_stored_run_with_other_settings_is_refused_not_replaced(tmp_path, monk
         from dataclasses import replace
 
         run_sweep([replace(_spec(episodes=1), profile="expressive")], tmp_path, workers=1, progress=False)
+
+
+def test_killing_a_sweep_ends_its_workers(tmp_path):
+    """``pkill -f "icreate reproduce"`` reaches the sweep's process only; its workers used to run on
+    as orphans for as long as their runs took."""
+    import contextlib
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    if not any(Path("/proc/self/task").glob("*/children")):
+        pytest.skip("needs Linux's /proc/<pid>/task/<tid>/children to find the sweep's workers")
+    script = tmp_path / "sweep.py"
+    script.write_text(
+        "from experiments.run import RunSpec, task_teacher\n"
+        "from experiments.sweep import run_sweep\n"
+        "if __name__ == '__main__':\n"
+        "    specs = [RunSpec('cartpole', 'ICREATe', s, task_teacher('cartpole', feedback_episodes=10_000), 1, (), 't')"
+        " for s in range(2)]\n"
+        f"    run_sweep(specs, {str(tmp_path / 'out')!r}, workers=2, progress=False)\n"
+    )
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "PYTHONPATH": f"{root}{os.pathsep}{os.environ.get('PYTHONPATH', '')}"}
+    sweep_process = subprocess.Popen([sys.executable, str(script)], env=env)
+
+    def children() -> list[int]:
+        found = []
+        for task in Path(f"/proc/{sweep_process.pid}/task").glob("*"):
+            found += [int(pid) for pid in (task / "children").read_text().split()]
+        return found
+
+    workers: list[int] = []
+    try:
+        deadline = time.monotonic() + 120
+        while len(children()) < 2 and time.monotonic() < deadline:
+            time.sleep(0.2)
+        workers = children()
+        assert len(workers) >= 2, "the sweep did not start its workers"
+        time.sleep(3)  # the workers are importing and running now
+        sweep_process.send_signal(signal.SIGKILL)
+        sweep_process.wait(10)
+        deadline = time.monotonic() + 30
+        alive = workers
+        while alive and time.monotonic() < deadline:
+            time.sleep(0.2)
+            alive = [pid for pid in workers if Path(f"/proc/{pid}").exists() and "Z" not in _state(pid)]
+        assert not alive, f"workers {alive} outlived their sweep"
+    finally:
+        if sweep_process.poll() is None:
+            sweep_process.kill()
+        for pid in workers:  # a failed check must not leave 10,000-episode runs behind
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+
+
+def _state(pid: int) -> str:
+    """The process state letter from /proc (Z: a zombie, already ended), or '' if it is gone."""
+    from pathlib import Path
+
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, IndexError):
+        return ""
