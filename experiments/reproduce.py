@@ -217,6 +217,12 @@ def _stored_rows(
     return found
 
 
+def row_label(row: TableRow) -> str:
+    """'ICREATe (C+E, no mistakes in AQ)': the method, its feedback and the AQ setting of a row."""
+    aq = ", no mistakes in AQ" if row.no_mistakes_in_aq else ""
+    return f"{row.name} ({row.feedback}{aq})"
+
+
 def learning_curves(table: Table, runs: Mapping[int, Sequence[RunResult]], path: Path) -> Path:
     """``<table>-curves.png``: per row, the teaching episodes' return (mean over seeds, the band one
     std) and the greedy evaluation after teaching (our Return, a dot) beside the paper's (dashed)."""
@@ -236,8 +242,7 @@ def learning_curves(table: Table, runs: Mapping[int, Sequence[RunResult]], path:
         ours = np.mean([final_return(r.teaching_returns, r.evaluation_returns) for r in chunk])
         axis.plot([len(mean) + 1], [ours], "o", ms=4, label="ours, greedy")
         axis.axhline(row.paper_return, ls="--", lw=0.8, color="grey", label="paper")
-        aq = ", no mistakes in AQ" if row.no_mistakes_in_aq else ""
-        axis.set_title(f"{number}. {row.name} ({row.feedback}{aq})", fontsize=7)
+        axis.set_title(f"{number}. {row_label(row)}", fontsize=7)
         axis.tick_params(labelsize=6)
     for axis in list(axes.flat)[len(numbers) :]:
         axis.axis("off")
@@ -373,8 +378,7 @@ def run_status(
                 other.append(seed)
         missing = [seed for seed in range(seeds) if seed not in stored]
         done += len(stored)
-        aq = ", no mistakes in AQ" if row.no_mistakes_in_aq else ""
-        line = f"  row {row.number:>2} {row.name} ({row.feedback}{aq}): {len(stored)} of {seeds} stored"
+        line = f"  row {row.number:>2} {row_label(row)}: {len(stored)} of {seeds} stored"
         if missing:
             line += f"; to run: {_seed_list(missing)}"
         if other:
