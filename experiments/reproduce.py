@@ -23,7 +23,7 @@ from experiments.claims import ALPHA, CLAIMS, evaluate_claims, fig6_shape, small
 from experiments.evidence import row_evidence
 from experiments.metrics import convergence_episode, final_return, trailing_mean
 from experiments.run import RunResult, RunSpec, task_teacher
-from experiments.sweep import load_finished, result_path, run_sweep
+from experiments.sweep import load_finished, run_sweep, stored_run
 from experiments.tables import TABLE1, TABLES, Table, TableRow
 
 TARGETS = (*TABLES, "fig6", "fig7", "claims")
@@ -277,22 +277,6 @@ def reproduce_table(
     chosen = [r for r in table.rows if rows is None or r.number in rows]
     if not chosen:
         raise ValueError(f"no rows selected; {name} has rows 1..{len(table.rows)}")
-    specs = [
-        row_spec(
-            table,
-            r,
-            s,
-            episodes=episodes,
-            evaluation_episodes=evaluation_episodes,
-            teacher=teacher,
-            learner_settings=learner_settings,
-            profile=profile,
-        )
-        for r in chosen
-        for s in range(seeds)
-    ]
-    results = run_sweep(specs, out_dir, workers=workers, ray_address=ray_address, progress=progress)
-    runs = {r.number: results[i * seeds : (i + 1) * seeds] for i, r in enumerate(chosen)}
     spec_of = partial(
         row_spec,
         episodes=episodes,
@@ -301,6 +285,9 @@ def reproduce_table(
         learner_settings=learner_settings,
         profile=profile,
     )
+    specs = [spec_of(table, r, s) for r in chosen for s in range(seeds)]
+    results = run_sweep(specs, out_dir, workers=workers, ray_address=ray_address, progress=progress)
+    runs = {r.number: results[i * seeds : (i + 1) * seeds] for i, r in enumerate(chosen)}
     runs.update(_stored_rows(table, [r for r in table.rows if r.number not in runs], seeds, out_dir, spec_of))
     rows_by_number = {r.number: r for r in table.rows}
     by_row = [summarize(rows_by_number[number], runs[number]) for number in sorted(runs)]
@@ -358,24 +345,17 @@ def run_status(
     chosen = [r for r in table.rows if wanted is None or r.number in wanted]
     if not chosen:
         raise ValueError(f"no rows selected; {target} has rows 1..{len(table.rows)}")
+    spec_of = partial(
+        row_spec, episodes=episodes, evaluation_episodes=5, teacher=teacher, learner_settings=learner_settings, profile=profile
+    )
     lines, done = [f"{target} in {out_dir}: {_seeds(seeds)} per row"], 0
     for row in chosen:
         stored, other = [], []
         for seed in range(seeds):
-            spec = row_spec(
-                table,
-                row,
-                seed,
-                episodes=episodes,
-                evaluation_episodes=5,
-                teacher=teacher,
-                learner_settings=learner_settings,
-                profile=profile,
-            )
-            if load_finished(Path(out_dir), spec) is not None:
-                stored.append(seed)
-            elif result_path(Path(out_dir), spec).exists():
-                other.append(seed)
+            spec = spec_of(table, row, seed)
+            found = stored_run(Path(out_dir), spec)
+            if found is not None:
+                (stored if found[1].spec == spec else other).append(seed)
         missing = [seed for seed in range(seeds) if seed not in stored]
         done += len(stored)
         line = f"  row {row.number:>2} {row_label(row)}: {len(stored)} of {seeds} stored"

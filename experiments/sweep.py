@@ -4,7 +4,7 @@ Every finished run is written to ``<out>/runs/<key>.json.gz`` (gzip-compressed J
 atomically, via a temporary file and a rename; a plain ``.json`` of an earlier version
 is read too) as soon as it ends, so an interrupted sweep resumes
 where it stopped: runs whose file exists are read back, not rerun. A stored run with other
-settings under the same key is refused, never replaced (``refuse_other_settings``). Each run is
+settings under the same key is refused, never replaced (``other_settings_error``). Each run is
 deterministic given its ``RunSpec``, so results are identical whichever backend
 (or how many workers) ran them.
 """
@@ -58,23 +58,20 @@ def read_result(path: Path) -> RunResult:
     return RunResult.from_dict(json.loads(raw))
 
 
-def _stored_path(out_dir: Path, spec: RunSpec) -> Path | None:
-    """The file that holds the run under ``spec``'s key, or None."""
+def stored_run(out_dir: Path, spec: RunSpec) -> tuple[Path, RunResult] | None:
+    """The run stored under ``spec``'s key, whatever its settings, with its file; None if there is none."""
     path = result_path(out_dir, spec)
     if not path.exists():
         path = path.with_suffix("")  # <key>.json, written before results were compressed
         if not path.exists():
             return None
-    return path
+    return path, read_result(path)
 
 
 def load_finished(out_dir: Path, spec: RunSpec) -> RunResult | None:
     """The stored result of ``spec``, or None if it has not finished (or was for another spec)."""
-    path = _stored_path(out_dir, spec)
-    if path is None:
-        return None
-    result = read_result(path)
-    return result if result.spec == spec else None
+    found = stored_run(out_dir, spec)
+    return found[1] if found is not None and found[1].spec == spec else None
 
 
 def spec_differences(stored: RunSpec, wanted: RunSpec) -> list[str]:
@@ -91,23 +88,17 @@ def spec_differences(stored: RunSpec, wanted: RunSpec) -> list[str]:
     return changes
 
 
-def refuse_other_settings(out_dir: Path, specs: Sequence[RunSpec]) -> None:
-    """Raise if a run of ``specs`` is stored in ``out_dir`` with other settings under the same key.
+def other_settings_error(path: Path, stored: RunSpec, spec: RunSpec) -> ValueError:
+    """The refusal of a sweep whose run ``spec`` is stored at ``path`` with other settings.
 
     The sweep would otherwise rerun it and replace the stored run: a results folder holds one setting
     of each run, and a run with other settings (episodes, teacher, profile) belongs in another folder.
     """
-    for spec in specs:
-        path = _stored_path(out_dir, spec)
-        if path is None:
-            continue
-        stored = read_result(path).spec
-        if stored != spec:
-            changes = "; ".join(spec_differences(stored, spec)) or "the stored spec does not match"
-            raise ValueError(
-                f"{path} holds run {spec.key} with other settings ({changes}); nothing was run or replaced. "
-                "Use another output folder (--out) for these settings, or move the stored runs away."
-            )
+    changes = "; ".join(spec_differences(stored, spec)) or "the stored spec does not match"
+    return ValueError(
+        f"{path} holds run {spec.key} with other settings ({changes}); nothing was run or replaced. "
+        "Use another output folder (--out) for these settings, or move the stored runs away."
+    )
 
 
 def run_sweep(
@@ -127,15 +118,16 @@ def run_sweep(
     keys = [s.key for s in specs]
     if len(set(keys)) != len(keys):
         raise ValueError("every run of a sweep needs a distinct key (label and seed)")
-    refuse_other_settings(out_dir, specs)
     results: dict[str, RunResult] = {}
     todo = []
-    for spec in specs:
-        finished = load_finished(out_dir, spec)
-        if finished is None:
+    for spec in specs:  # every stored run is read once, and all before anything runs
+        found = stored_run(out_dir, spec)
+        if found is None:
             todo.append(spec)
+        elif found[1].spec != spec:
+            raise other_settings_error(found[0], found[1].spec, spec)
         else:
-            results[spec.key] = finished
+            results[spec.key] = found[1]
     bar = tqdm(total=len(specs), initial=len(results), disable=not progress, desc="runs", unit="run")
     try:
         if todo and ray_address is not None:
