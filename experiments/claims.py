@@ -236,6 +236,22 @@ def evaluate_claims(
     return rows, verdicts
 
 
+def mixed_episode_share(ratios: np.ndarray) -> float:
+    """Share of episodes whose uncertain-state ratio is strictly between 0 and 1.
+
+    ``ratios`` holds one uncertain-state ratio per (run, teaching episode). A ratio of exactly 0 or 1
+    means the uncertainty was above its threshold on none or on all of the episode's states: it did
+    not tell that episode's states apart. Sect. 3.2 asks A(s) to be high where the feedback contradicts
+    itself and low elsewhere, i.e. mixed episodes.
+    """
+    ratios = np.asarray(ratios, dtype=float).ravel()
+    if ratios.size == 0:
+        raise ValueError("mixed_episode_share needs at least one episode's ratio, got none")
+    if np.any((ratios < 0) | (ratios > 1)) or np.any(np.isnan(ratios)):
+        raise ValueError(f"uncertain-state ratios lie in [0, 1], got values from {np.nanmin(ratios)} to {np.nanmax(ratios)}")
+    return float(np.mean((ratios > 0) & (ratios < 1)))
+
+
 def fig6_shape(epistemic: np.ndarray, aleatoric: np.ndarray) -> dict[str, object]:
     """Fig. 6's shape (claim e) from the mean uncertain-state ratios per teaching episode.
 

@@ -19,7 +19,15 @@ from pathlib import Path
 
 import numpy as np
 
-from experiments.claims import ALPHA, CLAIMS, evaluate_claims, fig6_shape, smallest_holm_p, smallest_p
+from experiments.claims import (
+    ALPHA,
+    CLAIMS,
+    evaluate_claims,
+    fig6_shape,
+    mixed_episode_share,
+    smallest_holm_p,
+    smallest_p,
+)
 from experiments.evidence import row_evidence
 from experiments.metrics import convergence_episode, final_return, trailing_mean
 from experiments.run import RunResult, RunSpec, task_teacher
@@ -411,7 +419,9 @@ def reproduce_fig6(
 ) -> Path:
     """Fig. 6: uncertain-state ratios per episode, ICREATe on CartPole, with and without mistakes in AQ.
 
-    Besides the PNG, ``fig6-shape.csv`` holds claim (e) per panel (``experiments.claims.fig6_shape``).
+    Besides the PNG, ``fig6-shape.csv`` holds claim (e) per panel (``experiments.claims.fig6_shape``) and,
+    per ratio, the share of the runs' teaching episodes in which it told states apart
+    (``experiments.claims.mixed_episode_share``).
     """
     plt = _pyplot()
     rows = [r for r in TABLE1.rows if r.number in (15, 16)]
@@ -433,16 +443,17 @@ def reproduce_fig6(
     figure, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
     shapes = []
     for axis, row, chunk in zip(axes, rows, (results[:seeds], results[seeds:]), strict=True):
-        means = {}
+        means, mixed = {}, {}
         for column, label in (("uncertain_ratio_epistemic", "epistemic"), ("uncertain_ratio_aleatoric", "aleatoric")):
             curves = np.array([[e[column] for e in r.episodes if e["teaching"]] for r in chunk])
             mean, std = curves.mean(0), curves.std(0)
             means[label] = mean
+            mixed[f"{label}_mixed_share"] = mixed_episode_share(curves)
             x = np.arange(1, len(mean) + 1)
             axis.plot(x, mean, label=label)
             axis.fill_between(x, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), alpha=0.2)
         if len(means["aleatoric"]) >= 15:
-            shapes.append({"row": row.number, "no_mistakes_in_aq": row.no_mistakes_in_aq, **fig6_shape(**means)})
+            shapes.append({"row": row.number, "no_mistakes_in_aq": row.no_mistakes_in_aq, **fig6_shape(**means), **mixed})
         axis.set_title("no mistakes in AQ" if row.no_mistakes_in_aq else "mistakes in AQ")
         axis.set_xlabel("episode")
         axis.grid(alpha=0.3)

@@ -34,6 +34,12 @@ def _setting_tables(folder: Path) -> list[tuple[str, pd.DataFrame, pd.DataFrame]
     return found
 
 
+def _share(row, column: str) -> str:
+    """A share column of ``fig6-shape.csv`` as a percentage; "not stored" for files written before it existed."""
+    value = getattr(row, column, None)
+    return "not stored" if value is None or pd.isna(value) else f"{100 * value:.0f}%"
+
+
 def claims_summary(root: Path | str) -> Path:
     """Write ``<root>/claims.md`` from every setting folder under ``root``; returns its path."""
     root = Path(root)
@@ -78,15 +84,17 @@ def claims_summary(root: Path | str) -> Path:
                     f"| {folder.name} | {r.row} ({'no ' if r.no_mistakes_in_aq else ''}mistakes in AQ) | "
                     f"{r.epistemic_first5:.2f} -> {r.epistemic_last10:.2f} ({'falls' if r.epistemic_falls else 'does not fall'}) | "
                     f"{r.aleatoric_first:.2f} -> peak {r.aleatoric_peak:.2f} at episode {r.aleatoric_peak_episode} -> "
-                    f"{r.aleatoric_last10:.2f} | {r.aleatoric_shape} |"
+                    f"{r.aleatoric_last10:.2f} | {r.aleatoric_shape} | {_share(r, 'aleatoric_mixed_share')} |"
                 )
     if shapes:
         lines += [
             "",
-            "(e) Fig. 6's shape (`experiments.claims.fig6_shape`; mean ratios over seeds, first 5 -> last 10 episodes):",
+            "(e) Fig. 6's shape (`experiments.claims.fig6_shape`; mean ratios over seeds, first 5 -> last 10 episodes; "
+            "the last column: the share of teaching episodes whose aleatoric ratio is strictly between 0 and 1, "
+            "`experiments.claims.mixed_episode_share`):",
             "",
-            "| setting | panel | epistemic ratio | aleatoric ratio | aleatoric shape |",
-            "|---|---|---|---|---|",
+            "| setting | panel | epistemic ratio | aleatoric ratio | aleatoric shape | episodes where A(s) tells states apart |",
+            "|---|---|---|---|---|---|",
             *shapes,
         ]
     path = root / "claims.md"

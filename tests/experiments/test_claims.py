@@ -12,6 +12,7 @@ from experiments.claims import (
     evaluate_claims,
     fig6_shape,
     holm,
+    mixed_episode_share,
     outcome,
     verdict,
     wilcoxon_signed_rank,
@@ -185,3 +186,14 @@ def test_fig6_shape_known_curves():
     assert fig6_shape(np.full(n, 0.5), rise_fall)["epistemic_falls"] is False
     with pytest.raises(ValueError, match="at least 15 episodes"):
         fig6_shape(epistemic[:10], rise_fall[:10])
+
+
+def test_mixed_episode_share_counts_episodes_whose_ratio_is_strictly_inside():
+    # per (run, episode): 0 and 1 are all-or-none episodes; 0.3 and 0.99 told states apart
+    assert mixed_episode_share([[0.0, 1.0, 0.3, 1.0], [0.0, 0.99, 0.0, 1.0]]) == 2 / 8
+    assert mixed_episode_share(np.ones(5)) == 0.0
+    assert mixed_episode_share([0.5]) == 1.0
+    with pytest.raises(ValueError, match="at least one episode's ratio, got none"):
+        mixed_episode_share([])
+    with pytest.raises(ValueError, match=r"ratios lie in \[0, 1\], got values from 0.0 to 1.5"):
+        mixed_episode_share([0.0, 1.5])

@@ -9,7 +9,8 @@ import pytest
 from PIL import Image
 
 from experiments.metrics import convergence_episode, final_return
-from experiments.reproduce import reproduce_fig6, reproduce_table
+from experiments.reproduce import reproduce_fig6, reproduce_table, row_spec
+from experiments.tables import TABLE1
 
 
 def test_table_rows_report_our_numbers_beside_the_papers(tmp_path):
@@ -47,6 +48,21 @@ def test_the_fig6_command_prints_the_shape_of_claim_e_not_the_png(tmp_path, caps
     assert main(argv) == 0
     out = capsys.readouterr().out
     assert out.startswith("row,no_mistakes_in_aq") and f"written: {tmp_path / 'fig6.png'}" in out
+
+
+def test_fig6_shape_file_carries_the_mixed_episode_share_of_the_stored_runs(tmp_path):
+    from experiments.claims import mixed_episode_share
+    from experiments.sweep import load_finished
+
+    reproduce_fig6(tmp_path, seeds=1, episodes=16, workers=1, progress=False)
+    shapes = pd.read_csv(tmp_path / "fig6-shape.csv").set_index("row")
+    for number in (15, 16):
+        row = next(r for r in TABLE1.rows if r.number == number)
+        run = load_finished(tmp_path, row_spec(TABLE1, row, 0, episodes=16, evaluation_episodes=5))
+        ratios = [e["uncertain_ratio_aleatoric"] for e in run.episodes if e["teaching"]]
+        assert len(ratios) == 16
+        assert shapes.loc[number, "aleatoric_mixed_share"] == mixed_episode_share(ratios)
+        assert 0.0 <= shapes.loc[number, "epistemic_mixed_share"] <= 1.0
 
 
 def test_fig7_objective_normalisation():

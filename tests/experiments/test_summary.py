@@ -21,8 +21,12 @@ def test_the_summary_gives_each_claim_its_verdict_per_setting(tmp_path):
     _setting(tmp_path / "error_driven-expressive", {15: [100.0] * 5, 16: [100.0] * 5}, 5)
     n = 30
     shape = fig6_shape(np.linspace(1, 0, n), np.concatenate([np.linspace(0, 0.8, 10), np.linspace(0.8, 0.1, n - 10)]))
-    pd.DataFrame([{"row": 16, "no_mistakes_in_aq": False, **shape}]).to_csv(
+    pd.DataFrame([{"row": 16, "no_mistakes_in_aq": False, **shape, "aleatoric_mixed_share": 0.25}]).to_csv(
         tmp_path / "paper-expressive" / "fig6-shape.csv", index=False
+    )
+    # a fig6-shape.csv written before the share existed
+    pd.DataFrame([{"row": 16, "no_mistakes_in_aq": False, **shape}]).to_csv(
+        tmp_path / "error_driven-expressive" / "fig6-shape.csv", index=False
     )
     text = claims_summary(tmp_path).read_text()
     lines = [line for line in text.splitlines() if line.startswith("| (d)")]
@@ -30,7 +34,8 @@ def test_the_summary_gives_each_claim_its_verdict_per_setting(tmp_path):
     assert "| error_driven-expressive | table1 | 5 | not reproduced | 0 of 1 | 0.062 (cannot hold) | 15 > 16: 100.0 vs 100.0" in lines[0]
     assert "| paper-expressive | table1 | 10 | reproduced | 1 of 1 | 0.002 | 15 > 16: 200.0 vs 154.5" in lines[1]
     assert "| paper-expressive | 16 (mistakes in AQ) | 0.93 -> 0.16 (falls) | 0.00 -> peak 0.76 at episode 13" in text
-    assert "rises then falls" in text
+    assert "rises then falls | 25% |" in text
+    assert "| error_driven-expressive | 16 (mistakes in AQ) |" in text and "rises then falls | not stored |" in text
 
 
 def test_claims_needs_a_results_folder(tmp_path, capsys):
