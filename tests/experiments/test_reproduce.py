@@ -9,8 +9,7 @@ import pytest
 from PIL import Image
 
 from experiments.metrics import convergence_episode, final_return
-from experiments.reproduce import reproduce_fig6, reproduce_table, row_spec
-from experiments.tables import TABLE1
+from experiments.reproduce import reproduce_fig6, reproduce_table
 
 
 def test_table_rows_report_our_numbers_beside_the_papers(tmp_path):
@@ -40,25 +39,37 @@ def test_fig6_is_a_png_plot(tmp_path):
         assert image.format == "PNG" and image.size[0] > 600
 
 
-def test_the_fig6_command_prints_the_shape_of_claim_e_not_the_png(tmp_path, capsys):
-    """It used to print the PNG as text and end with "error: utf-8" after the figure was written."""
+@pytest.fixture(scope="module")
+def fig6_command(tmp_path_factory):
+    """``icreate reproduce fig6`` run once for the tests that read its output: (stdout, results folder)."""
+    import contextlib
+    import io
+
     from app.cli import main
 
-    argv = ["reproduce", "fig6", "--seeds", "1", "--episodes", "16", "--workers", "1", "--out", str(tmp_path)]
-    assert main(argv) == 0
-    out = capsys.readouterr().out
+    folder = tmp_path_factory.mktemp("fig6")
+    argv = ["reproduce", "fig6", "--seeds", "1", "--episodes", "16", "--workers", "1", "--out", str(folder)]
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(argv) == 0
+    return out.getvalue(), folder
+
+
+def test_the_fig6_command_prints_the_shape_of_claim_e_not_the_png(fig6_command):
+    """It used to print the PNG as text and end with "error: utf-8" after the figure was written."""
+    out, tmp_path = fig6_command
     assert out.startswith("row,no_mistakes_in_aq") and f"written: {tmp_path / 'fig6.png'}" in out
 
 
-def test_fig6_shape_file_carries_the_mixed_episode_share_of_the_stored_runs(tmp_path):
+def test_fig6_shape_file_carries_the_mixed_episode_share_of_the_stored_runs(fig6_command):
     from experiments.claims import mixed_episode_share
-    from experiments.sweep import load_finished
+    from experiments.sweep import read_result
 
-    reproduce_fig6(tmp_path, seeds=1, episodes=16, workers=1, progress=False)
+    _, tmp_path = fig6_command
     shapes = pd.read_csv(tmp_path / "fig6-shape.csv").set_index("row")
+    runs = {r.spec.key: r for r in map(read_result, (tmp_path / "runs").glob("*.json.gz"))}
     for number in (15, 16):
-        row = next(r for r in TABLE1.rows if r.number == number)
-        run = load_finished(tmp_path, row_spec(TABLE1, row, 0, episodes=16, evaluation_episodes=5))
+        run = runs[f"table1-{number}-seed0"]
         ratios = [e["uncertain_ratio_aleatoric"] for e in run.episodes if e["teaching"]]
         assert len(ratios) == 16
         assert shapes.loc[number, "aleatoric_mixed_share"] == mixed_episode_share(ratios)
