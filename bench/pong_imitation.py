@@ -1,0 +1,191 @@
+"""How well a plain MLP imitates a Pong expert from clean labels, offline (a check, not a test).
+
+Usage: ``python bench/pong_imitation.py [--expert oracle|markov] [--steps N] [--seed S]
+[--epochs E] [--play G]``
+
+The expert plays Pong (the `pong` task: RAM, frameskip 4, sticky actions 0.25) for N
+decisions; an MLP (inputs -> 256 -> 256 -> 3 classes: keep still, up, down) is trained
+on the first 80% of its (RAM, action) pairs with Adam and tested on the last 20% (later
+steps of the same games), for three inputs: the RAM bytes / 255 (what the learner sees),
+the bytes read as signed numbers / 128 (the velocities are int8), and two consecutive
+RAM frames. It prints the expert's action shares, train and held-out agreement and the
+held-out recall of each class. With ``--play G`` it first plays G games with the expert
+and prints their returns.
+
+Experts: ``oracle`` is the task's `PongOracle` (stateful: it tracks the paddle's hidden
+position); ``markov`` is a rule of one RAM frame written for this check: move the drawn
+paddle towards where the ball will meet it (with wall bounces), keep still within a dead
+band. Not a test: the numbers depend on the seed and on how many games the steps cover.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import time
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402  (after the thread setting)
+import torch  # noqa: E402
+
+from tasks import get_task  # noqa: E402
+from tasks.atari import ram, signed_byte  # noqa: E402
+from tasks.pong import DOWN, HIT_X, HOME, NOOP, OPPONENT_X, PADDLE_CENTRE, UP, reflect  # noqa: E402
+
+CLASS_OF_ACTION = {NOOP: 0, UP: 1, DOWN: 2}
+"""The experts choose only these three actions; class 0 keep still, 1 up, 2 down."""
+CLASS_NAMES = ("keep still", "up", "down")
+
+
+class MarkovPongExpert:
+    """Pong from one RAM frame: the drawn paddle's centre towards the ball's predicted meeting point."""
+
+    def __init__(self, dead_band: float = 8.0) -> None:
+        self.dead_band = dead_band
+
+    def reset(self, env) -> None:
+        """Nothing to forget: the rule has no state."""
+
+    def observe(self, executed_action: int) -> None:
+        """Nothing to remember: the rule has no state."""
+
+    def act(self, env, observation) -> int:
+        r = ram(env).tolist()
+        paddle, ball_x, ball_y = float(r[51]), float(r[49]), float(r[54])
+        vy, vx = signed_byte(r[56]), -signed_byte(r[58])
+        if ball_y != 0 and vx > 0 and ball_x <= HIT_X:
+            frames = max(math.ceil((HIT_X - ball_x) / vx), 1)
+            target = reflect(ball_y + vy * frames) - PADDLE_CENTRE
+        elif ball_y != 0 and vx < 0:
+            frames = (ball_x - OPPONENT_X) / -vx + (HIT_X - OPPONENT_X) / -vx
+            target = reflect(ball_y + vy * frames) - PADDLE_CENTRE
+        else:
+            target = HOME
+        if target < paddle - self.dead_band:
+            return UP
+        if target > paddle + self.dead_band:
+            return DOWN
+        return NOOP
+
+
+def make_expert(name: str):
+    if name == "oracle":
+        return get_task("pong").make_oracle()
+    if name == "markov":
+        return MarkovPongExpert()
+    raise SystemExit(f"expected --expert oracle or markov, got {name!r}")
+
+
+def play(expert_name: str, games: int, seed: int) -> list[float]:
+    """Returns of `games` games played by the expert alone."""
+    env = get_task("pong").make_env(seed=seed)
+    expert = make_expert(expert_name)
+    returns = []
+    try:
+        for game in range(games):
+            observation, _ = env.reset(seed=seed + game)
+            expert.reset(env)
+            total, done = 0.0, False
+            while not done:
+                action = expert.act(env, observation)
+                expert.observe(action)
+                observation, reward, terminated, truncated, _ = env.step(action)
+                total += float(reward)
+                done = terminated or truncated
+            returns.append(total)
+    finally:
+        env.close()
+    return returns
+
+
+def collect(expert_name: str, steps: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """(RAM frames, previous RAM frames, action classes, games begun) of `steps` expert decisions."""
+    env = get_task("pong").make_env(seed=seed)
+    expert = make_expert(expert_name)
+    frames, previous, classes = [], [], []
+    observation, _ = env.reset(seed=seed)
+    expert.reset(env)
+    last, games = observation.copy(), 1
+    try:
+        while len(frames) < steps:
+            action = expert.act(env, observation)
+            if action not in CLASS_OF_ACTION:
+                raise RuntimeError(f"the {expert_name} expert chose action {action}; expected one of {sorted(CLASS_OF_ACTION)}")
+            frames.append(observation.copy())
+            previous.append(last)
+            classes.append(CLASS_OF_ACTION[action])
+            expert.observe(action)
+            last = observation.copy()
+            observation, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                observation, _ = env.reset()
+                expert.reset(env)
+                last, games = observation.copy(), games + 1
+    finally:
+        env.close()
+    return np.asarray(frames, np.uint8), np.asarray(previous, np.uint8), np.asarray(classes), games
+
+
+def imitate(inputs: np.ndarray, classes: np.ndarray, epochs: int, seed: int) -> tuple[float, float, list[float]]:
+    """Train on the first 80%, test on the rest: (train agreement, held-out agreement, held-out recall per class)."""
+    torch.manual_seed(seed)
+    cut = int(0.8 * len(inputs))
+    x = torch.from_numpy(inputs.astype(np.float32))
+    y = torch.from_numpy(classes)
+    net = torch.nn.Sequential(
+        torch.nn.Linear(inputs.shape[1], 256),
+        torch.nn.ReLU(),
+        torch.nn.Linear(256, 256),
+        torch.nn.ReLU(),
+        torch.nn.Linear(256, len(CLASS_NAMES)),
+    )
+    optimiser = torch.optim.Adam(net.parameters(), lr=1e-3)
+    for _ in range(epochs):
+        order = torch.randperm(cut)
+        for start in range(0, cut, 256):
+            batch = order[start : start + 256]
+            loss = torch.nn.functional.cross_entropy(net(x[batch]), y[batch])
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+    with torch.no_grad():
+        predicted = net(x).argmax(dim=1)
+    right = predicted == y
+    held_out, truth = predicted[cut:], y[cut:]
+    recall = [float(((held_out == c) & (truth == c)).sum()) / max(int((truth == c).sum()), 1) for c in range(3)]
+    return float(right[:cut].float().mean()), float(right[cut:].float().mean()), recall
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--expert", default="oracle", choices=("oracle", "markov"))
+    parser.add_argument("--steps", type=int, default=40_000)
+    parser.add_argument("--seed", type=int, default=123)
+    parser.add_argument("--epochs", type=int, default=30)
+    parser.add_argument("--play", type=int, default=0, help="games to play with the expert first (prints returns)")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    if args.play:
+        print(f"{args.expert} expert, {args.play} games: returns {play(args.expert, args.play, args.seed)}")
+    start = time.perf_counter()
+    frames, previous, classes, games = collect(args.expert, args.steps, args.seed)
+    shares = np.bincount(classes, minlength=3) / len(classes)
+    print(
+        f"{args.expert} expert: {len(classes)} decisions in {games} game(s), {time.perf_counter() - start:.0f} s; "
+        + ", ".join(f"{name} {share:.1%}" for name, share in zip(CLASS_NAMES, shares, strict=True))
+    )
+    variants = {
+        "RAM / 255": frames / 255.0,
+        "RAM as signed bytes / 128": frames.view(np.int8) / 128.0,
+        "two RAM frames / 255": np.hstack([frames, previous]) / 255.0,
+    }
+    for name, inputs in variants.items():
+        train, held_out, recall = imitate(inputs, classes, args.epochs, args.seed)
+        per_class = ", ".join(f"{c} {r:.0%}" for c, r in zip(CLASS_NAMES, recall, strict=True))
+        print(f"{name:26s} train {train:.1%}  held-out {held_out:.1%}  held-out recall: {per_class}")
+
+
+if __name__ == "__main__":
+    main()
