@@ -78,26 +78,29 @@ def make_expert(name: str):
     raise SystemExit(f"expected --expert oracle or markov, got {name!r}")
 
 
+def expert_episode(env, expert, observation):
+    """(observation, action, reward) of each decision the expert makes from `observation` to the episode's end."""
+    expert.reset(env)
+    done = False
+    while not done:
+        action = expert.act(env, observation)
+        expert.observe(action)
+        following, reward, terminated, truncated, _ = env.step(action)
+        yield observation, action, float(reward)
+        observation, done = following, terminated or truncated
+
+
 def play(expert_name: str, games: int, seed: int) -> list[float]:
     """Returns of `games` games played by the expert alone."""
     env = get_task("pong").make_env(seed=seed)
     expert = make_expert(expert_name)
-    returns = []
     try:
-        for game in range(games):
-            observation, _ = env.reset(seed=seed + game)
-            expert.reset(env)
-            total, done = 0.0, False
-            while not done:
-                action = expert.act(env, observation)
-                expert.observe(action)
-                observation, reward, terminated, truncated, _ = env.step(action)
-                total += float(reward)
-                done = terminated or truncated
-            returns.append(total)
+        return [
+            sum(reward for _, _, reward in expert_episode(env, expert, env.reset(seed=seed + game)[0]))
+            for game in range(games)
+        ]
     finally:
         env.close()
-    return returns
 
 
 def collect(expert_name: str, steps: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
@@ -105,24 +108,23 @@ def collect(expert_name: str, steps: int, seed: int) -> tuple[np.ndarray, np.nda
     env = get_task("pong").make_env(seed=seed)
     expert = make_expert(expert_name)
     frames, previous, classes = [], [], []
-    observation, _ = env.reset(seed=seed)
-    expert.reset(env)
-    last, games = observation.copy(), 1
+    games = 0
     try:
         while len(frames) < steps:
-            action = expert.act(env, observation)
-            if action not in CLASS_OF_ACTION:
-                raise RuntimeError(f"the {expert_name} expert chose action {action}; expected one of {sorted(CLASS_OF_ACTION)}")
-            frames.append(observation.copy())
-            previous.append(last)
-            classes.append(CLASS_OF_ACTION[action])
-            expert.observe(action)
-            last = observation.copy()
-            observation, _, terminated, truncated, _ = env.step(action)
-            if terminated or truncated:
-                observation, _ = env.reset()
-                expert.reset(env)
-                last, games = observation.copy(), games + 1
+            start, _ = env.reset(seed=seed) if games == 0 else env.reset()
+            games += 1
+            last = start.copy()
+            for observation, action, _ in expert_episode(env, expert, start):
+                if action not in CLASS_OF_ACTION:
+                    raise RuntimeError(
+                        f"the {expert_name} expert chose action {action}; expected one of {sorted(CLASS_OF_ACTION)}"
+                    )
+                frames.append(observation.copy())
+                previous.append(last)
+                classes.append(CLASS_OF_ACTION[action])
+                last = observation.copy()
+                if len(frames) == steps:
+                    break
     finally:
         env.close()
     return np.asarray(frames, np.uint8), np.asarray(previous, np.uint8), np.asarray(classes), games
