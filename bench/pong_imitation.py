@@ -21,7 +21,6 @@ band. Not a test: the numbers depend on the seed and on how many games the steps
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import time
 
@@ -32,7 +31,7 @@ import torch  # noqa: E402
 
 from tasks import get_task  # noqa: E402
 from tasks.atari import ram, signed_byte  # noqa: E402
-from tasks.pong import DOWN, HIT_X, HOME, NOOP, OPPONENT_X, PADDLE_CENTRE, UP, reflect  # noqa: E402
+from tasks.pong import DOWN, HOME, NOOP, PADDLE_CENTRE, UP, frames_to_meet, reflect  # noqa: E402
 
 CLASS_OF_ACTION = {NOOP: 0, UP: 1, DOWN: 2}
 """The experts choose only these three actions; class 0 keep still, 1 up, 2 down."""
@@ -55,14 +54,8 @@ class MarkovPongExpert:
         r = ram(env).tolist()
         paddle, ball_x, ball_y = float(r[51]), float(r[49]), float(r[54])
         vy, vx = signed_byte(r[56]), -signed_byte(r[58])
-        if ball_y != 0 and vx > 0 and ball_x <= HIT_X:
-            frames = max(math.ceil((HIT_X - ball_x) / vx), 1)
-            target = reflect(ball_y + vy * frames) - PADDLE_CENTRE
-        elif ball_y != 0 and vx < 0:
-            frames = (ball_x - OPPONENT_X) / -vx + (HIT_X - OPPONENT_X) / -vx
-            target = reflect(ball_y + vy * frames) - PADDLE_CENTRE
-        else:
-            target = HOME
+        frames = frames_to_meet(ball_x, vx) if ball_y != 0 else None
+        target = HOME if frames is None else reflect(ball_y + vy * frames) - PADDLE_CENTRE
         if target < paddle - self.dead_band:
             return UP
         if target > paddle + self.dead_band:

@@ -81,6 +81,17 @@ def reflect(y: float) -> float:
     return TOP_WALL + (m if m <= span else 2.0 * span - m)
 
 
+def frames_to_meet(ball_x: float, vx: float) -> float | None:
+    """Frames until the ball reaches the player's paddle (x = HIT_X): directly while it comes towards it
+    (vx > 0; a whole number), via the opponent's paddle while it moves away (vx < 0); None once it has
+    passed the paddle or stands still."""
+    if vx > 0 and ball_x <= HIT_X:
+        return max(math.ceil((HIT_X - ball_x) / vx), 1)
+    if vx < 0:
+        return (ball_x - OPPONENT_X) / -vx + (HIT_X - OPPONENT_X) / -vx
+    return None
+
+
 def paddle_after(drawn: float, hidden: float, directions: Any, frames: int) -> tuple[float, float]:
     """Drawn and hidden paddle y after `frames` frames; `directions[k]` is held in decision k."""
     for f in range(frames):
@@ -165,15 +176,14 @@ class PongOracle:
         self._update_hidden(paddle)
         ball_x, ball_y = float(r[49]), float(r[54])
         vy, vx = signed_byte(r[56]), -signed_byte(r[58])
-        if ball_y != 0 and vx > 0 and ball_x <= HIT_X:
-            frames = max(math.ceil((HIT_X - ball_x) / vx), 1)
+        frames = frames_to_meet(ball_x, vx) if ball_y != 0 else None
+        if frames is not None and vx > 0:
             y_hit = reflect(ball_y + vy * frames)
             n_steps = -(-frames // ALE_FRAMESKIP)
             if n_steps <= self.lookahead_steps:
                 return self._best_plan_action(paddle, y_hit, frames, n_steps)
             target = min((y_hit - aim for aim in STEEP_AIMS), key=lambda t: abs(t - self._hidden))
-        elif ball_y != 0 and vx < 0:
-            frames = (ball_x - OPPONENT_X) / -vx + (HIT_X - OPPONENT_X) / -vx
+        elif frames is not None:
             target = reflect(ball_y + vy * frames) - PADDLE_CENTRE
         else:
             target = HOME
