@@ -14,6 +14,7 @@ from tasks.pong import (
     UP,
     PongOracle,
     _plan_outcomes,
+    frames_to_meet,
     paddle_after,
     reflect,
 )
@@ -79,3 +80,11 @@ def test_expert_scores_above_15_with_sticky_actions(rollout):
     # About 5 s: two full games with the simulated runs' sticky actions (0.25).
     returns = [rollout("pong", seed=seed).episode_return for seed in range(2)]
     assert np.mean(returns) > 15, returns
+
+
+def test_frames_to_meet_known_answers():
+    assert frames_to_meet(180.0, 4.0) == 2  # ceil((188 - 180) / 4)
+    assert frames_to_meet(188.0, 4.0) == 1  # at the paddle: at least one frame
+    assert frames_to_meet(190.0, 4.0) is None  # passed the paddle
+    assert frames_to_meet(100.0, -4.0) == 38.0  # (100 - 68) / 4 to the opponent, then 120 / 4 back
+    assert frames_to_meet(100.0, 0.0) is None
