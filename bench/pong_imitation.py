@@ -6,11 +6,15 @@ Usage: ``python bench/pong_imitation.py [--expert oracle|markov] [--steps N] [--
 The expert plays Pong (the `pong` task: RAM, frameskip 4, sticky actions 0.25) for N
 decisions; an MLP (inputs -> 256 -> 256 -> 3 classes: keep still, up, down) is trained
 on the first 80% of its (RAM, action) pairs with Adam and tested on the last 20% (later
-steps of the same games), for three inputs: the RAM bytes / 255 (what the learner sees),
-the bytes read as signed numbers / 128 (the velocities are int8), and two consecutive
-RAM frames. It prints the expert's action shares, train and held-out agreement and the
-held-out recall of each class. With ``--play G`` it first plays G games with the expert
-and prints their returns.
+steps of the same games), for five inputs: the RAM bytes / 255 (what the learner sees),
+the bytes read as signed numbers / 128 (the velocities are int8), two consecutive RAM
+frames, the 128 bytes standardised (per byte, with the training part's mean and standard
+deviation), and six decoded bytes standardised (player and opponent paddle y, ball x and
+y, the two ball velocities as int8: what a hand-made Pong observation would give). It
+prints the expert's action shares, train and held-out agreement and the held-out recall
+of each class. With ``--play G`` it first plays G games with the expert and prints their
+returns; with ``--imitator-games G`` each trained MLP then plays G games itself (greedy,
+from the task's environment with another seed) and its returns are printed.
 
 Experts: ``oracle`` is the task's `PongOracle` (stateful: it tracks the paddle's hidden
 position); ``markov`` is a rule of one RAM frame written for this check: move the drawn
@@ -36,6 +40,10 @@ from tasks.pong import DOWN, HOME, NOOP, PADDLE_CENTRE, UP, frames_to_meet, refl
 CLASS_OF_ACTION = {NOOP: 0, UP: 1, DOWN: 2}
 """The experts choose only these three actions; class 0 keep still, 1 up, 2 down."""
 CLASS_NAMES = ("keep still", "up", "down")
+ACTION_OF_CLASS = {c: a for a, c in CLASS_OF_ACTION.items()}
+DECODED_BYTES = (51, 50, 49, 54, 56, 58)
+"""Player paddle y, opponent paddle y, ball x, ball y, ball y velocity, minus ball x velocity (`tasks.pong`)."""
+SIGNED_DECODED = (False, False, False, False, True, True)
 
 
 class MarkovPongExpert:
@@ -123,11 +131,47 @@ def collect(expert_name: str, steps: int, seed: int) -> tuple[np.ndarray, np.nda
     return np.asarray(frames, np.uint8), np.asarray(previous, np.uint8), np.asarray(classes), games
 
 
-def imitate(inputs: np.ndarray, classes: np.ndarray, epochs: int, seed: int) -> tuple[float, float, list[float]]:
-    """Train on the first 80%, test on the rest: (train agreement, held-out agreement, held-out recall per class)."""
+def decoded(frames: np.ndarray) -> np.ndarray:
+    """The six `DECODED_BYTES` of each RAM frame (N, 128) as numbers, the velocities as int8: (N, 6)."""
+    chosen = frames[:, DECODED_BYTES]
+    return np.where(SIGNED_DECODED, chosen.view(np.int8), chosen).astype(np.float64)
+
+
+INPUTS = {
+    "RAM / 255": lambda now, before: now / 255.0,
+    "RAM as signed bytes / 128": lambda now, before: now.view(np.int8) / 128.0,
+    "two RAM frames / 255": lambda now, before: np.hstack([now, before]) / 255.0,
+    "RAM standardised": lambda now, before: now.astype(np.float64),
+    "six decoded bytes, std.": lambda now, before: decoded(now),
+}
+"""Input name -> features of (RAM frames, previous RAM frames); `STANDARDISED` ones are z-scored in `imitate`."""
+STANDARDISED = frozenset({"RAM standardised", "six decoded bytes, std."})
+
+
+class Imitator:
+    """The trained MLP as a greedy policy over the rows of one input."""
+
+    def __init__(self, net: torch.nn.Module, mean: np.ndarray, scale: np.ndarray) -> None:
+        self.net, self.mean, self.scale = net, mean, scale
+
+    def classes(self, inputs: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            x = torch.from_numpy(((inputs - self.mean) / self.scale).astype(np.float32))
+            return self.net(x).argmax(dim=1).numpy()
+
+
+def imitate(
+    inputs: np.ndarray, classes: np.ndarray, epochs: int, seed: int, *, standardise: bool = False
+) -> tuple[float, float, list[float], Imitator]:
+    """Train on the first 80%, test on the rest: (train agreement, held-out agreement, held-out recall per
+    class, the trained policy). ``standardise`` z-scores each input with the training part's statistics."""
     torch.manual_seed(seed)
     cut = int(0.8 * len(inputs))
-    x = torch.from_numpy(inputs.astype(np.float32))
+    mean, scale = np.zeros(inputs.shape[1]), np.ones(inputs.shape[1])
+    if standardise:
+        mean, scale = inputs[:cut].mean(axis=0), inputs[:cut].std(axis=0)
+        scale[scale == 0] = 1.0
+    x = torch.from_numpy(((inputs - mean) / scale).astype(np.float32))
     y = torch.from_numpy(classes)
     net = torch.nn.Sequential(
         torch.nn.Linear(inputs.shape[1], 256),
@@ -150,7 +194,27 @@ def imitate(inputs: np.ndarray, classes: np.ndarray, epochs: int, seed: int) -> 
     right = predicted == y
     held_out, truth = predicted[cut:], y[cut:]
     recall = [float(((held_out == c) & (truth == c)).sum()) / max(int((truth == c).sum()), 1) for c in range(3)]
-    return float(right[:cut].float().mean()), float(right[cut:].float().mean()), recall
+    return float(right[:cut].float().mean()), float(right[cut:].float().mean()), recall, Imitator(net, mean, scale)
+
+
+def play_imitator(imitator: Imitator, features, games: int, seed: int) -> list[tuple[float, int]]:
+    """(return, decisions) of `games` greedy games of `imitator` over `features(now, before)` of the RAM frames."""
+    env = get_task("pong").make_env(seed=seed)
+    outcomes = []
+    try:
+        for game in range(games):
+            observation, _ = env.reset(seed=seed + game)
+            before, total, decisions, done = observation.copy(), 0.0, 0, False
+            while not done:
+                row = features(observation[None, :], before[None, :])
+                before = observation.copy()
+                action = ACTION_OF_CLASS[int(imitator.classes(row)[0])]
+                observation, reward, terminated, truncated, _ = env.step(action)
+                total, decisions, done = total + float(reward), decisions + 1, terminated or truncated
+            outcomes.append((total, decisions))
+    finally:
+        env.close()
+    return outcomes
 
 
 def main() -> None:
@@ -160,6 +224,9 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=123)
     parser.add_argument("--epochs", type=int, default=30)
     parser.add_argument("--play", type=int, default=0, help="games to play with the expert first (prints returns)")
+    parser.add_argument(
+        "--imitator-games", type=int, default=0, help="games each trained MLP plays greedily (prints returns)"
+    )
     args = parser.parse_args()
     torch.set_num_threads(1)
     if args.play:
@@ -171,15 +238,16 @@ def main() -> None:
         f"{args.expert} expert: {len(classes)} decisions in {games} game(s), {time.perf_counter() - start:.0f} s; "
         + ", ".join(f"{name} {share:.1%}" for name, share in zip(CLASS_NAMES, shares, strict=True))
     )
-    variants = {
-        "RAM / 255": frames / 255.0,
-        "RAM as signed bytes / 128": frames.view(np.int8) / 128.0,
-        "two RAM frames / 255": np.hstack([frames, previous]) / 255.0,
-    }
-    for name, inputs in variants.items():
-        train, held_out, recall = imitate(inputs, classes, args.epochs, args.seed)
+    for name, features in INPUTS.items():
+        train, held_out, recall, imitator = imitate(
+            features(frames, previous), classes, args.epochs, args.seed, standardise=name in STANDARDISED
+        )
         per_class = ", ".join(f"{c} {r:.0%}" for c, r in zip(CLASS_NAMES, recall, strict=True))
-        print(f"{name:26s} train {train:.1%}  held-out {held_out:.1%}  held-out recall: {per_class}")
+        line = f"{name:26s} train {train:.1%}  held-out {held_out:.1%}  held-out recall: {per_class}"
+        if args.imitator_games:
+            outcomes = play_imitator(imitator, features, args.imitator_games, args.seed + 1000)
+            line += "  games: " + ", ".join(f"{r:+.0f} ({n} decisions)" for r, n in outcomes)
+        print(line, flush=True)
 
 
 if __name__ == "__main__":
