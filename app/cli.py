@@ -188,6 +188,11 @@ def _add_reproduce(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--episodes", type=positive_int, help="teaching episodes per run (default: the task's)")
     parser.add_argument("--rows", help="comma-separated row numbers (default: all)")
     parser.add_argument(
+        "--task",
+        help="run a table's rows on a variant of its task with the same actions, e.g. table3 on pong_decoded "
+        "(default: the table's own task)",
+    )
+    parser.add_argument(
         "--teacher",
         action="append",
         default=[],
@@ -226,6 +231,7 @@ def _overrides(pairs: Sequence[str], settings_type: type, flag: str) -> dict[str
 
 def _run_reproduce(args: argparse.Namespace) -> int:
     from experiments.reproduce import TARGETS, reproduce_fig6, reproduce_fig7, reproduce_table
+    from experiments.tables import TABLES
 
     if args.target not in TARGETS:
         raise ValueError(f"unknown target {args.target!r}; expected one of: {', '.join(TARGETS)}")
@@ -241,6 +247,8 @@ def _run_reproduce(args: argparse.Namespace) -> int:
     teacher = {"model": args.teacher_model} | _overrides(args.teacher, TeacherConfig, "--teacher")
     learner_settings = dict(args.learner)
     make_settings(**learner_settings)  # an unknown or invalid setting fails here, with the valid names
+    if args.task is not None and args.target not in TABLES:
+        raise ValueError(f"--task applies to the tables only ({', '.join(TABLES)}), not to {args.target}")
     if args.target == "claims":
         from experiments.summary import claims_summary
 
@@ -253,7 +261,7 @@ def _run_reproduce(args: argparse.Namespace) -> int:
     if args.status:
         from experiments.reproduce import run_status
 
-        chosen = {"teacher": teacher, "learner_settings": learner_settings, "profile": args.profile}
+        chosen = {"teacher": teacher, "learner_settings": learner_settings, "profile": args.profile, "task": args.task}
         print(run_status(args.target, args.out, seeds=args.seeds, episodes=args.episodes, rows=rows, **chosen), end="")
         return 0
     args.out.mkdir(parents=True, exist_ok=True)
@@ -270,7 +278,7 @@ def _run_reproduce(args: argparse.Namespace) -> int:
             if shape.is_file():
                 print(shape.read_text(encoding="utf-8"))
         else:
-            path = reproduce_table(args.target, args.out, rows=rows, **chosen, **common)
+            path = reproduce_table(args.target, args.out, rows=rows, task=args.task, **chosen, **common)
             print(path.read_text(encoding="utf-8"))
     print(f"written: {path}")
     return 0

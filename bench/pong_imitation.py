@@ -16,10 +16,10 @@ of each class. With ``--play G`` it first plays G games with the expert and prin
 returns; with ``--imitator-games G`` each trained MLP then plays G games itself (greedy,
 from the task's environment with another seed) and its returns are printed.
 
-Experts: ``oracle`` is the task's `PongOracle` (stateful: it tracks the paddle's hidden
-position); ``markov`` is a rule of one RAM frame written for this check: move the drawn
-paddle towards where the ball will meet it (with wall bounces), keep still within a dead
-band. Not a test: the numbers depend on the seed and on how many games the steps cover.
+Experts: ``oracle`` is the `pong` task's `PongOracle` (stateful: it tracks the paddle's
+hidden position); ``markov`` is `tasks.pong.PongMarkovOracle` (the `pong_decoded` task's
+expert), a rule of one RAM frame: move the drawn paddle towards where the ball will meet
+it (with wall bounces), keep still within a dead band of 8. Not a test: the numbers depend on the seed and on how many games the steps cover.
 """
 
 from __future__ import annotations
@@ -34,48 +34,19 @@ import numpy as np  # noqa: E402  (after the thread setting)
 import torch  # noqa: E402
 
 from tasks import get_task  # noqa: E402
-from tasks.atari import ram, signed_byte  # noqa: E402
-from tasks.pong import DOWN, HOME, NOOP, PADDLE_CENTRE, UP, frames_to_meet, reflect  # noqa: E402
+from tasks.pong import DOWN, NOOP, UP, PongMarkovOracle, decoded_observation  # noqa: E402
 
 CLASS_OF_ACTION = {NOOP: 0, UP: 1, DOWN: 2}
 """The experts choose only these three actions; class 0 keep still, 1 up, 2 down."""
 CLASS_NAMES = ("keep still", "up", "down")
 ACTION_OF_CLASS = {c: a for a, c in CLASS_OF_ACTION.items()}
-DECODED_BYTES = (51, 50, 49, 54, 56, 58)
-"""Player paddle y, opponent paddle y, ball x, ball y, ball y velocity, minus ball x velocity (`tasks.pong`)."""
-SIGNED_DECODED = (False, False, False, False, True, True)
-
-
-class MarkovPongExpert:
-    """Pong from one RAM frame: the drawn paddle's centre towards the ball's predicted meeting point."""
-
-    def __init__(self, dead_band: float = 8.0) -> None:
-        self.dead_band = dead_band
-
-    def reset(self, env) -> None:
-        """Nothing to forget: the rule has no state."""
-
-    def observe(self, executed_action: int) -> None:
-        """Nothing to remember: the rule has no state."""
-
-    def act(self, env, observation) -> int:
-        r = ram(env).tolist()
-        paddle, ball_x, ball_y = float(r[51]), float(r[49]), float(r[54])
-        vy, vx = signed_byte(r[56]), -signed_byte(r[58])
-        frames = frames_to_meet(ball_x, vx) if ball_y != 0 else None
-        target = HOME if frames is None else reflect(ball_y + vy * frames) - PADDLE_CENTRE
-        if target < paddle - self.dead_band:
-            return UP
-        if target > paddle + self.dead_band:
-            return DOWN
-        return NOOP
 
 
 def make_expert(name: str):
     if name == "oracle":
         return get_task("pong").make_oracle()
     if name == "markov":
-        return MarkovPongExpert()
+        return PongMarkovOracle()
     raise SystemExit(f"expected --expert oracle or markov, got {name!r}")
 
 
@@ -131,18 +102,12 @@ def collect(expert_name: str, steps: int, seed: int) -> tuple[np.ndarray, np.nda
     return np.asarray(frames, np.uint8), np.asarray(previous, np.uint8), np.asarray(classes), games
 
 
-def decoded(frames: np.ndarray) -> np.ndarray:
-    """The six `DECODED_BYTES` of each RAM frame (N, 128) as numbers, the velocities as int8: (N, 6)."""
-    chosen = frames[:, DECODED_BYTES]
-    return np.where(SIGNED_DECODED, chosen.view(np.int8), chosen).astype(np.float64)
-
-
 INPUTS = {
     "RAM / 255": lambda now, before: now / 255.0,
     "RAM as signed bytes / 128": lambda now, before: now.view(np.int8) / 128.0,
     "two RAM frames / 255": lambda now, before: np.hstack([now, before]) / 255.0,
     "RAM standardised": lambda now, before: now.astype(np.float64),
-    "six decoded bytes, std.": lambda now, before: decoded(now),
+    "six decoded bytes, std.": lambda now, before: decoded_observation(now).astype(np.float64),
 }
 """Input name -> features of (RAM frames, previous RAM frames); `STANDARDISED` ones are z-scored in `imitate`."""
 STANDARDISED = frozenset({"RAM standardised", "six decoded bytes, std."})

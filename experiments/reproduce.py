@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
 
@@ -33,11 +33,26 @@ from experiments.metrics import convergence_episode, final_return, trailing_mean
 from experiments.run import RunResult, RunSpec, task_teacher
 from experiments.sweep import load_finished, run_sweep, stored_run
 from experiments.tables import TABLE1, TABLES, Table, TableRow
+from tasks import get_task
 
 TARGETS = (*TABLES, "fig6", "fig7", "claims")
 
 ROBOT_TASKS = ("box_pushing", "goalkeeper", "pendulum_1d", "pendulum_2d")
 """The MuJoCo versions of the paper's robot tasks (Sect. 4.1.3, Fig. 7)."""
+
+
+def table_on_task(table: Table, task: str | None) -> Table:
+    """``table`` with its runs on ``task``, a variant of the table's game with the same actions (e.g.
+    ``pong_decoded`` for table3, protocol change 6); ``table`` itself when ``task`` is None or its own."""
+    if task is None or task == table.task:
+        return table
+    variant, own = get_task(task), get_task(table.task)
+    if variant.action_names != own.action_names:
+        raise ValueError(
+            f"--task must be a variant of {table.name}'s task {table.task!r} with its actions "
+            f"{', '.join(own.action_names)}; {task!r} has {', '.join(variant.action_names)}"
+        )
+    return replace(table, task=task)
 
 
 def row_spec(
@@ -274,14 +289,16 @@ def reproduce_table(
     learner_settings: Mapping[str, object] | None = None,
     profile: str = "regularised",
     progress: bool = True,
+    task: str | None = None,
 ) -> Path:
     """Run and write one table (``<name>.md``, ``.csv``), its claims (``<name>-claims.md``, ``.csv``) and
-    its learning curves (``<name>-curves.png``); returns the table's Markdown path."""
+    its learning curves (``<name>-curves.png``); returns the table's Markdown path. ``task`` runs the
+    table's rows on a variant of its task (``table_on_task``)."""
     if name not in TABLES:
         raise ValueError(f"unknown table {name!r}; expected one of: {', '.join(TARGETS)}")
     if seeds < 1:
         raise ValueError(f"--seeds must be at least 1, got {seeds}")
-    table = TABLES[name]
+    table = table_on_task(TABLES[name], task)
     chosen = [r for r in table.rows if rows is None or r.number in rows]
     if not chosen:
         raise ValueError(f"no rows selected; {name} has rows 1..{len(table.rows)}")
@@ -339,8 +356,10 @@ def run_status(
     teacher: Mapping[str, object] | None = None,
     learner_settings: Mapping[str, object] | None = None,
     profile: str = "regularised",
+    task: str | None = None,
 ) -> str:
-    """What of a table (or Fig. 6, Table 1's rows 15-16) is stored in ``out_dir`` with these settings.
+    """What of a table (or Fig. 6, Table 1's rows 15-16) is stored in ``out_dir`` with these settings
+    (``task``: the table's rows on a variant of its task, ``table_on_task``).
 
     One line per row: the seeds stored and those still to run; then the total. Nothing is run or
     written. A run stored under a row's key with other settings counts as missing and is named (the
@@ -348,7 +367,7 @@ def run_status(
     """
     if target not in (*TABLES, "fig6"):
         raise ValueError(f"the status covers the tables and fig6; expected one of: {', '.join((*TABLES, 'fig6'))}")
-    table = TABLE1 if target == "fig6" else TABLES[target]
+    table = table_on_task(TABLE1 if target == "fig6" else TABLES[target], task)
     wanted = (15, 16) if target == "fig6" else rows
     chosen = [r for r in table.rows if wanted is None or r.number in wanted]
     if not chosen:
@@ -495,8 +514,6 @@ def reproduce_fig7(
     simulated teacher here gives corrections only and makes no mistakes
     (``mistake_rate`` 0); everything else is the task's default.
     """
-    from tasks import get_task
-
     plt = _pyplot()
 
     overrides = {"correction_share": 1.0, "mistake_rate": 0.0}

@@ -5,7 +5,8 @@ Public API: `Task` (one environment with its controls and expert), `Oracle`
 `register_task(task)`; `key_combo(*controls)` names held key combinations in key maps.
 
 The catalogue is built here, once, by explicit calls: the classic and Atari tasks
-(cartpole, skiing, pong, enduro) and then the MuJoCo robot tasks of `tasks.robot`
+(cartpole, skiing, pong, enduro), the reproduction protocol's extra `pong_decoded`, and then
+the MuJoCo robot tasks of `tasks.robot`
 (box_pushing, goalkeeper, pendulum_1d, pendulum_2d). `tasks.registry` itself knows no
 task, so no module registers anything as a side effect of being imported.
 `unfinished_episode_penalty` is what an episode that ended without terminating is
@@ -20,8 +21,9 @@ from tasks.robot.catalog import register_robot_tasks
 
 
 def _build_catalogue() -> None:
-    """Register the built-in tasks in the order the paper introduces them, the robot tasks last."""
-    for task in (cartpole.CARTPOLE, skiing.SKIING, pong.PONG, enduro.ENDURO):
+    """Register the built-in tasks in the order the paper introduces them, then `pong_decoded` (an extra
+    of the reproduction protocol), the robot tasks last."""
+    for task in (cartpole.CARTPOLE, skiing.SKIING, pong.PONG, enduro.ENDURO, pong.PONG_DECODED):
         register_task(task)
     register_robot_tasks()
 

@@ -30,6 +30,13 @@ opponent rarely returns) minus three times the probability of a miss; earlier
 it moves towards the nearer edge aim; while the ball flies away it waits where
 a mirror-like return would arrive.
 
+`pong_decoded` (`PONG_DECODED`, an extra task of the reproduction protocol, change 6) is the
+same game with another learner observation and expert: the six RAM bytes that describe the
+play (`decoded_observation`: both paddles' y, the ball's x and y, its two velocities) and a
+rule of one RAM frame (`PongMarkovOracle`), whose action is a function of that observation.
+`PongOracle` is not: its action depends on the paddle's hidden position, which no single frame
+shows, so a memoryless learner cannot imitate it exactly (README, Table 3's Pong checks).
+
 RAM facts (AtariARI and probing): ram[51] player paddle y, ram[50] opponent
 paddle y, ram[49] ball x, ram[54] ball y (0 while no ball is in play),
 ram[56] ball y velocity and ram[58] minus its x velocity (int8, per frame).
@@ -41,6 +48,7 @@ y = 38..203.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from functools import lru_cache
@@ -223,6 +231,76 @@ class PongOracle:
         return ACTION_OF_DIRECTION[plans[int(np.argmax(value))][0]]
 
 
+class PongMarkovOracle:
+    """Pong expert of one RAM frame: the drawn paddle's centre towards the ball's predicted meeting point.
+
+    It keeps no state: its action is a function of the bytes `decoded_observation` keeps.
+    dead_band: how far (screen rows) the target may lie from the paddle before it presses.
+    While no ball comes towards the paddle it waits at `HOME`.
+    """
+
+    def __init__(self, dead_band: float = 8.0) -> None:
+        if not dead_band >= 0:
+            raise ValueError(f"expected a dead_band of 0 or more screen rows, got {dead_band!r}")
+        self.dead_band = dead_band
+
+    def reset(self, env: gym.Env) -> None:
+        """Nothing to forget: the rule has no state."""
+
+    def observe(self, executed_action: int) -> None:
+        """Nothing to remember (the rule has no state); the action is only checked."""
+        if executed_action not in DIRECTION:
+            raise ValueError(f"expected a Pong action in 0..5, got {executed_action!r}")
+
+    def act(self, env: gym.Env, observation: Any) -> int:
+        r = ram(env).tolist()
+        return markov_action(float(r[51]), float(r[49]), float(r[54]), signed_byte(r[56]), -signed_byte(r[58]), self.dead_band)
+
+
+def markov_action(paddle: float, ball_x: float, ball_y: float, vy: float, vx: float, dead_band: float) -> int:
+    """`PongMarkovOracle`'s rule: UP, DOWN or NOOP to bring the drawn paddle's top (`paddle`) within
+    `dead_band` of where the ball will meet it (its centre on the ball), or of `HOME` when no ball
+    is in play (ball_y 0) or it has passed the paddle."""
+    frames = frames_to_meet(ball_x, vx) if ball_y != 0 else None
+    target = HOME if frames is None else reflect(ball_y + vy * frames) - PADDLE_CENTRE
+    if target < paddle - dead_band:
+        return UP
+    if target > paddle + dead_band:
+        return DOWN
+    return NOOP
+
+
+DECODED_BYTES = (51, 50, 49, 54, 56, 58)
+"""RAM addresses of `decoded_observation`: player paddle y, opponent paddle y, ball x, ball y, ball y
+velocity, minus ball x velocity (the last two int8)."""
+POSITION_CENTRE, POSITION_SCALE, VELOCITY_SCALE = 128.0, 64.0, 4.0
+
+
+def decoded_observation(ram_bytes: np.ndarray) -> np.ndarray:
+    """The six `DECODED_BYTES` of a RAM frame (128 uint8; or frames, shape (N, 128)) as float32 of about
+    unit scale: the four positions as (byte - 128) / 64, the two velocities read as int8 and divided by 4."""
+    frames = np.asarray(ram_bytes)
+    if frames.shape[-1:] != (128,) or frames.ndim > 2 or frames.dtype != np.uint8:
+        raise ValueError(f"expected 128 RAM bytes (uint8) or (N, 128) of them, got shape {frames.shape} of {frames.dtype}")
+    chosen = frames[..., list(DECODED_BYTES)]
+    positions = (chosen[..., :4].astype(np.float32) - POSITION_CENTRE) / POSITION_SCALE
+    velocities = chosen[..., 4:].view(np.int8).astype(np.float32) / VELOCITY_SCALE
+    return np.concatenate([positions, velocities], axis=-1)
+
+
+class DecodedPongObservation(gym.ObservationWrapper):
+    """Pong's RAM observations replaced by `decoded_observation` (float32, shape (6,))."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        low = np.array([-POSITION_CENTRE / POSITION_SCALE] * 4 + [-128 / VELOCITY_SCALE] * 2, np.float32)
+        high = np.array([127 / POSITION_SCALE] * 4 + [127 / VELOCITY_SCALE] * 2, np.float32)
+        self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
+
+    def observation(self, observation: np.ndarray) -> np.ndarray:
+        return decoded_observation(observation)
+
+
 PONG = Task(
     name="pong",
     env_id="ALE/Pong-v5",
@@ -261,3 +339,13 @@ PONG = Task(
         "the keys. Hitting the ball with the paddle's edge sends it off at a steep angle."
     ),
 )
+
+PONG_DECODED = dataclasses.replace(
+    PONG,
+    name="pong_decoded",
+    observation_kind="state",
+    wrappers=(DecodedPongObservation,),
+    oracle_factory=PongMarkovOracle,
+)
+"""Pong with the six decoded RAM bytes as the learner's observation and `PongMarkovOracle` as the
+expert (protocol change 6); everything else as `PONG`."""

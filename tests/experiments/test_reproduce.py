@@ -9,7 +9,8 @@ import pytest
 from PIL import Image
 
 from experiments.metrics import convergence_episode, final_return
-from experiments.reproduce import reproduce_fig6, reproduce_table
+from experiments.reproduce import reproduce_fig6, reproduce_table, row_spec, run_status, table_on_task
+from experiments.tables import TABLES
 
 
 def test_table_rows_report_our_numbers_beside_the_papers(tmp_path):
@@ -142,3 +143,15 @@ def test_a_table_draws_the_learning_curves_of_its_rows(tmp_path):
     reproduce_table("table1", tmp_path, seeds=2, episodes=3, rows=[15, 19], workers=1, progress=False)
     with Image.open(tmp_path / "table1-curves.png") as image:
         assert image.format == "PNG" and image.size[0] > 400
+
+
+def test_a_table_runs_on_a_variant_of_its_task(tmp_path):
+    table3 = TABLES["table3"]
+    assert table_on_task(table3, None) is table3 and table_on_task(table3, "pong") is table3
+    variant = table_on_task(table3, "pong_decoded")
+    assert (variant.name, variant.task, variant.rows) == ("table3", "pong_decoded", table3.rows)
+    assert row_spec(variant, variant.rows[1], 0, episodes=1, evaluation_episodes=1).task == "pong_decoded"
+    with pytest.raises(ValueError, match="variant of table3's task 'pong' with its actions stay, fire, up"):
+        table_on_task(table3, "enduro")
+    status = run_status("table3", tmp_path, seeds=1, episodes=1, rows=[2], task="pong_decoded")
+    assert "row  2 HG-DAgger (C): 0 of 1 stored" in status

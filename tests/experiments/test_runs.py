@@ -93,6 +93,9 @@ def test_table_rows_map_to_valid_specs():
         (["reproduce", "table7"], "expected one of: table1"),
         (["reproduce", "table1", "--teacher", "speed=1"], "--teacher expects NAME=VALUE"),
         (["reproduce", "table1", "--teacher", "mistake_rate=abc"], "expected a number or true/false"),
+        (["reproduce", "fig6", "--task", "pong_decoded"], "--task applies to the tables only"),
+        (["reproduce", "table3", "--task", "enduro", "--status"], "--task must be a variant of table3's task 'pong'"),
+        (["reproduce", "table3", "--task", "pongg", "--status"], "expected one of the task names"),
     ],
 )
 def test_cli_errors_are_one_clear_line(argv, message, capsys):

@@ -1,20 +1,27 @@
-"""Tests of the Pong task and its ball-predicting, paddle-modelling expert."""
+"""Tests of the Pong tasks: `pong` with its ball-predicting, paddle-modelling expert, and `pong_decoded`."""
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
 from tasks import get_task
+from tasks.atari import ram
 from tasks.pong import (
     BOTTOM_WALL,
     DOWN,
+    HOME,
     NOOP,
     PADDLE_MAX,
+    PONG,
+    PONG_DECODED,
     TOP_WALL,
     UP,
+    PongMarkovOracle,
     PongOracle,
     _plan_outcomes,
+    decoded_observation,
     frames_to_meet,
+    markov_action,
     paddle_after,
     reflect,
 )
@@ -88,3 +95,57 @@ def test_frames_to_meet_known_answers():
     assert frames_to_meet(190.0, 4.0) is None  # passed the paddle
     assert frames_to_meet(100.0, -4.0) == 38.0  # (100 - 68) / 4 to the opponent, then 120 / 4 back
     assert frames_to_meet(100.0, 0.0) is None
+
+
+def test_decoded_observation_known_answers():
+    frame = np.zeros(128, np.uint8)
+    frame[[51, 50, 49, 54]] = (192, 64, 128, 0)  # player y, opponent y, ball x, ball y
+    frame[56], frame[58] = 2, 252  # vy +2, and 252 read as int8 is -4 (minus vx: the ball moves right)
+    expected = np.array([1.0, -1.0, 0.0, -2.0, 0.5, -1.0], np.float32)
+    decoded = decoded_observation(frame)
+    assert decoded.dtype == np.float32
+    np.testing.assert_array_equal(decoded, expected)
+    np.testing.assert_array_equal(decoded_observation(np.stack([frame, frame])), np.stack([expected, expected]))
+    with pytest.raises(ValueError, match=r"expected 128 RAM bytes \(uint8\).*got shape \(6,\)"):
+        decoded_observation(np.zeros(6, np.uint8))
+    with pytest.raises(ValueError, match="of float64"):
+        decoded_observation(np.zeros(128))
+
+
+def test_markov_rule_known_answers():
+    # Ball at x 180 coming right at 4 per frame meets the paddle in 2 frames at y 100 + 2 * 3 = 106;
+    # the paddle's top should then be at 106 - 6.5 = 99.5.
+    assert markov_action(99.5, 180.0, 100.0, 3.0, 4.0, dead_band=8.0) == NOOP
+    assert markov_action(120.0, 180.0, 100.0, 3.0, 4.0, dead_band=8.0) == UP  # 99.5 < 120 - 8
+    assert markov_action(80.0, 180.0, 100.0, 3.0, 4.0, dead_band=8.0) == DOWN  # 99.5 > 80 + 8
+    assert markov_action(HOME, 50.0, 0.0, 0.0, 0.0, dead_band=8.0) == NOOP  # no ball: wait at home
+    assert markov_action(HOME + 20.0, 190.0, 100.0, 3.0, 4.0, dead_band=8.0) == UP  # passed: back home
+    # From y 47 going up 3 per frame, in 2 frames the ball bounces off the top wall (45) to 49: top at 42.5.
+    assert markov_action(42.5, 180.0, TOP_WALL + 2.0, -3.0, 4.0, dead_band=0.0) == NOOP
+    assert markov_action(42.0, 180.0, TOP_WALL + 2.0, -3.0, 4.0, dead_band=0.0) == DOWN
+
+
+def test_pong_decoded_is_pong_with_another_observation_and_expert():
+    env = PONG_DECODED.make_env(seed=3)
+    observation, _ = env.reset()
+    oracle = PONG_DECODED.make_oracle()
+    assert isinstance(oracle, PongMarkovOracle)
+    oracle.reset(env)
+    for _ in range(300):
+        np.testing.assert_array_equal(observation, decoded_observation(ram(env)))
+        assert env.observation_space.contains(observation)
+        action = oracle.act(env, observation)
+        oracle.observe(action)
+        observation, *_ = env.step(action)
+    env.close()
+    for name in ("env_id", "env_kwargs", "people_env_kwargs", "action_names", "key_map", "max_episode_steps"):
+        assert getattr(PONG_DECODED, name) == getattr(PONG, name)
+    with pytest.raises(ValueError, match="expected a Pong action in 0..5, got 6"):
+        oracle.observe(6)
+    with pytest.raises(ValueError, match="dead_band of 0 or more"):
+        PongMarkovOracle(dead_band=-1.0)
+
+
+def test_markov_expert_wins_with_sticky_actions(rollout):
+    # About 5 s: one full game with the simulated runs' sticky actions (0.25).
+    assert rollout("pong_decoded", seed=0).episode_return > 0

@@ -10,16 +10,18 @@ import pytest
 from tasks import TASKS, DuplicateTaskError, Oracle, Task, UnknownTaskError, get_task, register_task
 from tasks.atari import ale_interface, sticky_action_probability
 
-BUILT_IN = ("cartpole", "skiing", "pong", "enduro")
+BUILT_IN = ("cartpole", "skiing", "pong", "enduro", "pong_decoded")
 EXPECTED_OBSERVATIONS = {
     "cartpole": ("state", (4,), np.float32),
     "skiing": ("ram", (128,), np.uint8),
     "pong": ("ram", (128,), np.uint8),
     "enduro": ("pixels", (4, 84, 84), np.uint8),
+    "pong_decoded": ("state", (6,), np.float32),
 }
 ALE_MEANINGS = {
     "skiing": ["NOOP", "RIGHT", "LEFT"],
     "pong": ["NOOP", "FIRE", "RIGHT", "LEFT", "RIGHTFIRE", "LEFTFIRE"],
+    "pong_decoded": ["NOOP", "FIRE", "RIGHT", "LEFT", "RIGHTFIRE", "LEFTFIRE"],
     "enduro": ["NOOP", "FIRE", "RIGHT", "LEFT", "DOWN", "DOWNRIGHT", "DOWNLEFT", "RIGHTFIRE", "LEFTFIRE"],
 }
 
@@ -113,7 +115,7 @@ def test_paper_settings():
     assert skiing.noop_action == 0
 
 
-@pytest.mark.parametrize(("name", "simulated"), [("skiing", 0.0), ("pong", 0.25), ("enduro", 0.25)])
+@pytest.mark.parametrize(("name", "simulated"), [("skiing", 0.0), ("pong", 0.25), ("enduro", 0.25), ("pong_decoded", 0.25)])
 def test_people_get_no_sticky_actions(name, simulated):
     task = get_task(name)
     for for_people, expected in ((False, simulated), (True, 0.0)):
