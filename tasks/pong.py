@@ -258,9 +258,9 @@ class PongMarkovOracle:
 
 
 def markov_action(paddle: float, ball_x: float, ball_y: float, vy: float, vx: float, dead_band: float) -> int:
-    """`PongMarkovOracle`'s rule: UP, DOWN or NOOP to bring the drawn paddle's top (`paddle`) within
-    `dead_band` of where the ball will meet it (its centre on the ball), or of `HOME` when no ball
-    is in play (ball_y 0) or it has passed the paddle."""
+    """`PongMarkovOracle`'s rule: UP, DOWN or NOOP to bring the drawn paddle's y (`paddle`) within
+    `dead_band` of the y that puts the paddle's centre where the ball will meet it (with wall
+    bounces), or of `HOME` when no ball is in play (ball_y 0) or it has passed the paddle."""
     frames = frames_to_meet(ball_x, vx) if ball_y != 0 else None
     target = HOME if frames is None else reflect(ball_y + vy * frames) - PADDLE_CENTRE
     if target < paddle - dead_band:
