@@ -1,7 +1,7 @@
 """How well a plain MLP imitates a Pong expert from clean labels, offline (a check, not a test).
 
 Usage: ``python bench/pong_imitation.py [--expert oracle|markov] [--steps N] [--seed S]
-[--epochs E] [--play G]``
+[--epochs E] [--play G] [--imitator-games G]``
 
 The expert plays Pong (the `pong` task: RAM, frameskip 4, sticky actions 0.25) for N
 decisions; an MLP (inputs -> 256 -> 256 -> 3 classes: keep still, up, down) is trained
@@ -9,17 +9,19 @@ on the first 80% of its (RAM, action) pairs with Adam and tested on the last 20%
 steps of the same games), for five inputs: the RAM bytes / 255 (what the learner sees),
 the bytes read as signed numbers / 128 (the velocities are int8), two consecutive RAM
 frames, the 128 bytes standardised (per byte, with the training part's mean and standard
-deviation), and six decoded bytes standardised (player and opponent paddle y, ball x and
-y, the two ball velocities as int8: what a hand-made Pong observation would give). It
-prints the expert's action shares, train and held-out agreement and the held-out recall
-of each class. With ``--play G`` it first plays G games with the expert and prints their
-returns; with ``--imitator-games G`` each trained MLP then plays G games itself (greedy,
-from the task's environment with another seed) and its returns are printed.
+deviation), and six decoded bytes standardised (`tasks.pong.decoded_observation`: player
+and opponent paddle y, ball x and y, the two ball velocities as int8; the `pong_decoded`
+task's observation). It prints the expert's action shares, train and held-out agreement
+and the held-out recall of each class. With ``--play G`` it first plays G games with the
+expert and prints their returns; with ``--imitator-games G`` each trained MLP then plays G
+games itself (greedy, from the task's environment with another seed) and its returns are
+printed.
 
 Experts: ``oracle`` is the `pong` task's `PongOracle` (stateful: it tracks the paddle's
 hidden position); ``markov`` is `tasks.pong.PongMarkovOracle` (the `pong_decoded` task's
 expert), a rule of one RAM frame: move the drawn paddle towards where the ball will meet
-it (with wall bounces), keep still within a dead band of 8. Not a test: the numbers depend on the seed and on how many games the steps cover.
+it (with wall bounces), keep still within a dead band of 8. Not a test: the numbers depend
+on the seed and on how many games the steps cover.
 """
 
 from __future__ import annotations
