@@ -36,7 +36,7 @@ import numpy as np  # noqa: E402  (after the thread setting)
 import torch  # noqa: E402
 
 from tasks import get_task  # noqa: E402
-from tasks.pong import DOWN, NOOP, UP, PongMarkovOracle, decoded_observation  # noqa: E402
+from tasks.pong import DOWN, NOOP, UP, decoded_observation  # noqa: E402
 
 CLASS_OF_ACTION = {NOOP: 0, UP: 1, DOWN: 2}
 """The experts choose only these three actions; class 0 keep still, 1 up, 2 down."""
@@ -48,7 +48,7 @@ def make_expert(name: str):
     if name == "oracle":
         return get_task("pong").make_oracle()
     if name == "markov":
-        return PongMarkovOracle()
+        return get_task("pong_decoded").make_oracle()
     raise SystemExit(f"expected --expert oracle or markov, got {name!r}")
 
 
@@ -105,14 +105,13 @@ def collect(expert_name: str, steps: int, seed: int) -> tuple[np.ndarray, np.nda
 
 
 INPUTS = {
-    "RAM / 255": lambda now, before: now / 255.0,
-    "RAM as signed bytes / 128": lambda now, before: now.view(np.int8) / 128.0,
-    "two RAM frames / 255": lambda now, before: np.hstack([now, before]) / 255.0,
-    "RAM standardised": lambda now, before: now.astype(np.float64),
-    "six decoded bytes, std.": lambda now, before: decoded_observation(now).astype(np.float64),
+    "RAM / 255": (lambda now, before: now / 255.0, False),
+    "RAM as signed bytes / 128": (lambda now, before: now.view(np.int8) / 128.0, False),
+    "two RAM frames / 255": (lambda now, before: np.hstack([now, before]) / 255.0, False),
+    "RAM standardised": (lambda now, before: now.astype(np.float64), True),
+    "six decoded bytes, std.": (lambda now, before: decoded_observation(now).astype(np.float64), True),
 }
-"""Input name -> features of (RAM frames, previous RAM frames); `STANDARDISED` ones are z-scored in `imitate`."""
-STANDARDISED = frozenset({"RAM standardised", "six decoded bytes, std."})
+"""Input name -> (features of (RAM frames, previous RAM frames), whether `imitate` z-scores them)."""
 
 
 class Imitator:
@@ -205,9 +204,9 @@ def main() -> None:
         f"{args.expert} expert: {len(classes)} decisions in {games} game(s), {time.perf_counter() - start:.0f} s; "
         + ", ".join(f"{name} {share:.1%}" for name, share in zip(CLASS_NAMES, shares, strict=True))
     )
-    for name, features in INPUTS.items():
+    for name, (features, standardise) in INPUTS.items():
         train, held_out, recall, imitator = imitate(
-            features(frames, previous), classes, args.epochs, args.seed, standardise=name in STANDARDISED
+            features(frames, previous), classes, args.epochs, args.seed, standardise=standardise
         )
         per_class = ", ".join(f"{c} {r:.0%}" for c, r in zip(CLASS_NAMES, recall, strict=True))
         line = f"{name:26s} train {train:.1%}  held-out {held_out:.1%}  held-out recall: {per_class}"

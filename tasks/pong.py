@@ -100,6 +100,12 @@ def frames_to_meet(ball_x: float, vx: float) -> float | None:
     return None
 
 
+def read_play(r: list[int]) -> tuple[float, float, float, int, int]:
+    """(player paddle y, ball x, ball y, ball y velocity, ball x velocity) from the RAM bytes `r` (a list of
+    ints: cheaper to read byte by byte than an array); the velocities are int8, x's stored negated."""
+    return float(r[51]), float(r[49]), float(r[54]), signed_byte(r[56]), -signed_byte(r[58])
+
+
 def paddle_after(drawn: float, hidden: float, directions: Any, frames: int) -> tuple[float, float]:
     """Drawn and hidden paddle y after `frames` frames; `directions[k]` is held in decision k."""
     for f in range(frames):
@@ -179,11 +185,8 @@ class PongOracle:
     def act(self, env: gym.Env, observation: Any) -> int:
         if self._sticky is None:
             raise RuntimeError("PongOracle.act called before reset(env)")
-        r = ram(env).tolist()  # Python ints: cheaper to read byte by byte
-        paddle = float(r[51])
+        paddle, ball_x, ball_y, vy, vx = read_play(ram(env).tolist())
         self._update_hidden(paddle)
-        ball_x, ball_y = float(r[49]), float(r[54])
-        vy, vx = signed_byte(r[56]), -signed_byte(r[58])
         frames = frames_to_meet(ball_x, vx) if ball_y != 0 else None
         if frames is not None and vx > 0:
             y_hit = reflect(ball_y + vy * frames)
@@ -253,8 +256,7 @@ class PongMarkovOracle:
             raise ValueError(f"expected a Pong action in 0..5, got {executed_action!r}")
 
     def act(self, env: gym.Env, observation: Any) -> int:
-        r = ram(env).tolist()
-        return markov_action(float(r[51]), float(r[49]), float(r[54]), signed_byte(r[56]), -signed_byte(r[58]), self.dead_band)
+        return markov_action(*read_play(ram(env).tolist()), self.dead_band)
 
 
 def markov_action(paddle: float, ball_x: float, ball_y: float, vy: float, vx: float, dead_band: float) -> int:
@@ -273,6 +275,7 @@ def markov_action(paddle: float, ball_x: float, ball_y: float, vy: float, vx: fl
 DECODED_BYTES = (51, 50, 49, 54, 56, 58)
 """RAM addresses of `decoded_observation`: player paddle y, opponent paddle y, ball x, ball y, ball y
 velocity, minus ball x velocity (the last two int8)."""
+_DECODED_INDEX = np.array(DECODED_BYTES)
 POSITION_CENTRE, POSITION_SCALE, VELOCITY_SCALE = 128.0, 64.0, 4.0
 
 
@@ -282,7 +285,7 @@ def decoded_observation(ram_bytes: np.ndarray) -> np.ndarray:
     frames = np.asarray(ram_bytes)
     if frames.shape[-1:] != (128,) or frames.ndim > 2 or frames.dtype != np.uint8:
         raise ValueError(f"expected 128 RAM bytes (uint8) or (N, 128) of them, got shape {frames.shape} of {frames.dtype}")
-    chosen = frames[..., list(DECODED_BYTES)]
+    chosen = frames[..., _DECODED_INDEX]
     positions = (chosen[..., :4].astype(np.float32) - POSITION_CENTRE) / POSITION_SCALE
     velocities = chosen[..., 4:].view(np.int8).astype(np.float32) / VELOCITY_SCALE
     return np.concatenate([positions, velocities], axis=-1)
