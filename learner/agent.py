@@ -553,7 +553,8 @@ class Agent:
                     stop=self._cancelled.is_set,
                 )
             report = UpdateReport(policy_steps, mistake_steps, policy_loss, mistake_loss, data.size)
-            return net, policy_optimizer, mistake_optimizer, report, InferenceSnapshot(net)
+            snapshot = InferenceSnapshot(net, frame_weights=self._snapshot.frame_weights)  # the encoder is fixed
+            return net, policy_optimizer, mistake_optimizer, report, snapshot
 
     def _run_update(self, *, policy_steps: int, mistake_steps: int, background: bool = False) -> None:
         data = self.dataset.view()

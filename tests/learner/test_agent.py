@@ -29,6 +29,7 @@ from learner import (
     SettingsError,
 )
 from learner.dataset import SampleSource
+from learner.network import InferenceSnapshot
 
 FAST = {"episode_update_steps": 60}
 
@@ -425,6 +426,22 @@ def test_frames_are_stored_in_d_as_their_fixed_encoding():
     assert view.observations.shape[1:] == (256,) and view.observations.dtype == np.float32
     agent.end_episode()
     assert agent.predict(frames[0]).policy_action == 2
+
+
+def test_an_update_keeps_the_fixed_frame_encoding_and_reuses_its_weights():
+    agent = Agent((4, 84, 84), 3, "HG-DAgger", seed=0, episode_update_steps=5)
+    frames = np.random.default_rng(2).integers(0, 256, size=(3, 4, 84, 84), dtype=np.uint8)
+    before = agent._snapshot
+    encoded_before = before.stored_form(frames[0])
+    for frame in frames:
+        agent.step(frame, Correction(1))
+    agent.end_episode()
+    after = agent._snapshot
+    assert after is not before and after.frame_weights is before.frame_weights
+    fresh = InferenceSnapshot(agent._net)  # weights copied from the encoder again
+    assert np.array_equal(after.stored_form(frames[0]), encoded_before)
+    assert np.array_equal(fresh.stored_form(frames[0]), encoded_before)
+    assert np.array_equal(after.evaluate(encoded_before)[0], fresh.evaluate(encoded_before)[0])
 
 
 def test_a_frame_agent_saved_and_loaded_decides_and_stores_as_before():
