@@ -519,7 +519,22 @@ def _add_play(parser: argparse.ArgumentParser) -> None:
         metavar="SECONDS",
         help="session seconds between the agent's updates within an episode (default: at episode ends only)",
     )
+    _add_play_profile(parser)
     _add_app_options(parser)
+
+
+def _add_play_profile(parser: argparse.ArgumentParser) -> None:
+    """``--profile`` of ``icreate play`` (default: the study's, ``StudyConfig.learner_profile``)."""
+    from learner import LEARNER_PROFILES
+    from study_protocol import default_config
+
+    study_profile = default_config().learner_profile
+    parser.add_argument(
+        "--profile",
+        choices=tuple(LEARNER_PROFILES),
+        default=study_profile,
+        help=f"the learner profile (learner.LEARNER_PROFILES; default: {study_profile}, the study's)",
+    )
 
 
 def _run_play(args: argparse.Namespace) -> int:
@@ -530,7 +545,13 @@ def _run_play(args: argparse.Namespace) -> int:
         raise ValueError(f"--seed: expected a number >= 0, got {args.seed}")
     settings = _app_settings(args, decision_rate=args.decision_rate)
     request = PlayRequest(
-        args.condition, args.seed, args.minutes, args.participant, args.store, update_interval_s=args.update_interval
+        args.condition,
+        args.seed,
+        args.minutes,
+        args.participant,
+        args.store,
+        update_interval_s=args.update_interval,
+        learner_profile=args.profile,
     )
     run = run_play(settings, request, args.task)
     _finish_app_run(run, args)

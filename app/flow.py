@@ -42,7 +42,7 @@ def live_teaching_plan(
     decision_rate_hz: float,
     *,
     update_interval_s: float | None = None,
-    learner_profile: str = "regularised",
+    learner_profile: str,
     background_evaluation: bool = False,
 ) -> TeachingPlan:
     """The plan of a teaching session under the app's ``settings`` (the study's, ``icreate play``'s, a benchmark's).
@@ -129,7 +129,7 @@ class SessionFlow:
         decision_rate_hz: float,
         *,
         update_interval_s: float | None = None,
-        learner_profile: str = "regularised",
+        learner_profile: str,
     ) -> TeachingPlan:
         """The plan of a teaching session under the app's settings (``live_teaching_plan``)."""
         return live_teaching_plan(

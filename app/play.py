@@ -9,7 +9,7 @@ Escape is confirmed; then a summary is shown.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -36,6 +36,8 @@ class PlayRequest:
     store_path: Path = PLAY_STORE
     update_interval_s: float | None = None
     """Session seconds between the agent's updates within an episode (``TeachingPlan``); None: at episode ends."""
+    learner_profile: str = field(default_factory=lambda: default_config().learner_profile)
+    """The learner's settings (``learner.LEARNER_PROFILES``); by default the study's (``StudyConfig.learner_profile``)."""
 
 
 def open_play_store(path: Path, task: Task, *, app_metadata: dict[str, str]) -> StudyStore:
@@ -70,7 +72,12 @@ class PlayFlow(SessionFlow):
         rate = self.settings.live.decision_rate_hz or self.task.decision_rate_hz
         request = self.request
         plan = self.teaching_plan(
-            request.condition, request.seed, request.minutes, rate, update_interval_s=request.update_interval_s
+            request.condition,
+            request.seed,
+            request.minutes,
+            rate,
+            update_interval_s=request.update_interval_s,
+            learner_profile=request.learner_profile,
         )
         session_id = self.store.start_session(
             SessionRecord(
@@ -80,7 +87,7 @@ class PlayFlow(SessionFlow):
                 started_wall=self.wall_time(),
                 condition=plan.condition,
                 seed=plan.seed,
-                settings={"mode": "play", **plan.record()},
+                settings={"mode": "play", "learner_profile": request.learner_profile, **plan.record()},
             )
         )
         scene = self.teaching_scene(

@@ -6,6 +6,8 @@ import pytest
 
 from app.cli import build_parser, main
 from data import StudyStore
+from learner import profile_settings
+from study_protocol import default_config
 
 
 def test_with_no_arguments_the_default_study_is_created_and_the_setup_screen_opens(tmp_path, monkeypatch, capsys):
@@ -166,3 +168,21 @@ def test_play_updates_within_episodes_with_an_update_interval(tmp_path):
         assert session.settings["update_interval_s"] == 0.5 and session.status == "completed"
         (end,) = store.events(kind="session_end")
         assert end.payload["in_episode_updates"] > 0
+
+
+def test_play_teaches_with_the_study_profile_unless_told_another(tmp_path):
+    argv = ["play", "--task", "cartpole", "--condition", "EAQ", "--minutes", "0.05", "--headless", "--script"]
+    argv += ["--time-scale", "6", "--evaluation-episodes", "0", "--learner", "episode_update_steps=20"]
+    stored = {}
+    for name, extra in (("default", []), ("regularised", ["--profile", "regularised"])):
+        store_path = tmp_path / f"{name}.sqlite"
+        assert main([*argv, "--store", str(store_path), *extra]) == 0
+        with StudyStore.open(store_path, read_only=True) as store:
+            (session,) = store.sessions("demo")
+            stored[name] = session.settings
+    study_profile = default_config().learner_profile
+    assert stored["default"]["learner_profile"] == study_profile == "expressive"
+    assert stored["default"]["learner_settings"] == profile_settings(study_profile, episode_update_steps=20)
+    assert stored["regularised"]["learner_profile"] == "regularised"
+    assert stored["regularised"]["learner_settings"] == profile_settings("regularised", episode_update_steps=20)
+    assert stored["default"]["learner_settings"] != stored["regularised"]["learner_settings"]
