@@ -76,7 +76,6 @@ def _add_simulate(parser: argparse.ArgumentParser) -> None:
 
 def _add_teacher_model_and_profile(parser: argparse.ArgumentParser) -> None:
     """``--teacher-model`` and ``--profile`` of simulated runs (defaults: the protocol's first)."""
-    from learner import LEARNER_PROFILES
     from session import TEACHER_MODELS
 
     parser.add_argument(
@@ -85,11 +84,18 @@ def _add_teacher_model_and_profile(parser: argparse.ArgumentParser) -> None:
         default="paper",
         help="the simulated teacher (session.simulated; default: paper, Sect. 4.1.1's one budget of feedback)",
     )
+    _add_profile(parser, "expressive", "as docs/results/protocol.md")
+
+
+def _add_profile(parser: argparse.ArgumentParser, default: str, whose: str) -> None:
+    """``--profile``: a name of ``learner.LEARNER_PROFILES``, ``default`` unless given (``whose``: why that one)."""
+    from learner import LEARNER_PROFILES
+
     parser.add_argument(
         "--profile",
         choices=tuple(LEARNER_PROFILES),
-        default="expressive",
-        help="the learner profile (learner.LEARNER_PROFILES; default: expressive, as docs/results/protocol.md)",
+        default=default,
+        help=f"the learner profile (learner.LEARNER_PROFILES; default: {default}, {whose})",
     )
 
 
@@ -525,16 +531,9 @@ def _add_play(parser: argparse.ArgumentParser) -> None:
 
 def _add_play_profile(parser: argparse.ArgumentParser) -> None:
     """``--profile`` of ``icreate play`` (default: the study's, ``StudyConfig.learner_profile``)."""
-    from learner import LEARNER_PROFILES
     from study_protocol import default_config
 
-    study_profile = default_config().learner_profile
-    parser.add_argument(
-        "--profile",
-        choices=tuple(LEARNER_PROFILES),
-        default=study_profile,
-        help=f"the learner profile (learner.LEARNER_PROFILES; default: {study_profile}, the study's)",
-    )
+    _add_profile(parser, default_config().learner_profile, "the study's")
 
 
 def _run_play(args: argparse.Namespace) -> int:
