@@ -505,6 +505,8 @@ def _run_study(args: argparse.Namespace) -> int:
 
 
 def _add_play(parser: argparse.ArgumentParser) -> None:
+    from study_protocol import default_config
+
     parser.add_argument("--task", default="skiing", help="task name (default skiing)")
     parser.add_argument(
         "--condition", default="EAQPR", help="learner condition (PL, EQ, AQ, EAQ, EAQPR, ICREATe...; default EAQPR)"
@@ -525,15 +527,8 @@ def _add_play(parser: argparse.ArgumentParser) -> None:
         metavar="SECONDS",
         help="session seconds between the agent's updates within an episode (default: at episode ends only)",
     )
-    _add_play_profile(parser)
-    _add_app_options(parser)
-
-
-def _add_play_profile(parser: argparse.ArgumentParser) -> None:
-    """``--profile`` of ``icreate play`` (default: the study's, ``StudyConfig.learner_profile``)."""
-    from study_protocol import default_config
-
     _add_profile(parser, default_config().learner_profile, "the study's")
+    _add_app_options(parser)
 
 
 def _run_play(args: argparse.Namespace) -> int:
