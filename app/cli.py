@@ -6,7 +6,8 @@ fix (an unknown task, method or table, a bad number) are printed as one clear
 message with exit status 2, never as a traceback; so are faults of the
 study store (``data.StoreFaultError``: a read-only or full disk...) and files
 the system refuses (an ``OSError``). ``--teacher`` and ``--learner``
-take ``NAME=VALUE`` with the one value grammar of ``app.overrides``.
+take ``NAME=VALUE`` with the one value grammar of ``app.overrides`` (the teacher's
+``model`` and ``inconsistency`` take their words bare: ``--teacher inconsistency=regional``).
 """
 
 from __future__ import annotations
@@ -63,6 +64,21 @@ def _add_simulate(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-mistakes-in-aq", action="store_true", help="no mistakes when the agent queries for A(s)")
     parser.add_argument("--feedback-rate", type=_share, help="share of steps with feedback (default: the task's)")
     _add_teacher_model_and_profile(parser)
+    from session.simulated import TEACHER_INCONSISTENCIES
+
+    parser.add_argument(
+        "--teacher-inconsistency",
+        choices=TEACHER_INCONSISTENCIES,
+        default="uniform",
+        help="where the teacher's mistakes fall: uniform (default, --mistake-rate everywhere) or regional "
+        "(--region-mistake-rate in the task's inconsistency region, --mistake-rate elsewhere; Sect. 3.2.2)",
+    )
+    parser.add_argument(
+        "--region-mistake-rate",
+        type=_share,
+        default=0.4,
+        help="regional: share of wrong feedback judging a state in the task's region (default 0.4)",
+    )
     parser.add_argument("--out", type=Path, default=Path("runs/simulate"), help="output folder (resumable)")
     parser.add_argument("--store", type=Path, help="study store to add the runs to (default: OUT/runs.sqlite)")
     parser.add_argument("--workers", type=positive_int, help="local worker processes (default: all cores)")
@@ -138,6 +154,8 @@ def _run_simulate(args: argparse.Namespace) -> int:
     from experiments.run import EPISODE_COLUMNS, RunSpec, task_teacher
     from experiments.sweep import run_sweep
     from learner import get_condition
+    from session.simulated import task_region
+    from tasks import get_task
 
     condition = get_condition(args.method)
     share = args.correction_share
@@ -148,12 +166,15 @@ def _run_simulate(args: argparse.Namespace) -> int:
         "mistake_rate": args.mistake_rate,
         "no_mistakes_in_aq": args.no_mistakes_in_aq,
         "model": args.teacher_model,
+        "inconsistency": args.teacher_inconsistency,
+        "region_mistake_rate": args.region_mistake_rate,
     }
     if args.episodes is not None:
         overrides["feedback_episodes"] = args.episodes
     if args.feedback_rate is not None:
         overrides["feedback_rate"] = args.feedback_rate
     teacher = task_teacher(args.task, **overrides)
+    task_region(get_task(args.task), teacher)  # regional needs the task's region: refused here, not in a worker
     specs = [
         RunSpec(
             args.task,
@@ -196,7 +217,8 @@ def _add_reproduce(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--task",
         help="run a table's rows on a variant of its task with the same actions, e.g. table3 on pong_decoded "
-        "(default: the table's own task)",
+        "(default: the table's own task); for fig6, the game it is drawn on: cartpole (Table 1's rows 15-16, "
+        "the default) or skiing (Table 2's rows 7-8)",
     )
     parser.add_argument(
         "--teacher",
@@ -224,13 +246,16 @@ def _add_reproduce(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _overrides(pairs: Sequence[str], settings_type: type, flag: str) -> dict[str, object]:
-    """NAME=VALUE pairs (the grammar of ``app.overrides``) as overrides of the fields of a settings dataclass."""
+def _overrides(
+    pairs: Sequence[str], settings_type: type, flag: str, choices: dict[str, Sequence[str]] | None = None
+) -> dict[str, object]:
+    """NAME=VALUE pairs (the grammar of ``app.overrides``) as overrides of the fields of a settings dataclass;
+    ``choices``: the words of fields with named choices."""
     from dataclasses import fields
 
     names = {f.name for f in fields(settings_type)}
     try:
-        return dict(parse_setting(pair, names) for pair in pairs)
+        return dict(parse_setting(pair, names, choices) for pair in pairs)
     except ValueError as error:
         raise ValueError(f"{flag} {error}") from None
 
@@ -249,12 +274,23 @@ def _run_reproduce(args: argparse.Namespace) -> int:
             raise ValueError(f"--rows expects comma-separated numbers such as 1,7,15, got {args.rows!r}") from None
     from learner.settings import make_settings
     from session import TeacherConfig
+    from session.simulated import TEACHER_INCONSISTENCIES, TEACHER_MODELS
 
-    teacher = {"model": args.teacher_model} | _overrides(args.teacher, TeacherConfig, "--teacher")
+    words = {"model": TEACHER_MODELS, "inconsistency": TEACHER_INCONSISTENCIES}
+    teacher = {"model": args.teacher_model} | _overrides(args.teacher, TeacherConfig, "--teacher", words)
+    TeacherConfig(**teacher)  # a bad value (a rate above 1...) fails here, before any run
     learner_settings = dict(args.learner)
     make_settings(**learner_settings)  # an unknown or invalid setting fails here, with the valid names
-    if args.task is not None and args.target not in TABLES:
-        raise ValueError(f"--task applies to the tables only ({', '.join(TABLES)}), not to {args.target}")
+    fig6_table = "table1"
+    if args.task is not None and args.target == "fig6":
+        from experiments.reproduce import FIG6_ROWS
+
+        by_task = {TABLES[name].task: name for name in FIG6_ROWS}
+        if args.task not in by_task:
+            raise ValueError(f"fig6 --task must be one of {', '.join(by_task)} (the tables it is drawn from), got {args.task!r}")
+        fig6_table = by_task[args.task]
+    elif args.task is not None and args.target not in TABLES:
+        raise ValueError(f"--task applies to the tables and fig6 only ({', '.join(TABLES)}, fig6), not to {args.target}")
     if args.target == "claims":
         from experiments.summary import claims_summary
 
@@ -279,8 +315,8 @@ def _run_reproduce(args: argparse.Namespace) -> int:
     else:
         chosen = {"teacher": teacher, "learner_settings": learner_settings, "profile": args.profile}
         if args.target == "fig6":
-            path = reproduce_fig6(args.out, **common, **chosen)
-            shape = path.parent / "fig6-shape.csv"  # claim (e); the figure itself is a PNG
+            path = reproduce_fig6(args.out, **common, **chosen, table=fig6_table)
+            shape = path.with_name(f"{path.stem}-shape.csv")  # claim (e); the figure itself is a PNG
             if shape.is_file():
                 print(shape.read_text(encoding="utf-8"))
         else:

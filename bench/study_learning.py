@@ -18,6 +18,11 @@ is regenerated from all files at the end (``experiments.study_learning``).
 Run: ``python bench/study_learning.py --participants 5 --out docs/results/study-learning/v1``
 (``--decision-rate``, ``--update-interval``, ``--profile`` replace the study's
 settings for a comparison; ``--minutes`` shortens the sessions for a smoke run).
+``--inconsistency regional`` makes the human-like participant inconsistent in one part
+of the task's state space (Sect. 3.2.2): it errs at ``--region-mistake-rate`` (0.5) at
+looks where the state lies in the task's ``inconsistency_region`` and at its usual rate
+elsewhere; each outcome records the choice and the region (``inconsistency``,
+``region_mistake_rate``, ``region``).
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ import os
 import tempfile
 import time
 from collections import Counter
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import fields, replace
 from pathlib import Path
@@ -51,6 +57,7 @@ from learner.settings import LEARNER_PROFILES  # noqa: E402
 from session import (  # noqa: E402
     HumanLikeParticipant,
     HumanLikeSettings,
+    InformativenessAudit,
     PressCorrection,
     ReleaseCorrection,
     ScriptedTeacher,
@@ -59,7 +66,6 @@ from session import (  # noqa: E402
     TeachingPlan,
     apply_key_actions,
 )
-from session.audit import LabelAudit  # noqa: E402
 from session.gate import feedback_kind  # noqa: E402
 from session.oracle import EpisodeOracle  # noqa: E402
 from study_protocol import StudyConfig, default_config, participant_schedule  # noqa: E402
@@ -112,8 +118,19 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
     actions = tuple(dict.fromkeys(a for name, a in task.key_map.items() if not name.startswith("[")))
     script_seed = np.random.SeedSequence(job["script_seed"], spawn_key=(job["position"],))
     rng = np.random.default_rng(script_seed)
+    inconsistency, region = job.get("inconsistency", "uniform"), None
     if job.get("style", "human_like") == "tapping":
+        if inconsistency != "uniform":
+            raise ValueError(f"the tapping participant has no regional inconsistency, got {inconsistency!r}")
         participant = TappingParticipant(ScriptSettings(), task.make_oracle(), actions, rng)
+    elif inconsistency == "regional":
+        region = task.inconsistency_region
+        if region is None:
+            raise ValueError(
+                f"--inconsistency regional needs the task's inconsistency_region; task {task.name!r} has none"
+            )
+        settings = HumanLikeSettings(region_mistake_rate=job["region_mistake_rate"])
+        participant = HumanLikeParticipant(settings, task.make_oracle(), actions, rng, region=region)
     else:
         participant = HumanLikeParticipant(HumanLikeSettings(), task.make_oracle(), actions, rng)
     wall = _WallClock()
@@ -129,8 +146,9 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
                 )
             )
             recorder = StoreRecorder(store, session_id, "SCRIPT001", wall, store_observations=False)
-            auditor = _Auditor(task.make_oracle())
-            audit = LabelAudit(recorder, auditor.action)
+            auditor = _Auditor(task.make_oracle(), region=task_region(task))
+            # one audit for the labels and the queries: the oracle is asked once per decision, both judge the same
+            audit = InformativenessAudit(recorder, auditor.action, auditor.in_region)
             session = LiveSession(plan, audit)  # a Recorder like the store's, every call handed on
             session.start()
             participant.begin_session()
@@ -152,6 +170,7 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
         "seed": job["seed"],
         "script_seed": job["script_seed"],
         "style": job.get("style", "human_like"),
+        **_inconsistency_record(inconsistency, job.get("region_mistake_rate"), region),
         "evaluation_returns": summary["evaluation_returns"],
         "teaching_returns": summary["teaching_returns"],
         "counts": {k: summary[k] for k in session.counts.as_dict()},
@@ -160,9 +179,19 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
         "session_seconds": summary["session_seconds"],
         "participant_tally": _tally(participant),
         "label_audit": {**audit.tally.as_dict(), "unaudited_decisions": auditor.misses},
+        "informativeness": audit.report().as_dict(),
         "plan": plan.record(),
         "wall_seconds": round(time.perf_counter() - started, 1),
     }
+
+
+def _inconsistency_record(inconsistency: str, rate: float | None, region) -> dict[str, Any]:
+    """The outcome's record of where the participant erred more often (Sect. 3.2.2): mode, rate, region."""
+    if inconsistency != "regional":
+        return {"inconsistency": inconsistency, "region_mistake_rate": None, "region": None}
+    described = {"name": region.name, "description": region.description, "feature": region.feature.__name__}
+    described |= {"threshold": region.threshold, "above": region.above, "share": region.share}
+    return {"inconsistency": inconsistency, "region_mistake_rate": rate, "region": described}
 
 
 class TappingParticipant:
@@ -203,31 +232,56 @@ class TappingParticipant:
                 apply_key_actions((Tap(value),), session)
 
 
+def task_region(task) -> Callable[[Any], bool] | None:
+    """Whether a view's state is in the task's inconsistency region, as a test of the view; None: no region.
+
+    Measured for every participant: for a regional one it is where it errs more often; for the others the
+    same states are a control (their queries there should be no more frequent than elsewhere).
+    """
+    region = task.inconsistency_region
+    if region is None:
+        return None
+    return lambda view: region.contains(view.env, view.observation)
+
+
 class _Auditor:
     """The oracle's action at the state the next decision sees (a separate oracle, reset per episode).
 
-    ``see`` is called before every frame's ``advance``; the label audit asks for the action while the
+    ``see`` is called before every frame's ``advance``; the audit asks for the action (and then
+    whether the state is in the participant's region, ``region`` applied to the same view) while the
     decision of that frame is recorded (after the environment stepped). A frame runs at most one
     decision at 15 per second and 60 frames per second; a second decision in one frame is not
     audited (``misses``).
     """
 
-    def __init__(self, oracle) -> None:
+    def __init__(self, oracle, region: Callable[[Any], bool] | None = None) -> None:
         self._oracle = EpisodeOracle(oracle)
+        self._region = region
         self._action: int | None = None
+        self._in_region: bool | None = None
         self._handed = False
+        self._handed_region: bool | None = None
         self.misses = 0
 
     def see(self, view) -> None:
         self._handed = False
         self._action = None if view is None else self._oracle.action(view.env, view.observation, view.episode)
+        self._in_region = None if view is None or self._region is None else bool(self._region(view))
 
     def action(self) -> int | None:
+        """The oracle's action for the decision being recorded (None for a second decision in one frame)."""
         if self._handed:
             self.misses += 1
+            self._handed_region = None
             return None
         self._handed = True
+        self._handed_region = self._in_region
         return self._action
+
+    def in_region(self) -> bool | None:
+        """Whether the state of the decision ``action`` was last asked for is in the region (None: no region,
+        or a decision not audited)."""
+        return self._handed_region
 
 
 def _tally(participant: HumanLikeParticipant | TappingParticipant) -> dict[str, Any]:
@@ -267,6 +321,8 @@ def jobs(args: argparse.Namespace, config: StudyConfig) -> list[dict[str, Any]]:
                     "profile": profile,
                     "minutes": minutes,
                     "style": args.participant_style,
+                    "inconsistency": args.inconsistency,
+                    "region_mistake_rate": args.region_mistake_rate if args.inconsistency == "regional" else None,
                 }
             )
     return out
@@ -278,6 +334,17 @@ def _interval(text: str) -> float | None:
     value = float(text)
     if not value > 0:
         raise SystemExit(f"--update-interval: expected a number of seconds > 0, 'none' or 'study', got {text!r}")
+    return value
+
+
+def _fraction(text: str) -> float:
+    """``--region-mistake-rate``: a number between 0 and 1."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number between 0 and 1, got {text!r}")
     return value
 
 
@@ -319,12 +386,27 @@ def main() -> None:
         help="the scripted participant: human_like (session.HumanLikeParticipant, default) or tapping (the app's "
         "earlier script, one tapped key per look)",
     )
+    parser.add_argument(
+        "--inconsistency",
+        choices=("uniform", "regional"),
+        default="uniform",
+        help="uniform (default): the human-like participant errs alike everywhere; regional: at "
+        "--region-mistake-rate in the task's inconsistency region (tasks.StateRegion), as usual elsewhere",
+    )
+    parser.add_argument(
+        "--region-mistake-rate",
+        type=_fraction,
+        default=0.5,
+        help="regional: the share of wrong feedback in the region (default 0.5)",
+    )
     parser.add_argument("--minutes", type=float, help="session length (default: the study's)")
     parser.add_argument("--workers", type=int, default=1, help="sessions run at once (default 1)")
     parser.add_argument("--report-only", action="store_true", help="regenerate the table from the stored sessions")
     args = parser.parse_args()
     if args.participants < 1:
         parser.error(f"--participants: expected at least 1, got {args.participants}")
+    if args.inconsistency == "regional" and args.participant_style == "tapping":
+        parser.error("--inconsistency regional: expected --participant-style human_like, got tapping")
     config = default_config()
     unknown = [c for c in config.conditions if c not in CONDITIONS]
     if unknown:

@@ -15,8 +15,12 @@ kind of record, one row per record:
 - ``forms``: one row per submitted form (instrument, version, phase, attempt,
   condition, session, time, items answered);
 - ``sessions`` (settings as JSON text), ``episodes``, ``events`` (payload as JSON
-  text) and ``steps`` (every decision; the observation itself is left out, its
-  dtype, shape and codec stay, with ``has_observation``).
+  text; a simulated run's ``informativeness`` event holds its
+  ``session.InformativenessReport``) and ``steps`` (every decision; the observation
+  itself is left out, its dtype, shape and codec stay, with ``has_observation``;
+  a simulated run's steps carry their audit: ``oracle_action``, ``agent_right``
+  (the policy's action is the oracle's), ``label_right`` and ``in_region``, empty
+  where not known and for every person's step).
 
 ``write_record_tables`` writes each frame as CSV and Parquet, with a
 ``manifest.json`` (the store, its schema version and configuration hash, the
@@ -112,15 +116,29 @@ def _events(store: StudyStore) -> pd.DataFrame:
     return frame.astype({"session_id": "Int64"})
 
 
+_AUDIT_COLUMNS = {
+    "oracle_action": "a.oracle_action",
+    "agent_right": "CASE WHEN a.oracle_action IS NULL THEN NULL ELSE s.policy_action = a.oracle_action END",
+    "label_right": "a.label_right",
+    "in_region": "a.in_region",
+}
+"""A step's audit (``data.schema.STEP_AUDITS``) as export columns; agent_right: the policy's action is the oracle's."""
+
+
 def _steps(store: StudyStore) -> pd.DataFrame:
+    audited = store.has_step_audits_table()  # a store made before audits, read-only: the columns stay empty
+    expressions = _AUDIT_COLUMNS if audited else dict.fromkeys(_AUDIT_COLUMNS, "NULL")
+    audits = ", ".join(f"{sql} AS {name}" for name, sql in expressions.items())
+    joined = "LEFT JOIN step_audits a USING (session_id, step_index)" if audited else ""
     frame = _read(
         store,
-        f"SELECT {', '.join(_STEP_COLUMNS)}, observation IS NOT NULL AS has_observation FROM steps "
-        "ORDER BY session_id, step_index",
+        f"SELECT {', '.join(f's.{c}' for c in _STEP_COLUMNS)}, s.observation IS NOT NULL AS has_observation, "
+        f"{audits} FROM steps s {joined} ORDER BY s.session_id, s.step_index",
     )
     for column in ("passive", "query", "updated", "has_observation"):
         frame[column] = frame[column].astype(bool)
-    return frame.astype({"feedback_label": "Int64"})
+    flags = dict.fromkeys(("agent_right", "label_right", "in_region"), "boolean")
+    return frame.astype({"feedback_label": "Int64", "oracle_action": "Int64", **flags})
 
 
 _READERS: dict[str, Callable[[StudyStore], pd.DataFrame]] = {

@@ -2,7 +2,9 @@
 
 One ``StepRecord`` per decision of the agent (Algorithm 3 of the paper: policy
 action, epistemic and aleatoric uncertainty, the query and its cause, the
-teacher's feedback, passive rewarding, whether an update ran); one
+teacher's feedback, passive rewarding, whether an update ran), and for a
+simulated run a ``StepAuditRecord`` beside it (the oracle's action, whether the
+teacher's label was right, the teacher's region); one
 ``EpisodeRecord`` per episode with the counts the paper reports (Tables 1-5,
 Fig. 6); questionnaire answers (``AnswerRecord``), events with a JSON payload
 (``EventRecord``), participants, sessions and phase attempts. Times are supplied
@@ -58,6 +60,7 @@ EVENT_KINDS = (
     "excluded",
     "experimenter_note",
     "erased",
+    "informativeness",
 )
 """Event kinds the project writes; any lower-case snake_case kind is accepted."""
 COMPRESS_ABOVE_BYTES = 4096
@@ -278,6 +281,47 @@ class StepRecord:
         _check_choice(name, "query_cause", self.query_cause, QUERY_CAUSES, optional=True)
         if self.query != (self.query_cause is not None):
             raise _fail(name, "query_cause", "a cause exactly when query is True", (self.query, self.query_cause))
+
+
+@dataclass(frozen=True, slots=True)
+class StepAuditRecord:
+    """What the oracle said of one stored decision of a simulated run (``session.InformativenessAudit``).
+
+    Kept in a table of its own beside ``steps`` (``data.schema.STEP_AUDITS``), not as columns of
+    ``StepRecord``: only a simulated teacher knows the oracle, so a person's steps have no audit,
+    and a store made before audits existed keeps its steps table as it is. Whether the agent's
+    action was the oracle's is ``policy_action == oracle_action`` of the step and its audit.
+    """
+
+    session_id: int
+    step_index: int
+    """The audited step (``StepRecord.step_index`` of the same session)."""
+    oracle_action: int | None = None
+    """The oracle expert's action in the step's state; None when it was not known."""
+    label_right: bool | None = None
+    """The step's teacher label agrees with the oracle where it lands (``session.audit.label_is_right``:
+    a correction at s_t, an evaluation of (s_{t-1}, a_{t-1})); None without a label."""
+    in_region: bool | None = None
+    """The state is in the teacher's inconsistency region; None when the teacher has no region."""
+
+    def __post_init__(self) -> None:
+        name = "StepAuditRecord"
+        _check_int(name, "session_id", self.session_id)
+        _check_int(name, "step_index", self.step_index)
+        if self.oracle_action is not None:
+            _check_int(name, "oracle_action", self.oracle_action, None)
+        for key in ("label_right", "in_region"):
+            if getattr(self, key) is not None:
+                _check_bool(name, key, getattr(self, key))
+
+    def agent_right(self, step: StepRecord) -> bool | None:
+        """Whether ``step``'s policy action is the oracle's (None when the oracle's is not known)."""
+        if (step.session_id, step.step_index) != (self.session_id, self.step_index):
+            raise RecordError(
+                f"StepAuditRecord of step {self.step_index} of session {self.session_id}: expected that step, "
+                f"got step {step.step_index} of session {step.session_id}"
+            )
+        return None if self.oracle_action is None else step.policy_action == self.oracle_action
 
 
 def _check_feedback_label(kind: str | None, label: Any) -> None:

@@ -51,6 +51,27 @@ TEXT_ANSWERS = """CREATE TABLE text_answers (
 Added beside version 2's participant kinds; a store made before gets it when opened for writing
 (readers of such a store see no text answers)."""
 
+STEP_AUDITS_NAME = "step_audits"
+STEP_AUDITS = """CREATE TABLE step_audits (
+    session_id    INTEGER NOT NULL,
+    step_index    INTEGER NOT NULL,
+    oracle_action INTEGER,
+    label_right   INTEGER CHECK (label_right IN (0, 1)),
+    in_region     INTEGER CHECK (in_region IN (0, 1)),
+    PRIMARY KEY (session_id, step_index),
+    FOREIGN KEY (session_id, step_index) REFERENCES steps (session_id, step_index)
+) WITHOUT ROWID"""
+"""What the oracle said of a stored step of a simulated run (``data.records.StepAuditRecord``), beside ``steps``.
+
+A table of its own rather than nullable columns of ``steps``: only simulated teachers know the
+oracle, so a person's steps (the study's records, written in the frame loop) keep their row and
+their cost, the steps table of an existing store is never altered (no schema version to bump:
+every reader of version 2 reads the steps as before), and erasing or exporting a session takes
+its audits with a join. NULL: not known
+(``oracle_action``), no teacher label at the step (``label_right``), no region (``in_region``).
+Added beside version 2's participant kinds, as ``TEXT_ANSWERS``: a store made before gets it when
+opened for writing (readers of such a store see no audits)."""
+
 _FEEDBACK = "'correction','reward','punishment','hold','unsure'"
 _CAUSES = "'epistemic','aleatoric','both'"
 
@@ -140,6 +161,8 @@ CREATE TABLE steps (
     updated               INTEGER NOT NULL CHECK (updated IN (0, 1)),
     PRIMARY KEY (session_id, step_index)
 ) WITHOUT ROWID;
+
+{STEP_AUDITS};
 
 CREATE TABLE episodes (
     session_id                INTEGER NOT NULL REFERENCES sessions (session_id),

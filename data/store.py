@@ -108,6 +108,7 @@ from data.records import (
     ParticipantRecord,
     PhaseAttempt,
     SessionRecord,
+    StepAuditRecord,
     StepRecord,
     TextAnswerRecord,
     to_json,
@@ -119,6 +120,8 @@ from data.schema import (
     PARTICIPANTS,
     READABLE_SCHEMA_VERSIONS,
     SCHEMA_VERSION,
+    STEP_AUDITS,
+    STEP_AUDITS_NAME,
     TABLES,
     TEXT_ANSWERS,
     TEXT_ANSWERS_NAME,
@@ -169,6 +172,9 @@ STEP_COLUMNS = (
 )
 """The columns of a stored step, in the table's order (``data.export_records`` leaves ``observation`` out)."""
 _INSERT_STEP = _insert_sql("steps", STEP_COLUMNS)
+STEP_AUDIT_COLUMNS = tuple(f.name for f in dataclasses.fields(StepAuditRecord))
+"""The columns of a stored step audit (``data.schema.STEP_AUDITS``)."""
+_INSERT_STEP_AUDIT = _insert_sql("step_audits", STEP_AUDIT_COLUMNS)
 _EPISODE_COLUMNS = tuple(f.name for f in dataclasses.fields(EpisodeRecord))
 _PARTICIPANT_COLUMNS = tuple(f.name for f in dataclasses.fields(ParticipantRecord))
 _INSERT_PARTICIPANT = _insert_sql("participants", _PARTICIPANT_COLUMNS)
@@ -755,7 +761,8 @@ class StudyStore:
         now = self._clock()
         upgraded = self._upgrade_schema(version)
         stored_twice = self._add_form_index()
-        self._add_text_answers_table()
+        self._add_missing_table(TEXT_ANSWERS_NAME, TEXT_ANSWERS, "free-text and ranking answers")
+        self._add_missing_table(STEP_AUDITS_NAME, STEP_AUDITS, "step audits")
         for session_id in sorted(self._running):
             with self._transaction(f"marking session {session_id} interrupted"):
                 self._mark_interrupted(session_id)
@@ -834,16 +841,21 @@ class StudyStore:
 
     def has_text_answers_table(self) -> bool:
         """The store has the ``text_answers`` table (a store made before it gets it when opened for writing)."""
-        row = self._connection.execute(
-            "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?", (TEXT_ANSWERS_NAME,)
-        ).fetchone()
-        return row is not None
+        return self._has_table(TEXT_ANSWERS_NAME)
 
-    def _add_text_answers_table(self) -> None:
-        """Give a store made before free-text and ranking answers existed their table (nothing else changes)."""
-        if not self.has_text_answers_table():
-            with self._transaction("adding the table of free-text and ranking answers"):
-                self._connection.execute(TEXT_ANSWERS)
+    def has_step_audits_table(self) -> bool:
+        """The store has the ``step_audits`` table (a store made before it gets it when opened for writing)."""
+        return self._has_table(STEP_AUDITS_NAME)
+
+    def _has_table(self, name: str) -> bool:
+        row = self._connection.execute("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?", (name,))
+        return row.fetchone() is not None
+
+    def _add_missing_table(self, name: str, sql: str, what: str) -> None:
+        """Give a store made before the table ``name`` existed that table (every other record stays as it is)."""
+        if not self._has_table(name):
+            with self._transaction(f"adding the table of {what}"):
+                self._connection.execute(sql)
 
     @property
     def read_only(self) -> bool:
@@ -1051,7 +1063,8 @@ class StudyStore:
         """Delete what a participant did, keep their row as 'erased' and commit ``event`` (the audit record) with it.
 
         The one deletion the store makes (a person's right to erasure): their answers
-        (free text and rankings included) and forms, sessions with their steps and episodes, phase attempts and events
+        (free text and rankings included) and forms, sessions with their steps (and step audits) and episodes,
+        phase attempts and events
         (experimenter notes and reasons included) go, in one transaction; the
         participant row (index, order, seeds) and their assignments stay, so the next
         person still gets the next order and the balance of the Latin square is kept.
@@ -1069,6 +1082,7 @@ class StudyStore:
             "text_answers": f"DELETE FROM text_answers WHERE form_id IN ({own_forms})",
             "forms": "DELETE FROM forms WHERE participant_id = :pid",
             "events": f"DELETE FROM events WHERE participant_id = :pid OR session_id IN ({sessions})",
+            "step_audits": f"DELETE FROM step_audits WHERE session_id IN ({sessions})",
             "steps": f"DELETE FROM steps WHERE session_id IN ({sessions})",
             "episodes": f"DELETE FROM episodes WHERE session_id IN ({sessions})",
             "sessions": "DELETE FROM sessions WHERE participant_id = :pid",
@@ -1338,6 +1352,44 @@ class StudyStore:
                 connection.executemany(_INSERT_STEP, [self._step_row(s) for s in steps])
             except sqlite3.IntegrityError as error:
                 raise errors.RecordError(f"steps cannot be stored: {error}") from error
+
+    def append_step_audit(self, audit: StepAuditRecord) -> None:
+        """Commit the audit of a stored step of a running session now (as ``append_step``, not synced at once)."""
+        self._require_writable()
+        self._require_running(audit.session_id)
+        row = (
+            int(audit.session_id),
+            int(audit.step_index),
+            _int(audit.oracle_action),
+            None if audit.label_right is None else int(bool(audit.label_right)),
+            None if audit.in_region is None else int(bool(audit.in_region)),
+        )
+        try:
+            self._connection.execute(_INSERT_STEP_AUDIT, row)
+        except sqlite3.IntegrityError as error:
+            raise errors.RecordError(
+                f"the audit of step {audit.step_index} of session {audit.session_id} cannot be stored "
+                f"(expected a stored step without an audit): {error}"
+            ) from error
+        except (sqlite3.Error, OSError) as error:
+            self._raise(error, f"storing the audit of step {audit.step_index} of session {audit.session_id}")
+        self._after_commit(durable=False)
+
+    def step_audits(self, session_id: int) -> tuple[StepAuditRecord, ...]:
+        """The step audits of a session in step order (none for a person's session or a store made before them)."""
+        self._require_open()
+        if not self.has_step_audits_table():  # a store made before them, read-only
+            return ()
+        cursor = self._connection.execute(
+            f"SELECT {', '.join(STEP_AUDIT_COLUMNS)} FROM step_audits WHERE session_id = ? ORDER BY step_index",
+            (int(session_id),),
+        )
+        return tuple(
+            StepAuditRecord(
+                session, step, oracle, None if right is None else bool(right), None if region is None else bool(region)
+            )
+            for session, step, oracle, right, region in cursor
+        )
 
     def append_episode(self, episode: EpisodeRecord) -> None:
         """Commit one episode's summary now and sync it (with the steps before it)."""

@@ -10,20 +10,42 @@ episodes only:
 * ``teacher_label_accuracy``: the share of the teacher's labels that agree with the oracle at the
   state where they land (about 60% with 40% mistakes; more with "no mistakes in AQ").
 
+From the run's ``session.InformativenessReport`` (``INFORMATIVENESS_COLUMNS``): the share of
+decisions where the agent's action is not the oracle's, the AUROC of u_e and of u_a for that and of
+u_a for the teacher's label being wrong, the lifts of EQ and AQ (P(agent wrong | queried) /
+P(agent wrong | not queried)), the epistemic query share of the run's first tenth and last
+quarter, and the aleatoric queries per decision in and outside the teacher's inconsistency region.
+
 A row's value is the mean over its seeds' runs (accuracies: pooled over the runs' labels, NaN if
-there were none). The row's Return gets a 95% percentile bootstrap interval of the mean over seeds
+there were none; the informativeness measures: the mean over the runs that have one, ignoring
+NaN, NaN if none has). The row's Return gets a 95% percentile bootstrap interval of the mean over seeds
 (``bootstrap_interval``, 10,000 resamples, a fixed seed so a table is reproducible).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
 from experiments.run import RunResult
+from session import InformativenessReport
 
+INFORMATIVENESS_COLUMNS = (
+    "agent_wrong_share",
+    "auroc_epistemic_agent_wrong",
+    "auroc_aleatoric_label_wrong",
+    "auroc_aleatoric_agent_wrong",
+    "lift_epistemic",
+    "lift_aleatoric",
+    "epistemic_query_share_first_tenth",
+    "epistemic_query_share_last_quarter",
+    "aleatoric_query_share_region",
+    "aleatoric_query_share_outside",
+)
+"""The measures of ``session.InformativenessReport`` a results row carries (``InformativenessReport.measures``)."""
 EVIDENCE_COLUMNS = (
     "seeds",
     "feedback_share",
@@ -33,6 +55,7 @@ EVIDENCE_COLUMNS = (
     "teacher_label_accuracy",
     "return_ci_low",
     "return_ci_high",
+    *INFORMATIVENESS_COLUMNS,
 )
 
 
@@ -54,6 +77,21 @@ def bootstrap_interval(
 
 def _ratio(numerator: float, denominator: float) -> float:
     return numerator / denominator if denominator else math.nan
+
+
+def mean_ignoring_nan(values: Iterable[float]) -> float:
+    """The mean of the values that are not NaN; NaN when none is (no warning, unlike ``np.nanmean``)."""
+    kept = [float(v) for v in values if not math.isnan(v)]
+    return float(np.mean(kept)) if kept else math.nan
+
+
+def mean_informativeness(
+    reports: Iterable[Mapping[str, Any] | None], names: Sequence[str] = INFORMATIVENESS_COLUMNS
+) -> dict[str, float]:
+    """The measures ``names`` (``session.informativeness.MEASURES``) of stored ``InformativenessReport.as_dict()``
+    reports, each the mean over the reports ignoring NaN (None: a run or session stored before the report)."""
+    measures = [InformativenessReport.from_dict(report).measures() for report in reports if report]
+    return {name: mean_ignoring_nan(m[name] for m in measures) for name in names}
 
 
 def run_evidence(result: RunResult) -> dict[str, float]:
@@ -88,4 +126,5 @@ def row_evidence(results: Sequence[RunResult], returns: Sequence[float]) -> dict
         "teacher_label_accuracy": _ratio(total["teacher_labels_right"], total["teacher_labels"]),
         "return_ci_low": low,
         "return_ci_high": high,
+        **mean_informativeness(r.informativeness for r in results),
     }

@@ -9,7 +9,11 @@ what is missing.
 
 ``record_runs`` writes the episode rows of finished runs (``session.EpisodeLog``);
 ``run_into_store`` runs a spec with ``session.StoreRecorder`` instead, so the run
-keeps every step, as a person's session does (``icreate simulate --store-steps``).
+keeps every step, as a person's session does (``icreate simulate --store-steps``),
+with the oracle's audit of each step beside it (``StudyStore.step_audits``: the
+oracle's action, whether the teacher's label was right, whether the state was in
+the teacher's region) and its ``session.InformativenessReport`` as an
+``informativeness`` event of the session (``stored_informativeness`` reads it back).
 """
 
 from __future__ import annotations
@@ -22,8 +26,8 @@ from common.vocabulary import EPISODE_COUNT_FIELDS, EpisodeCounts, SessionKind
 from data.ledger import StudyLedger
 from data.records import EpisodeRecord, SessionRecord
 from data.store import StudyStore
-from experiments.run import RunResult, RunSpec, run_learning
-from session import StoreRecorder, WallTime
+from experiments.run import INFORMATIVENESS_EVENT, RunResult, RunSpec, run_learning
+from session import InformativenessReport, StoreRecorder, WallTime
 
 SIMULATED_PARTICIPANT = "sim"
 
@@ -74,8 +78,9 @@ def run_into_store(
     """Run ``spec`` with every step kept in ``store``, as a person's session is; its session id.
 
     The session's steps, episodes (summarised from the stored steps) and evaluation
-    episodes are the records a person's teaching session has. A run already stored
-    (same run key) is not run again (None).
+    episodes are the records a person's teaching session has; the steps' audits and the
+    ``informativeness`` event are the simulated run's own. A run already stored (same
+    run key) is not run again (None).
     """
     StudyLedger(store).add_simulated_participant(SIMULATED_PARTICIPANT, exist_ok=True, wall_time=wall_time())
     if spec.key in stored_run_keys(store):
@@ -87,6 +92,12 @@ def run_into_store(
 
     run_learning(spec, recorder=recorder)
     return session_id
+
+
+def stored_informativeness(store: StudyStore, session_id: int) -> InformativenessReport | None:
+    """The informativeness report of a run stored by ``run_into_store`` (None for a session without one)."""
+    events = [e for e in store.events(kind=INFORMATIVENESS_EVENT) if e.session_id == session_id]
+    return InformativenessReport.from_dict(events[-1].payload) if events else None
 
 
 def record_runs(store: StudyStore, results: Iterable[RunResult], *, wall_time: float) -> int:

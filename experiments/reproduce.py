@@ -32,10 +32,13 @@ from experiments.evidence import row_evidence
 from experiments.metrics import convergence_episode, final_return, trailing_mean
 from experiments.run import RunResult, RunSpec, task_teacher
 from experiments.sweep import load_finished, run_sweep, stored_run
-from experiments.tables import TABLE1, TABLES, Table, TableRow
+from experiments.tables import TABLES, Table, TableRow
 from tasks import get_task
 
 TARGETS = (*TABLES, "fig6", "fig7", "claims")
+
+FIG6_ROWS = {"table1": (15, 16), "table2": (7, 8)}
+"""The rows Fig. 6 is drawn from: ICREATe C+E with and without mistakes in AQ, on CartPole and on Skiing."""
 
 ROBOT_TASKS = ("box_pushing", "goalkeeper", "pendulum_1d", "pendulum_2d")
 """The MuJoCo versions of the paper's robot tasks (Sect. 4.1.3, Fig. 7)."""
@@ -126,6 +129,17 @@ def _percent(value: float) -> str:
     return "n/a" if math.isnan(value) else f"{100 * value:.0f}%"
 
 
+def _measure(value: float, text: str = "{:.2f}") -> str:
+    """A measure of the queries' informativeness; '-' when the runs have none (stored before it, or undefined)."""
+    return "-" if math.isnan(value) else text.format(value)
+
+
+def _query_shift(e: Mapping[str, float]) -> str:
+    """The epistemic query share of the runs' first tenth -> last quarter ('-' when unknown)."""
+    first, last = e["epistemic_query_share_first_tenth"], e["epistemic_query_share_last_quarter"]
+    return "-" if math.isnan(first) and math.isnan(last) else f"{_percent(first)} -> {_percent(last)}"
+
+
 def _passive(s: RowSummary) -> str:
     labels = s.evidence["passive_labels"]
     return f"{labels:.0f} ({_percent(s.evidence['passive_label_accuracy'])})" if labels else "0"
@@ -140,7 +154,7 @@ def markdown_table(
         t = setting.teacher
         how = (
             f" Teacher model '{t.model}', feedback on {100 * t.feedback_rate:.0f}% of the steps, "
-            f"wrong {100 * t.mistake_rate:.0f}% of the time; learner profile '{setting.profile}'"
+            f"{t.mistakes_in_words}; learner profile '{setting.profile}'"
             + (f", settings {dict(setting.learner_settings)}" if setting.learner_settings else "")
             + "."
         )
@@ -148,8 +162,9 @@ def markdown_table(
         f"{table.name} ({table.task}): {seeds} seed(s), {episodes} teaching episodes per run.{how}",
         "",
         "| # | Method | Feedback | No mistakes in AQ | Return (ours) | 95% CI | Episodes (ours) | Return (paper) "
-        "| Episodes (paper) | feedback / step | queries / step | teacher labels right | passive labels (right) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| Episodes (paper) | feedback / step | queries / step | teacher labels right | passive labels (right) "
+        "| AUROC u_e | lift e | EQ share 1st tenth -> last quarter |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for s in summaries:
         r, e = s.row, s.evidence
@@ -158,7 +173,8 @@ def markdown_table(
             f"{s.return_mean:.1f} ± {s.return_std:.1f} | {e['return_ci_low']:.1f} to {e['return_ci_high']:.1f} | "
             f"{s.episodes_mean:.0f} | {r.paper_return:g} | {r.paper_episodes:g} | "
             f"{e['feedback_share']:.3f} | {e['query_share']:.2f} | {_percent(e['teacher_label_accuracy'])} | "
-            f"{_passive(s)} |"
+            f"{_passive(s)} | {_measure(e['auroc_epistemic_agent_wrong'])} | {_measure(e['lift_epistemic'])} | "
+            f"{_query_shift(e)} |"
         )
     lines += [
         "",
@@ -169,6 +185,11 @@ def markdown_table(
         "feedback / step, queries / step: teacher labels and queried steps per teaching step; teacher labels right: "
         "the share that agrees with the oracle where it lands; passive labels: per run, with the share whose action "
         "is the oracle's (`experiments.evidence`).",
+        "AUROC u_e: how well the epistemic uncertainty ranks the steps where the agent's action is not the oracle's "
+        "(0.5: no better than chance); lift e: P(agent wrong | epistemic query) / P(agent wrong | no epistemic "
+        "query); EQ share: epistemic queries per step in the first tenth and the last quarter of the teaching steps; "
+        "means over the seeds that have them (`session.informativeness`), '-' for runs stored before them or "
+        "undefined (no epistemic query, or every step queried).",
     ]
     return "\n".join(lines) + "\n"
 
@@ -358,8 +379,8 @@ def run_status(
     profile: str = "regularised",
     task: str | None = None,
 ) -> str:
-    """What of a table (or Fig. 6, Table 1's rows 15-16) is stored in ``out_dir`` with these settings
-    (``task``: the table's rows on a variant of its task, ``table_on_task``).
+    """What of a table (or Fig. 6: Table 1's rows 15-16, or with ``task`` skiing Table 2's rows 7-8) is stored
+    in ``out_dir`` with these settings (``task``: a table's rows on a variant of its task, ``table_on_task``).
 
     One line per row: the seeds stored and those still to run; then the total. Nothing is run or
     written. A run stored under a row's key with other settings counts as missing and is named (the
@@ -367,8 +388,15 @@ def run_status(
     """
     if target not in (*TABLES, "fig6"):
         raise ValueError(f"the status covers the tables and fig6; expected one of: {', '.join((*TABLES, 'fig6'))}")
-    table = table_on_task(TABLE1 if target == "fig6" else TABLES[target], task)
-    wanted = (15, 16) if target == "fig6" else rows
+    if target == "fig6":
+        by_task = {TABLES[name].task: name for name in FIG6_ROWS}
+        if (task or "cartpole") not in by_task:
+            raise ValueError(f"fig6 is drawn on {' or '.join(by_task)}, got {task!r}")
+        table = TABLES[by_task[task or "cartpole"]]
+        wanted = FIG6_ROWS[table.name]
+    else:
+        table = table_on_task(TABLES[target], task)
+        wanted = rows
     chosen = [r for r in table.rows if wanted is None or r.number in wanted]
     if not chosen:
         raise ValueError(f"no rows selected; {target} has rows 1..{len(table.rows)}")
@@ -435,18 +463,25 @@ def reproduce_fig6(
     learner_settings: Mapping[str, object] | None = None,
     profile: str = "regularised",
     progress: bool = True,
+    table: str = "table1",
 ) -> Path:
-    """Fig. 6: uncertain-state ratios per episode, ICREATe on CartPole, with and without mistakes in AQ.
+    """Fig. 6: uncertain-state ratios per episode, ICREATe with corrections and evaluations, with and without
+    mistakes in AQ: on CartPole (``table1``, rows 15 and 16, the paper's figure) or on Skiing (``table2``,
+    rows 7 and 8, the same learner and teacher on the study's game).
 
     Besides the PNG, ``fig6-shape.csv`` holds claim (e) per panel (``experiments.claims.fig6_shape``) and,
     per ratio, the share of the runs' teaching episodes in which it told states apart
-    (``experiments.claims.mixed_episode_share``).
+    (``experiments.claims.mixed_episode_share``). On Skiing the files are ``fig6-table2.png`` and
+    ``fig6-table2-shape.csv``; the runs are the table's own, reused when they exist.
     """
     plt = _pyplot()
-    rows = [r for r in TABLE1.rows if r.number in (15, 16)]
+    if table not in FIG6_ROWS:
+        raise ValueError(f"Fig. 6 is drawn from {' or '.join(FIG6_ROWS)}, got {table!r}")
+    source = TABLES[table]
+    rows = [r for r in source.rows if r.number in FIG6_ROWS[table]]
     specs = [
         row_spec(
-            TABLE1,
+            source,
             r,
             s,
             episodes=episodes,
@@ -479,15 +514,17 @@ def reproduce_fig6(
     axes[0].set_ylabel("uncertain states ratio")
     axes[0].legend()
     t = specs[0].teacher
+    game = get_task(source.task).name.replace("_", " ").title().replace("Cartpole", "CartPole")
     figure.suptitle(
-        f"ICREATe on CartPole, teacher '{t.model}' wrong {100 * t.mistake_rate:.0f}% of the time, "
+        f"ICREATe on {game}, teacher '{t.model}' {t.mistakes_in_words}, "
         f"learner '{profile}' ({_seeds(seeds)})"
     )
+    stem = "fig6" if table == "table1" else f"fig6-{table}"
     if shapes:
         import pandas as pd
 
-        pd.DataFrame(shapes).to_csv(Path(out_dir) / "fig6-shape.csv", index=False)
-    return _write(plt, figure, Path(out_dir) / "fig6.png")
+        pd.DataFrame(shapes).to_csv(Path(out_dir) / f"{stem}-shape.csv", index=False)
+    return _write(plt, figure, Path(out_dir) / f"{stem}.png")
 
 
 def normalised_objective(task: str, episode_return: float, steps: int, cap: int) -> float:

@@ -18,30 +18,36 @@ learning (``session.evaluate_policy``), whose mean return is the run's final
 performance. By default the run keeps its episodes only (``session.EpisodeLog``);
 ``recorder`` lets a run keep every step in the study store instead
 (``experiments.records.run_into_store``). Every run passes its steps through a
-``session.LabelAudit``, so its result says how many teacher and passive labels
-agreed with the oracle (the evidence columns of the tables).
+``session.InformativenessAudit`` (a ``session.LabelAudit``), so its result says how
+many teacher and passive labels agreed with the oracle and whether the agent's
+queries fell where it was wrong (``session.InformativenessReport``): the evidence
+columns of the tables. A run that keeps its steps in the store keeps each step's
+audit beside it (``StoreRecorder.audit_step``) and its report as an
+``informativeness`` event of the session.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
-from common.checks import require_int
+from common.checks import require_int, require_positive
 from learner import LEARNER_PROFILES, Agent, SettingsError, get_condition, profile_settings
 from session import (
     EPISODE_LOG_COLUMNS,
     EpisodeEnvironment,
     EpisodeLog,
-    LabelAudit,
+    InformativenessAudit,
     Recorder,
     SimulatedClock,
     SimulatedTeacher,
+    StoreRecorder,
     TeacherConfig,
     TeachingSession,
 )
+from session.clock import TIME_TOLERANCE_S
 from tasks import get_task
 
 
@@ -65,6 +71,15 @@ class RunSpec:
     """A name for the run's row (e.g. 'table1-15')."""
     profile: str = "regularised"
     """The learner profile (``learner.LEARNER_PROFILES``): 'regularised' (the defaults) or 'expressive'."""
+    decision_rate_hz: float | None = None
+    """Decisions per second of the simulated clock; None: the task's ``step_seconds`` (10 per second)."""
+    update_interval_s: float | None = None
+    """Also update within episodes once this much clock time has passed since the last update started
+    (the study's 10 s, ``session.TeachingSession.run_episode``); None: at episode ends only (Algorithm 3)."""
+    teaching_seconds: float | None = None
+    """Teach for this much clock time, as a study session (the episode under way is cut at the end and the
+    teacher teaches throughout, whatever ``teacher.feedback_episodes`` says); None: teach
+    ``teacher.feedback_episodes`` whole episodes."""
 
     def __post_init__(self) -> None:
         get_task(self.task)  # fail early with the list of valid tasks
@@ -75,6 +90,9 @@ class RunSpec:
         condition = get_condition(self.method)
         require_int(self.seed, "seed")
         require_int(self.evaluation_episodes, "evaluation_episodes")
+        for name in ("decision_rate_hz", "update_interval_s", "teaching_seconds"):
+            if getattr(self, name) is not None:
+                require_positive(getattr(self, name), name)
         share = self.teacher.correction_share
         if share == 1.0 and not condition.corrections:
             raise ValueError(
@@ -107,15 +125,23 @@ _RENAMED_COLUMNS = {
 """Column names of results written before ``common.vocabulary.EpisodeCounts`` (read back renamed)."""
 
 
+INFORMATIVENESS_EVENT = "informativeness"
+"""The event kind of a stored run's ``session.InformativenessReport`` (its ``as_dict`` as the payload)."""
+
+
 @dataclass(frozen=True)
 class RunResult:
-    """Per-episode records of a run (dicts with ``EPISODE_COLUMNS``), its spec and its label audit."""
+    """Per-episode records of a run (dicts with ``EPISODE_COLUMNS``), its spec, its label audit and its
+    informativeness report."""
 
     spec: RunSpec
     episodes: tuple[dict, ...]
     audit: dict | None = None
     """``session.LabelTally`` and ``session.TeacherTally`` of the teaching episodes (teacher_* keys);
     None for results written before the audit existed."""
+    informativeness: dict | None = None
+    """``session.InformativenessReport.as_dict()`` of the teaching episodes; None for results written
+    before the report existed."""
 
     @property
     def teaching_returns(self) -> np.ndarray:
@@ -128,7 +154,12 @@ class RunResult:
     def to_dict(self) -> dict:
         spec = asdict(self.spec)
         spec["learner_settings"] = [list(p) for p in self.spec.learner_settings]
-        return {"spec": spec, "episodes": list(self.episodes), "audit": self.audit}
+        return {
+            "spec": spec,
+            "episodes": list(self.episodes),
+            "audit": self.audit,
+            "informativeness": self.informativeness,
+        }
 
     @classmethod
     def from_dict(cls, data: dict) -> RunResult:
@@ -137,7 +168,7 @@ class RunResult:
         spec["teacher"] = TeacherConfig(**{"model": "stretches"} | spec["teacher"])
         spec["learner_settings"] = tuple(tuple(p) for p in spec["learner_settings"])
         episodes = tuple({_RENAMED_COLUMNS.get(k, k): v for k, v in e.items()} for e in data["episodes"])
-        return cls(RunSpec(**spec), episodes, data.get("audit"))
+        return cls(RunSpec(**spec), episodes, data.get("audit"), data.get("informativeness"))
 
 
 def task_teacher(task_name: str, **overrides) -> TeacherConfig:
@@ -166,25 +197,37 @@ def run_learning(
     """
     task = get_task(spec.task)
     teacher_config = spec.teacher
+    if spec.teaching_seconds is not None:  # a timed session: the teacher teaches until its end
+        teacher_config = replace(teacher_config, feedback_episodes=2**31 - 1)
     env_seed, agent_seed, teacher_seed = derived_seeds(spec.seed)
     environment = EpisodeEnvironment(task.make_env(seed=env_seed))
     settings = profile_settings(spec.profile, **dict(spec.learner_settings))
     agent = Agent(task.observation_shape, task.n_actions, spec.method, seed=agent_seed, **settings)
-    teacher = SimulatedTeacher(
-        teacher_config, task.n_actions, np.random.default_rng(teacher_seed), oracle=task.make_oracle()
-    )
+    teacher = SimulatedTeacher.for_task(teacher_config, task, np.random.default_rng(teacher_seed))
     identity = {"run": spec.key, "task": spec.task, "method": spec.method, "seed": spec.seed}
     log = EpisodeLog(identity, dataset_size=lambda: agent.dataset_size, on_episode=on_episode)
-    audit = LabelAudit(log if recorder is None else recorder(agent), lambda: teacher.last_oracle_action)
+    inner = log if recorder is None else recorder(agent)
+    audit = InformativenessAudit(
+        inner,
+        lambda: teacher.last_oracle_action,
+        lambda: getattr(teacher, "last_in_region", None),  # None: a teacher without an inconsistency region
+        on_step=inner.audit_step if isinstance(inner, StoreRecorder) else None,
+    )
     session = TeachingSession(agent, teacher, audit, environment)
-    clock = SimulatedClock(task.step_seconds)
+    clock = SimulatedClock(task.step_seconds if spec.decision_rate_hz is None else 1.0 / spec.decision_rate_hz)
     try:
-        for _ in range(teacher_config.feedback_episodes):
-            session.run_episode(clock)
+        if spec.teaching_seconds is None:
+            for _ in range(teacher_config.feedback_episodes):
+                session.run_episode(clock, update_interval_s=spec.update_interval_s)
+        else:
+            while clock.time < spec.teaching_seconds - TIME_TOLERANCE_S:
+                session.run_episode(clock, update_interval_s=spec.update_interval_s, until=spec.teaching_seconds)
         session.evaluate(spec.evaluation_episodes, task.max_episode_steps, tick=clock.tick, now=lambda: clock.time)
+        report = audit.report().as_dict()
+        session.recorder.event(INFORMATIVENESS_EVENT, report, now=clock.time)
         session.recorder.finish()
     finally:
         environment.close()
         agent.close()
     tally = audit.tally.as_dict() | {f"teacher_{k}": v for k, v in asdict(teacher.tally).items()}
-    return RunResult(spec, tuple(log.rows), tally)
+    return RunResult(spec, tuple(log.rows), tally, report)

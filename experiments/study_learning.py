@@ -5,7 +5,11 @@ teaching sessions and writes one JSON object per session (``SessionOutcome``
 fields). This module turns those objects into the benchmark's table: per
 condition the mean greedy return of the policies the sessions left, its 95%
 percentile bootstrap interval over participants, the feedback and query counts,
-the paired differences to PL, and the verdicts of the protocol
+the paired differences to PL, what the agent's queries told (the sessions'
+``session.InformativenessReport``: the AUROC of u_e for the agent's action not
+being the oracle's, the lifts of EQ and AQ, the epistemic query share of the
+first and last thirds, aleatoric queries per decision in and outside the
+participant's inconsistency region; "-" for sessions stored before it), and the verdicts of the protocol
 (``docs/results/study-learning/protocol.md``): the target (AQ, EAQ and EAQPR at
 or above -9,000 and above PL) and Table 5's objective ordering. Pure functions of
 the stored outcomes: the table is regenerated from the files alone.
@@ -21,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from experiments.evidence import bootstrap_interval
+from experiments.evidence import bootstrap_interval, mean_ignoring_nan, mean_informativeness
 
 TABLE5_PERFORMANCE: Mapping[str, float] = {
     "PL": -15387.21,
@@ -101,11 +105,47 @@ class ConditionRow:
     """Share of the participant's labels that agree with the oracle where they land (sessions with an audit)."""
     passive_label_accuracy: float = math.nan
     """Share of the passive rewards that labelled the oracle's action (sessions with an audit)."""
+    epistemic_queries: float = math.nan
+    """Epistemic queries per session (``counts``)."""
+    aleatoric_queries: float = math.nan
+    """Aleatoric queries per session (``counts``)."""
+    # QUERY_MEASURES of session.InformativenessReport: means over the sessions with a report, NaN ignored
+    auroc_epistemic_agent_wrong: float = math.nan
+    """AUROC of u_e for "the agent's action is not the oracle's"."""
+    lift_epistemic: float = math.nan
+    """P(agent wrong | epistemic query) / P(agent wrong | no epistemic query)."""
+    lift_aleatoric: float = math.nan
+    """The same for aleatoric queries."""
+    epistemic_query_share_first_third: float = math.nan
+    """Epistemic queries per decision in the first third of the session's teaching decisions."""
+    epistemic_query_share_last_third: float = math.nan
+    """... and in the last third."""
+    aleatoric_query_share_region: float = math.nan
+    """Aleatoric queries per decision in the participant's inconsistency region."""
+    aleatoric_query_share_outside: float = math.nan
+    """... and outside it."""
 
 
 def _mean(values: Iterable[float]) -> float:
     data = [float(v) for v in values]
     return float(np.mean(data)) if data else math.nan
+
+
+QUERY_MEASURES = (
+    "auroc_epistemic_agent_wrong",
+    "lift_epistemic",
+    "lift_aleatoric",
+    "epistemic_query_share_first_third",
+    "epistemic_query_share_last_third",
+    "aleatoric_query_share_region",
+    "aleatoric_query_share_outside",
+)
+"""The ``session.InformativenessReport`` measures of a condition's row (means over the sessions with a report)."""
+
+
+def _count_mean(outcomes: Sequence[Mapping[str, Any]], kind: str) -> float:
+    """The mean count of ``kind`` per session, over the sessions that counted it."""
+    return mean_ignoring_nan(o["counts"].get(kind, math.nan) for o in outcomes)
 
 
 def condition_rows(outcomes: Sequence[Mapping[str, Any]], conditions: Sequence[str]) -> tuple[ConditionRow, ...]:
@@ -135,6 +175,9 @@ def condition_rows(outcomes: Sequence[Mapping[str, Any]], conditions: Sequence[s
                 paper_feedback=TABLE5_FEEDBACK.get(condition),
                 teacher_label_accuracy=label_accuracy(own, "teacher"),
                 passive_label_accuracy=label_accuracy(own, "passive"),
+                epistemic_queries=_count_mean(own, "queries_epistemic"),
+                aleatoric_queries=_count_mean(own, "queries_aleatoric"),
+                **mean_informativeness((o.get("informativeness") for o in own), QUERY_MEASURES),
             )
         )
     return tuple(rows)
@@ -232,6 +275,27 @@ def markdown(outcomes: Sequence[Mapping[str, Any]], conditions: Sequence[str], *
             f"{_number(r.passive_rewards)} | {_number(r.decisions)} | {_number(r.episodes, 1)} | "
             f"{_number(r.teaching_return_mean)} | {_number(r.updates, 1)} | {_percent(r.teacher_label_accuracy)} | "
             f"{_percent(r.passive_label_accuracy)} |"
+        )
+    lines += [
+        "",
+        "What the queries told (`session.informativeness`, over each session's teaching decisions; means over "
+        "participants): EQ, AQ: queries per session; AUROC u_e: how well the epistemic uncertainty ranks the "
+        "decisions where the agent's action is not the oracle's (0.5: chance); lift: P(agent wrong | queried) / "
+        "P(agent wrong | not queried); EQ share: epistemic queries per decision in the session's first and last "
+        "third; AQ per decision in and outside the participant's inconsistency region. '-': not measured (sessions "
+        "stored before the measures, no region) or undefined.",
+        "",
+        "| condition | EQ | AQ | AUROC u_e | lift e | lift a | EQ share, first third | EQ share, last third | "
+        "AQ / decision in region | AQ / decision outside |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r.condition} | {_number(r.epistemic_queries)} | {_number(r.aleatoric_queries)} | "
+            f"{_number(r.auroc_epistemic_agent_wrong, 2)} | {_number(r.lift_epistemic, 2)} | "
+            f"{_number(r.lift_aleatoric, 2)} | {_percent(r.epistemic_query_share_first_third)} | "
+            f"{_percent(r.epistemic_query_share_last_third)} | {_number(r.aleatoric_query_share_region, 3)} | "
+            f"{_number(r.aleatoric_query_share_outside, 3)} |"
         )
     lines += ["", "Paired differences to PL (return of the condition minus PL's, same participant):", ""]
     for condition in conditions:

@@ -53,7 +53,7 @@ import torch
 from common.checks import require_int
 from common.vocabulary import EpisodeCounts, QueryCause
 from learner.conditions import Condition, ModelKind, get_condition
-from learner.dataset import FeedbackDataset, SampleSource
+from learner.dataset import FeedbackDataset, SampleSource, draw_mask
 from learner.errors import AgentStateError, FeedbackError, ObservationError, SettingsError, UpdateCancelled
 from learner.feedback import Correction, Evaluation, Feedback, Hold, Unsure, as_feedback_tuple
 from learner.grace import grace_period
@@ -72,9 +72,12 @@ from learner.threads import torch_threads
 from learner.training import UpdateReport, mistake_update, policy_update
 from learner.uncertainty import ensemble_mean, epistemic_uncertainty, normalised_head_weights
 
-FORMAT_VERSION = 3
-"""3: plain data only, loaded with ``weights_only=True`` (numpy arrays as tensors, settings as dicts).
+FORMAT_VERSION = 4
+"""4: D's bootstrap masks (None without them) and the random state that draws them.
+3: plain data only, loaded with ``weights_only=True`` (numpy arrays as tensors, settings as dicts).
 2: heads stored stacked per fused group (learner.network); frames stored in D as their fixed encoding."""
+READABLE_FORMATS = (3, 4)
+"""Formats ``from_state_dict`` loads: a format-3 agent had no bootstrap masks (the setting did not exist)."""
 EARLIER_FORMATS = {
     1: "saved by an earlier version, whose network stored each head separately; "
     "finish or restart that session with the version that saved it",
@@ -105,8 +108,9 @@ STATE_KEYS = (
     "counts",
     "recent_epistemic",
     "recent_aleatoric",
+    "mask_rng",
 )
-"""The parts of a saved agent (``Agent.state_dict``)."""
+"""The parts of a saved agent (``Agent.state_dict``); a format-3 state has all but ``mask_rng``."""
 
 
 def array_state(array: np.ndarray) -> dict:
@@ -261,8 +265,11 @@ class Agent:
             raise SettingsError(
                 f"the architecture has {len(self.architecture.head_layers)} heads but ensemble_size is {s.ensemble_size}"
             )
-        init_seed, sampling_seed = np.random.SeedSequence(seed).generate_state(2)
+        # generate_state(3)'s first two words are generate_state(2)'s: agents without masks draw as before
+        init_seed, sampling_seed, mask_seed = np.random.SeedSequence(seed).generate_state(3)
         self._rng = np.random.default_rng(int(sampling_seed))
+        self._mask_rng = np.random.default_rng(int(mask_seed))
+        """Draws the bootstrap masks of new triples (``LearnerSettings.bootstrap_mask_probability``)."""
         self._net = EnsembleNetwork(
             obs_shape,
             n_actions,
@@ -271,6 +278,7 @@ class Agent:
             head_bias_std=s.head_bias_std,
             mistake_bias=s.mistake_bias,
             prior_scale=s.prior_scale,
+            mistake_input=s.mistake_input,
         ).to(s.device)
         self._policy_optimizer, self._mistake_optimizer = self._make_optimizers(self._net)
         self._snapshot = InferenceSnapshot(self._net)
@@ -363,10 +371,13 @@ class Agent:
         return Prediction(policy_action, probabilities, heads, epistemic, aleatoric, query), stored
 
     def _aggregate(self, stored: np.ndarray, action: int, h: int, source: SampleSource) -> None:
-        """Add (s, a, h) to D; ``stored`` is the observation's stored form (``_stored_form``)."""
+        """Add (s, a, h) to D, with its bootstrap mask when masks are on; ``stored`` is from ``_stored_form``."""
+        p = self.settings.bootstrap_mask_probability
+        heads = self.settings.ensemble_size
         if self.dataset is None:
-            self.dataset = FeedbackDataset(stored.shape, stored.dtype)
-        self.dataset.aggregate(stored, action, h, source)
+            self.dataset = FeedbackDataset(stored.shape, stored.dtype, mask_heads=None if p is None else heads)
+        mask = None if p is None else draw_mask(self._mask_rng, heads, p)
+        self.dataset.aggregate(stored, action, h, source, mask)
 
     def _learns(self, feedback: Correction | Evaluation) -> bool:
         c = self.condition
@@ -551,6 +562,8 @@ class Agent:
                     weights=self._weights,
                     device=s.device,
                     stop=self._cancelled.is_set,
+                    out_of_bag=s.mistake_targets == "out_of_bag",
+                    from_passive=s.mistake_from_passive,
                 )
             report = UpdateReport(policy_steps, mistake_steps, policy_loss, mistake_loss, data.size)
             snapshot = InferenceSnapshot(net, frame_weights=self._snapshot.frame_weights)  # the encoder is fixed
@@ -659,6 +672,7 @@ class Agent:
                 "obs_shape": tuple(int(d) for d in saved["obs_shape"]),
                 "obs_dtype": str(saved["obs_dtype"]),
                 **{name: array_state(saved[name]) for name in ("observations", "actions", "h", "source")},
+                "masks": None if saved["masks"] is None else array_state(saved["masks"]),
             }
         previous = None
         if self._previous is not None:
@@ -688,6 +702,7 @@ class Agent:
             "counts": {name: int(value) for name, value in asdict(self._counts).items()},
             "recent_epistemic": [float(u) for u in self._recent_epistemic],
             "recent_aleatoric": [float(u) for u in self._recent_aleatoric],
+            "mask_rng": self._mask_rng.bit_generator.state,
         }
 
     @classmethod
@@ -696,15 +711,16 @@ class Agent:
         if not isinstance(state, dict):
             raise AgentStateError(f"expected an agent state (a dict from Agent.state_dict), got {type(state).__name__}")
         version = state.get("format_version")
-        if version != FORMAT_VERSION:
+        if version not in READABLE_FORMATS:
             earlier = EARLIER_FORMATS.get(version) if isinstance(version, int) else None
             raise AgentStateError(
-                f"expected an agent state of format {FORMAT_VERSION}, got {version!r}"
+                f"expected an agent state of format {' or '.join(map(str, READABLE_FORMATS))}, got {version!r}"
                 + (f" ({earlier})" if earlier else "")
             )
-        missing = [key for key in STATE_KEYS if key not in state]
+        needed = STATE_KEYS if version == FORMAT_VERSION else tuple(k for k in STATE_KEYS if k != "mask_rng")
+        missing = [key for key in needed if key not in state]
         if missing:
-            raise AgentStateError(f"agent state of format {FORMAT_VERSION}: expected the parts {missing}, missing")
+            raise AgentStateError(f"agent state of format {version}: expected the parts {missing}, missing")
         settings = settings_from_plain(state["settings"])
         condition = Condition(**state["condition"])
         agent = cls(
@@ -717,6 +733,14 @@ class Agent:
         if state["dataset"] is not None:
             saved = state["dataset"]
             arrays = {name: array_from_state(saved[name], name) for name in ("observations", "actions", "h", "source")}
+            masks = saved.get("masks")
+            arrays["masks"] = None if masks is None else array_from_state(masks, "masks")
+            if (arrays["masks"] is None) != (settings.bootstrap_mask_probability is None):
+                raise AgentStateError(
+                    "agent state: expected bootstrap masks in D exactly when the settings ask for them "
+                    f"(bootstrap_mask_probability={settings.bootstrap_mask_probability!r}), "
+                    f"got {'none' if arrays['masks'] is None else 'masks'}"
+                )
             agent.dataset = FeedbackDataset.from_state_dict(
                 {"obs_shape": tuple(saved["obs_shape"]), "obs_dtype": saved["obs_dtype"], **arrays}
             )
@@ -733,6 +757,8 @@ class Agent:
         agent._counts = _EpisodeTallies(**state["counts"])
         agent._recent_epistemic.extend(state["recent_epistemic"])
         agent._recent_aleatoric.extend(state["recent_aleatoric"])
+        if "mask_rng" in state:
+            agent._mask_rng.bit_generator.state = state["mask_rng"]
         return agent
 
     def to_bytes(self) -> bytes:
@@ -776,7 +802,7 @@ def _refusal(data: bytes, error: Exception) -> str:
     names = sorted(set(names))
     if any(name.startswith("learner.") for name in names):
         return (
-            f"expected an agent state of format {FORMAT_VERSION} (plain data), got one that pickles the Python "
+            f"expected an agent state of format {' or '.join(map(str, READABLE_FORMATS))} (plain data), got one that pickles the Python "
             f"objects {names} (format 2 or earlier: {EARLIER_FORMATS[2]})"
         )
     if names:

@@ -4,7 +4,9 @@ the mistake-prediction head A(s).
 * The shared layer (gray in Fig. 2) is one tanh layer after the input.
 * Each policy head (blue) is an MLP of its own width and depth ending in C outputs:
   logits of a softmax for ICREATe's policy, or values H(s, a) for Deep TAMER.
-* The mistake head (green) ends in one logit of a sigmoid, A(s) = sigmoid(logit).
+* The mistake head (green) ends in one logit of a sigmoid, A(s) = sigmoid(logit). It reads the
+  shared layer (Fig. 2) or, with ``mistake_input="own"``, the network's input through a hidden
+  layer of its own (as the authors' code did), so that A's features are not shaped by the policy.
 
 Heads start different: each is initialised from its own random stream and its
 output bias gets per-action random offsets (``head_bias_std``), so their softmax
@@ -258,6 +260,7 @@ class EnsembleNetwork(nn.Module):
         head_bias_std: float,
         mistake_bias: float,
         prior_scale: float,
+        mistake_input: str = "shared",
     ) -> None:
         super().__init__()
         generator = torch.Generator().manual_seed(seed)
@@ -291,7 +294,13 @@ class EnsembleNetwork(nn.Module):
             prior_weight[k], prior_bias[k, 0] = w.T, b
         self.register_buffer("prior_weight", prior_weight)
         self.register_buffer("prior_bias", prior_bias)
-        self.mistake_head = _mlp(width, architecture.mistake_layers, 1)
+        if mistake_input not in ("shared", "own"):
+            raise ValueError(f"mistake_input must be 'shared' or 'own', got {mistake_input!r}")
+        self.mistake_input = mistake_input
+        if mistake_input == "shared":
+            self.mistake_head = _mlp(width, architecture.mistake_layers, 1)
+        else:  # its own hidden layer of the trunk's width on the network's input, then the mistake layers
+            self.mistake_head = _mlp(in_features, (width, *architecture.mistake_layers), 1)
         _reinitialise(self.mistake_head, generator)
         with torch.no_grad():
             self.mistake_head[-1].bias.fill_(mistake_bias)
@@ -310,7 +319,7 @@ class EnsembleNetwork(nn.Module):
 
     @property
     def mistake_parameters(self) -> list[nn.Parameter]:
-        """phi: the mistake head (it reads the shared features without changing them)."""
+        """phi: the mistake head (it reads the shared features without changing them, or its own input)."""
         return list(self.mistake_head.parameters())
 
     def encode(self, observations: torch.Tensor) -> torch.Tensor:
@@ -383,13 +392,18 @@ class EnsembleNetwork(nn.Module):
         """The mistake head's (W (in, out), b) layers, views of its parameters."""
         return [(m.weight.t(), m.bias) for m in self.mistake_head if isinstance(m, nn.Linear)]
 
-    def mistake_logit(self, features: torch.Tensor) -> torch.Tensor:
-        """The logit of A(s), shape (B,)."""
-        return self.mistake_head(features).squeeze(-1)
+    def mistake_logit(self, mistake_inputs: torch.Tensor) -> torch.Tensor:
+        """The logit of A(s), shape (B,), from what A reads (``mistake_inputs_of``)."""
+        return self.mistake_head(mistake_inputs).squeeze(-1)
+
+    def mistake_inputs_of(self, inputs: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
+        """What A(s) reads: the shared features (Fig. 2) or, with ``mistake_input="own"``, the encoded input."""
+        return features if self.mistake_input == "shared" else inputs
 
     def forward(self, inputs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(head outputs (B, K, C), mistake logits (B,)) for encoded inputs (B, n)."""
-        return self.head_outputs(inputs), self.mistake_logit(self.features(inputs))
+        features = self.features(inputs)
+        return self.head_outputs(inputs, features), self.mistake_logit(self.mistake_inputs_of(inputs, features))
 
     def head_layers(self, k: int) -> list[tuple[torch.Tensor, torch.Tensor]]:
         """Head k's true (unpadded) layers as (W (in, out), b (out,)) pairs."""
@@ -438,6 +452,7 @@ class InferenceSnapshot:
             (_numpy(m.weight.T), _numpy(m.bias)) for m in net.mistake_head if isinstance(m, nn.Linear)
         )
         self.prior_scale = net.prior_scale
+        self._mistake_shared = net.mistake_input == "shared"
 
     def stored_form(self, observation: np.ndarray) -> np.ndarray:
         """What D stores of one observation: the observation itself, or for frames their fixed encoding.
@@ -462,4 +477,4 @@ class InferenceSnapshot:
         heads = np.stack([self._mlp(features, layers) for layers in self._heads])
         if self.prior_scale:
             heads += self.prior_scale * (x @ self._prior_weight + self._prior_bias).reshape(heads.shape)
-        return heads, float(self._mlp(features, self._mistake)[0])
+        return heads, float(self._mlp(features if self._mistake_shared else x, self._mistake)[0])

@@ -60,6 +60,12 @@ def default_architecture(obs_shape: tuple[int, ...], ensemble_size: int) -> Arch
     return Architecture(base.trunk_width, heads, base.mistake_layers, base.convolutional, base.encoding_width)
 
 
+MISTAKE_TARGETS = ("in_sample", "out_of_bag")
+"""How the Eq. (6) targets of A(s) are computed (``LearnerSettings.mistake_targets``)."""
+MISTAKE_INPUTS = ("shared", "own")
+"""What A(s) reads (``LearnerSettings.mistake_input``)."""
+
+
 @dataclass(frozen=True)
 class LearnerSettings:
     """Everything the agent can be configured with besides its condition and seed."""
@@ -100,6 +106,19 @@ class LearnerSettings:
     """Weight of each head's fixed random prior function (see ``learner.network``); 0 disables it."""
     mistake_bias: float = -4.0
     """Initial output bias of A(s): sigmoid(-4) = 0.018, no mistakes predicted before any data."""
+    bootstrap_mask_probability: float | None = None
+    """If set, every triple of D gets a fixed mask, one Bernoulli(p) bit per head, when it is aggregated, and
+    head k trains only on the triples whose bit k is set (Osband et al. 2016); None: every head draws its
+    batches from all of D (version 1)."""
+    mistake_targets: str = "in_sample"
+    """How the Eq. (6) targets of A(s) are computed: "in_sample" (version 1: by the ensemble that just trained
+    on the very triples) or "out_of_bag" (by the heads whose mask excludes the triple, so A(s) learns where the
+    policy's labels disagree on states it did not fit; needs ``bootstrap_mask_probability``)."""
+    mistake_from_passive: bool = True
+    """Whether passive labels (Sect. 3.3, the agent's own action with h = +1) are among A's training triples."""
+    mistake_input: str = "shared"
+    """What A(s) reads: "shared" (the shared hidden layer of Fig. 2) or "own" (the network's input, through
+    its own hidden layers, as in the authors' code)."""
     head_weights: tuple[float, ...] | None = None
     """Optional w_k of Eq. (3); None = uniform."""
     device: str = "cpu"
@@ -141,6 +160,26 @@ class LearnerSettings:
                 open_high=True,
                 error=SettingsError,
             )
+        if self.bootstrap_mask_probability is not None:
+            require_in(
+                self.bootstrap_mask_probability,
+                "bootstrap_mask_probability",
+                0.0,
+                1.0,
+                open_low=True,
+                error=SettingsError,
+            )
+        if self.mistake_targets not in MISTAKE_TARGETS:
+            raise SettingsError(f"mistake_targets must be one of {MISTAKE_TARGETS}, got {self.mistake_targets!r}")
+        if self.mistake_targets == "out_of_bag" and self.bootstrap_mask_probability in (None, 1.0):
+            raise SettingsError(
+                "mistake_targets 'out_of_bag' needs bootstrap masks that leave heads out: expected "
+                f"bootstrap_mask_probability in (0, 1), got {self.bootstrap_mask_probability!r}"
+            )
+        if self.mistake_input not in MISTAKE_INPUTS:
+            raise SettingsError(f"mistake_input must be one of {MISTAKE_INPUTS}, got {self.mistake_input!r}")
+        if not isinstance(self.mistake_from_passive, bool):
+            raise SettingsError(f"mistake_from_passive must be a bool, got {self.mistake_from_passive!r}")
         if self.head_weights is not None and len(self.head_weights) != self.ensemble_size:
             raise SettingsError(
                 f"head_weights needs {self.ensemble_size} values (one per head), got {len(self.head_weights)}"

@@ -8,6 +8,16 @@ A is updated after pi (Sect. 3.2.2) with the mistake targets of Eq. (6) computed
 from the freshly updated policy; A's loss reaches only the mistake head, so
 training A never changes pi.
 
+With bootstrap masks (``learner.dataset``) head k draws its batches only from the
+triples in its bag. The Eq. (6) targets are then either computed in sample, by the
+whole ensemble (version 1), or **out of bag**: a triple's target compares its label
+with the weighted mean (Eq. 3) of only the heads that never trained on it, so A(s)
+learns where labels disagree with what the policy predicts on states it did not fit,
+not the residuals of its own fit (an expressive policy that memorises its labels
+leaves in-sample targets near 0 everywhere). Triples that every head trained on have
+no out-of-bag prediction and are left out of A's batches, as are passive labels when
+``mistake_from_passive`` is off.
+
 The work is fused: the bootstrap indices, inputs and labels of a chunk of steps
 are drawn and built at once in NumPy, all heads train in one batched computation
 (``EnsembleNetwork.policy_forward`` / ``policy_backward``, gradients by hand in
@@ -32,7 +42,7 @@ from learner.backprop import (
     tanh_mlp_forward,
 )
 from learner.conditions import ModelKind
-from learner.dataset import DatasetView
+from learner.dataset import DatasetView, SampleSource, head_bags
 from learner.errors import UpdateCancelled
 from learner.labels import binary_cross_entropy, categorical_cross_entropy, feedback_labels, mistake_targets
 from learner.network import EnsembleNetwork
@@ -47,9 +57,41 @@ def as_input(observations: np.ndarray, device: str | torch.device = "cpu") -> to
 
 
 def policy_actions(head_outputs: torch.Tensor, weights: torch.Tensor, model: ModelKind) -> torch.Tensor:
-    """Eq. (3) in torch: the arg max of the weighted ensemble mean, for a batch (B, K, C)."""
+    """Eq. (3) in torch: the arg max of the weighted ensemble mean, for a batch (B, K, C).
+
+    ``weights`` is (K,) for one mean over all heads, or (B, K) for a mean per sample over some heads
+    (the out-of-bag heads of each triple: weight 0 for the heads that trained on it).
+    """
     values = head_outputs.softmax(-1) if model is ModelKind.POLICY else head_outputs
+    if weights.dim() == 2:
+        return torch.einsum("bkc,bk->bc", values, weights).argmax(-1)
     return torch.einsum("bkc,k->bc", values, weights).argmax(-1)
+
+
+def bootstrap_indices(data: DatasetView, rng: np.random.Generator, shape: tuple[int, int, int]) -> np.ndarray:
+    """Batch indices (steps, K, B): head k draws with replacement from its bag, or from all of D without masks."""
+    steps, n_heads, batch = shape
+    if data.masks is None:
+        return rng.integers(0, data.size, size=shape)
+    bags = head_bags(data.masks, data.size)
+    if len(bags) != n_heads:
+        raise ValueError(f"the data set's masks have {len(bags)} heads, the network has {n_heads}")
+    return np.stack([bag[rng.integers(0, bag.size, size=(steps, batch))] for bag in bags], axis=1)
+
+
+def mistake_candidates(data: DatasetView, *, out_of_bag: bool, from_passive: bool) -> np.ndarray:
+    """The indices of D's triples that A trains on: all, without passive labels (``from_passive`` False), and
+    for out-of-bag targets only triples with at least one head that never trained on them."""
+    candidates = np.arange(data.size)
+    if not from_passive:
+        if data.source is None:
+            raise ValueError("leaving passive labels out of A's targets needs the triples' sources")
+        candidates = candidates[data.source[: data.size] != SampleSource.PASSIVE]
+    if out_of_bag:
+        if data.masks is None:
+            raise ValueError("out-of-bag mistake targets need bootstrap masks")
+        candidates = candidates[~data.masks[candidates].all(axis=1)]
+    return candidates
 
 
 @dataclass(frozen=True)
@@ -120,7 +162,7 @@ def policy_step(
 
 
 def mistake_step(net: EnsembleNetwork, optimizer: StackedAdam, features: torch.Tensor, targets: torch.Tensor):
-    """One gradient step of A(s) on Eq. (7) for shared features (B, W) and mistake targets (B,); returns the logits."""
+    """One gradient step of A(s) on Eq. (7) for what A reads (B, W) and mistake targets (B,); returns the logits."""
     with torch.no_grad():
         layers = net.mistake_layers()
         logits, inputs_of_layers = tanh_mlp_forward(features, layers)
@@ -152,7 +194,7 @@ def policy_update(
     loss_value = float("nan")
     done = 0
     for n in _chunks(steps):
-        index = rng.integers(0, data.size, size=(n, n_heads, batch_size))
+        index = bootstrap_indices(data, rng, (n, n_heads, batch_size))
         flat = index.reshape(-1)
         inputs = as_input(data.observations[flat], device).view(n, n_heads, batch_size, -1)
         actions = torch.from_numpy(data.actions[flat]).to(device).view(n, n_heads, batch_size)
@@ -181,19 +223,30 @@ def mistake_update(
     weights: torch.Tensor,
     device: str = "cpu",
     stop: StopCheck | None = None,
+    out_of_bag: bool = False,
+    from_passive: bool = True,
 ) -> float:
-    """``steps`` gradient steps of A on Eq. (6) targets with the BCE of Eq. (7); returns the last step's loss.
+    """``steps`` gradient steps of A on Eq. (6) targets with the BCE of Eq. (7); returns the last step's loss
+    (NaN, and nothing trained, when no triple qualifies).
 
-    ``stop`` as in ``policy_update``.
+    ``out_of_bag``: each triple's Eq. (6) target uses the weighted mean of its out-of-bag heads only (module
+    docstring); ``from_passive`` False leaves passive labels out. ``stop`` as in ``policy_update``.
     """
+    candidates = mistake_candidates(data, out_of_bag=out_of_bag, from_passive=from_passive)
+    if candidates.size == 0:
+        return float("nan")
     loss_value = float("nan")
     done = 0
     for n in _chunks(steps):
-        index = rng.integers(0, data.size, size=n * batch_size)
+        index = candidates[rng.integers(0, candidates.size, size=n * batch_size)]
         with torch.no_grad():
             inputs = as_input(data.observations[index], device)
             features = net.features(inputs)
-            chosen = policy_actions(net.head_outputs(inputs, features), weights, model).cpu().numpy()
+            head_weights = weights
+            if out_of_bag:
+                head_weights = weights[None, :] * torch.from_numpy(~data.masks[index]).to(weights)
+            chosen = policy_actions(net.head_outputs(inputs, features), head_weights, model).cpu().numpy()
+            features = net.mistake_inputs_of(inputs, features)
         targets = torch.from_numpy(mistake_targets(data.actions[index], data.h[index], chosen)).to(device)
         features = features.view(n, batch_size, -1)
         targets = targets.view(n, batch_size)

@@ -11,6 +11,8 @@
 - ``session.evaluation``: the one greedy evaluation of a final policy.
 - ``session.background``: a final evaluation that goes on after its session closed, stored when done.
 - ``session.recorders``: every step to the study store, or episodes only for sweeps.
+- ``session.audit``: the labels of a simulated run against the oracle (``LabelAudit``); ``session.informativeness``:
+  whether the agent's queries fall where it is wrong (``InformativenessAudit``, ``InformativenessReport``).
 - ``session.plan``: a teaching session's plan; ``session.clock``: simulated time and decision ticks.
 """
 
@@ -31,6 +33,7 @@ from session.humanlike import (
     Tap,
     apply_key_actions,
 )
+from session.informativeness import InformativenessAudit, InformativenessReport
 from session.loop import SessionCounts, TeachingSession
 from session.oracle import EpisodeOracle
 from session.plan import TeachingPlan
@@ -54,6 +57,8 @@ __all__ = [
     "HumanLikeParticipant",
     "HumanLikeSettings",
     "HumanLikeTally",
+    "InformativenessAudit",
+    "InformativenessReport",
     "KeyAction",
     "KeyTarget",
     "LabelAudit",

@@ -79,19 +79,7 @@ class LabelAudit:
         feedback: Sequence[Feedback] = (),
         result: StepResult | None = None,
     ) -> object:
-        oracle = self._oracle_action()
-        tally = self.tally
-        tally.teaching_steps += 1
-        if oracle is not None:
-            for value in feedback:
-                right = label_is_right(value, oracle, self._previous)
-                if right is not None:
-                    tally.teacher_labels += 1
-                    tally.teacher_labels_right += right
-            if result is not None and result.passive_reward:
-                tally.passive_labels += 1
-                tally.passive_labels_right += executed_action == oracle
-            self._previous = (oracle, executed_action)
+        self._audit(self._oracle_action(), executed_action, feedback, result)
         return self.inner.step(
             now=now,
             observation=observation,
@@ -100,6 +88,29 @@ class LabelAudit:
             feedback=feedback,
             result=result,
         )
+
+    def _audit(
+        self, oracle: int | None, executed_action: int, feedback: Sequence[Feedback], result: StepResult | None
+    ) -> None:
+        """Tally one step's labels against ``oracle`` (the oracle's action in s_t; None: not known, not judged)."""
+        tally = self.tally
+        tally.teaching_steps += 1
+        if oracle is None:
+            self._previous = None  # an evaluation of this step's action at the next one cannot be judged
+            return
+        for value in feedback:
+            right = label_is_right(value, oracle, self._previous)
+            if right is not None:
+                tally.teacher_labels += 1
+                tally.teacher_labels_right += right
+                self._label_checked(value, right)
+        if result is not None and result.passive_reward:
+            tally.passive_labels += 1
+            tally.passive_labels_right += executed_action == oracle
+        self._previous = (oracle, executed_action)
+
+    def _label_checked(self, value: Feedback, right: bool) -> None:
+        """Called for every teacher label judged (a hook of ``session.informativeness.InformativenessAudit``)."""
 
     def end_episode(
         self,

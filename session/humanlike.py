@@ -23,7 +23,13 @@ smiley more often. ``HumanLikeParticipant`` is that person, as key actions:
   executed it still on screen after the release);
 - now and then it looks away (every held key released, no looks for a few seconds),
   says "I don't know" to the smiley, or errs: a correction holds another action's key,
-  an evaluation is flipped (``mistake_rate``).
+  an evaluation is flipped (``mistake_rate``);
+- given a region of the task (``region``, the task's ``tasks.StateRegion``) and a
+  ``region_mistake_rate``, it errs at that rate instead at looks where the state it
+  judges (the view's environment and observation at the look) lies in the region: a
+  person "inconsistent in some situations" (Sect. 3.2.2), as the regional simulated
+  teacher of ``session.simulated`` (Sect. 4.1.1). Without a ``region_mistake_rate`` it
+  makes the same draws as ever.
 
 ``act(view, now)`` may be called at any rate (every frame of the app); ``view=None``
 means no decision is running (between episodes): held keys are released. All draws
@@ -48,7 +54,7 @@ from learner import PUNISHMENT, REWARD, UNSURE, Evaluation, Unsure
 from session.errors import SessionError
 from session.oracle import EpisodeOracle
 from session.teacher import TeachingView
-from tasks import Oracle
+from tasks import Oracle, StateRegion
 
 _CHANCES = (
     "correct_probability",
@@ -96,9 +102,14 @@ class HumanLikeSettings:
     """Chance per look with the smiley shown of tapping "I don't know" instead of judging."""
     mistake_rate: float = 0.2
     """Share of wrong feedback: a correction holds another action's key, an evaluation is flipped."""
+    region_mistake_rate: float | None = None
+    """The share of wrong feedback at looks where the judged state lies in the participant's region
+    (Sect. 3.2.2); None: ``mistake_rate`` everywhere (and no region is needed)."""
 
     def __post_init__(self) -> None:
         require_fractions(self, _CHANCES, error=SessionError)
+        if self.region_mistake_rate is not None:
+            require_fractions(self, ("region_mistake_rate",), error=SessionError)
         require_at_least(self.minimum_reaction_s, "minimum_reaction_s", 0.0, error=SessionError)
         require_positive(self.reaction_shape, "reaction_shape", error=SessionError)
         require_positive(self.reaction_scale, "reaction_scale", error=SessionError)
@@ -209,6 +220,10 @@ class HumanLikeTally:
     """Looks whose key actions were performed."""
     reaction_seconds: float = 0.0
     """Seconds from those looks to their key actions, in total."""
+    judged_in_region: int = 0
+    """Of the corrections pressed and evaluations tapped, those decided at a look at a state in its region."""
+    mistakes_in_region: int = 0
+    """Of those, wrong on purpose."""
 
     @property
     def judged(self) -> int:
@@ -229,15 +244,30 @@ class _Planned:
     mistaken: bool = False
     stretch_s: float = 0.0
     """For a press: how long the key will be held."""
+    in_region: bool = False
+    """Decided at a look at a state in the participant's region."""
 
 
 class HumanLikeParticipant:
     """A person at the keyboard, simulated: ``act(view, now)`` gives its key actions at app or session time ``now``."""
 
     def __init__(
-        self, settings: HumanLikeSettings, oracle: Oracle, actions: Sequence[int], rng: np.random.Generator
+        self,
+        settings: HumanLikeSettings,
+        oracle: Oracle,
+        actions: Sequence[int],
+        rng: np.random.Generator,
+        region: StateRegion | None = None,
     ) -> None:
+        if settings.region_mistake_rate is not None and region is None:
+            raise SessionError(
+                f"region_mistake_rate {settings.region_mistake_rate!r} needs a region (the task's "
+                "inconsistency_region), got None"
+            )
         self.settings = settings
+        self.region = region
+        """Where it errs at ``region_mistake_rate`` (without one set, the region is only counted in the tally)."""
+        self._in_region = False
         self.oracle = oracle
         """The task's oracle expert it teaches with."""
         self._expert = EpisodeOracle(oracle)
@@ -303,6 +333,8 @@ class HumanLikeParticipant:
             out = []
             self.tally.taps[action.kind] += 1
         self.tally.mistakes += planned.mistaken
+        self.tally.judged_in_region += planned.in_region
+        self.tally.mistakes_in_region += planned.in_region and planned.mistaken
         return [*out, action]
 
     def _release(self, now: float, view: TeachingView | None) -> tuple[KeyAction, ...]:
@@ -330,6 +362,7 @@ class HumanLikeParticipant:
             self._plan(now, reaction, [_Planned(Tap(UNSURE))])
             return ()
         expert = self._expert.look(view)
+        self._in_region = self._judges_in_region(view)
         own = self._held is not None or self._released_at_decision == (view.episode, view.episode_step)
         planned: list[_Planned] = []
         if expert != agent:
@@ -347,6 +380,16 @@ class HumanLikeParticipant:
         self._plan(now, reaction, planned)
         return ()
 
+    def _judges_in_region(self, view: TeachingView) -> bool:
+        """Whether the state seen at this look lies in the region (False without one; it draws nothing)."""
+        return self.region is not None and self.region.contains(view.env, view.observation)
+
+    @property
+    def _mistake_rate(self) -> float:
+        """The share of wrong feedback at the current look: the region's rate in the region, else mistake_rate."""
+        s = self.settings
+        return s.region_mistake_rate if self._in_region and s.region_mistake_rate is not None else s.mistake_rate
+
     def _plan(self, now: float, reaction: float, planned: list[_Planned]) -> None:
         if planned:
             self._planned, self._planned_at, self._looked_at = tuple(planned), now + reaction, now
@@ -354,12 +397,13 @@ class HumanLikeParticipant:
     def _correction(self, expert: int) -> _Planned:
         s, rng = self.settings, self.rng
         key, mistaken = expert, False
-        if rng.random() < s.mistake_rate:
+        if rng.random() < self._mistake_rate:
             others = [a for a in self.actions if a != expert]
             if others:
                 key, mistaken = int(rng.choice(others)), True
-        return _Planned(PressCorrection(key), mistaken, float(rng.uniform(s.stretch_min_s, s.stretch_max_s)))
+        stretch_s = float(rng.uniform(s.stretch_min_s, s.stretch_max_s))
+        return _Planned(PressCorrection(key), mistaken, stretch_s, self._in_region)
 
     def _evaluation(self, *, good: bool) -> _Planned:
-        mistaken = bool(self.rng.random() < self.settings.mistake_rate)
-        return _Planned(Tap(REWARD if good != mistaken else PUNISHMENT), mistaken)
+        mistaken = bool(self.rng.random() < self._mistake_rate)
+        return _Planned(Tap(REWARD if good != mistaken else PUNISHMENT), mistaken, in_region=self._in_region)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 from common.vocabulary import FeedbackKind
 from learner import Agent, EpisodeSummary, Feedback, StepResult
-from session.clock import SimulatedClock
+from session.clock import TIME_TOLERANCE_S, SimulatedClock
 from session.environment import EpisodeEnvironment
 from session.evaluation import EvaluationEpisode, evaluate_policy
 from session.gate import feedback_kind
@@ -98,6 +98,10 @@ class TeachingSession:
         """The agent's own summaries of the episodes it ended."""
         self.episode_open = False
         """The agent has steps of an episode it has not ended yet."""
+        self.last_update_time = 0.0
+        """Clock time of the latest update started by ``run_episode`` (the session's start counts as one)."""
+        self.in_episode_updates = 0
+        """Updates ``run_episode`` ran within episodes (``update_interval_s``)."""
 
     # ------------------------------------------------------------------ one step
     def begin_episode(self) -> None:
@@ -163,14 +167,33 @@ class TeachingSession:
         return summary
 
     # ------------------------------------------------------------------ synchronous runs
-    def run_episode(self, clock: SimulatedClock) -> EpisodeSummary | None:
-        """One whole teaching episode on ``clock``, its update, then its record."""
+    def run_episode(
+        self,
+        clock: SimulatedClock,
+        *,
+        update_interval_s: float | None = None,
+        until: float | None = None,
+    ) -> EpisodeSummary | None:
+        """One teaching episode on ``clock``, its update, then its record.
+
+        ``update_interval_s``: also run the agent's bounded update within the episode once that much clock
+        time has passed since the last update started (at an episode's end or within one), as the live
+        study does (``app.live.teaching``), waited for in place. ``until``: the episode is cut when the clock
+        reaches this time (a study session's end); its update still runs, as the study's last one does.
+        """
         self.begin_episode()
         done = False
-        while not done:
+        while not done and (until is None or clock.time < until):
             done = self.decide(clock.time)
             clock.tick()
+            waited = clock.time - self.last_update_time
+            due = not done and update_interval_s is not None and waited >= update_interval_s - TIME_TOLERANCE_S
+            if due and self.agent.update():  # False while D is empty: tried again at the next decision, as live
+                self.in_episode_updates += 1
+                self.last_update_time = clock.time
         summary = self.update()
+        if summary is not None and summary.update_started:
+            self.last_update_time = clock.time
         self.close_episode(now=clock.time, summary=summary)
         return summary
 

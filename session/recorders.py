@@ -7,7 +7,8 @@ Both recorders take the same calls from ``session.loop.TeachingSession``
   ``StepRecord`` per decision at once (the store commits each on its own), and
   summarises each finished episode from exactly the steps it stored
   (``data.summarize_episode``), so the episode counts always agree with the steps.
-  A person's session and a simulated run stored this way have the same records.
+  A person's session and a simulated run stored this way have the same records;
+  a simulated run adds the oracle's audit of each step (``audit_step``).
 - ``EpisodeLog`` keeps one row per episode (the agent's own ``EpisodeCounts``, the
   return, |D| and the simulated time) and nothing per step: what the sweeps of
   Tables 1-4 need, at no cost per decision.
@@ -21,7 +22,15 @@ from typing import Any, Protocol
 import numpy as np
 
 from common.vocabulary import EPISODE_COUNT_FIELDS, SessionStatus
-from data import EpisodeRecord, EventRecord, StepRecord, StudyStore, encode_observation, summarize_episode
+from data import (
+    EpisodeRecord,
+    EventRecord,
+    StepAuditRecord,
+    StepRecord,
+    StudyStore,
+    encode_observation,
+    summarize_episode,
+)
 from learner import EpisodeSummary, Feedback, QueryThresholds, StepResult
 from session.errors import SessionError
 from session.evaluation import EvaluationEpisode
@@ -139,6 +148,22 @@ class StoreRecorder:
         self.store.append_step(record)
         self._episode_steps.append(record)
         self.step_index += 1
+        return record
+
+    def audit_step(
+        self, oracle_action: int | None, label_right: bool | None, in_region: bool | None
+    ) -> StepAuditRecord:
+        """Store the oracle's audit of the step stored last (``session.InformativenessAudit``'s ``on_step``)."""
+        if self.step_index == 0:
+            raise SessionError("audit_step: expected a stored step to audit, got none yet")
+        record = StepAuditRecord(
+            self.session_id,
+            self.step_index - 1,
+            oracle_action=None if oracle_action is None else int(oracle_action),
+            label_right=label_right,
+            in_region=None if in_region is None else bool(in_region),
+        )
+        self.store.append_step_audit(record)
         return record
 
     @property

@@ -17,6 +17,18 @@ What the paper fixes, for every model below:
   action, a wrong evaluation has the opposite sign;
 * "no mistakes in AQ": no mistakes at steps where the agent queries because of
   aleatoric uncertainty;
+* where the mistakes fall (``inconsistency``): ``uniform`` (the paper's) errs at
+  ``mistake_rate`` wherever the state is; ``regional`` errs at ``region_mistake_rate``
+  where the judged state lies in the task's ``inconsistency_region`` (``tasks.StateRegion``:
+  one scalar a person sees beyond a threshold, e.g. "the pole swings fast") and at
+  ``mistake_rate`` elsewhere, so that a person who is "inconsistent in some situations"
+  (Sect. 3.2.2) can be simulated and the aleatoric queries (A(s) > th_a) checked against
+  the region. A correction judges s_t, an evaluation (s_{t-1}, a_{t-1}), so an evaluation
+  uses whether s_{t-1} was in the region; "no mistakes in AQ" still makes it 0 at
+  aleatoric-queried steps. The rule of when feedback is given, and so its budget, is the
+  same in both modes for every model below, and so is the order of the draws (a regional
+  teacher with both rates equal gives exactly a uniform teacher's feedback; with other rates
+  the steps with feedback differ only because a wrong correction draws its action);
 * active learners get no more feedback than passive ones: "the random feedback
   is controlled in order to compensate for the number of time steps wherein the
   learner requested feedback".
@@ -54,8 +66,10 @@ The models (``TeacherConfig.model``):
   ``attention_span_steps`` if set. It starves agents that query on most steps of
   feedback (measured: 18-26% of steps instead of 30%), so it is not Sect. 4.1.1's.
 
-``TeacherTally`` counts what a teacher gave (feedback, mistakes, arrivals, drops),
-for the evidence columns of the results tables.
+``TeacherTally`` counts what a teacher gave (feedback, mistakes, arrivals, drops, and
+of the feedback and mistakes those judging a state in the region), for the evidence
+columns of the results tables. A teacher given a region says at every decision whether
+its state lies in it (``last_in_region``), in either mode.
 """
 
 from __future__ import annotations
@@ -68,10 +82,12 @@ import numpy as np
 from common.checks import require_fractions, require_in, require_int, require_optional_int, require_positive
 from learner import Correction, Evaluation, Feedback, SettingsError
 from session.teacher import TeachingView
-from tasks import Oracle
+from tasks import Oracle, StateRegion, Task
 
 TEACHER_MODELS = ("paper", "error_driven", "stretches")
 """The simulated teachers (module docstring); 'paper' is the default."""
+TEACHER_INCONSISTENCIES = ("uniform", "regional")
+"""Where a teacher's mistakes fall (module docstring): everywhere alike, or more often in the task's region."""
 QUERY_WINDOW_STEPS = 100
 """paper: the query share q is a running mean over about this many decisions (10 s at 10 Hz), across episode ends.
 
@@ -91,7 +107,7 @@ class TeacherConfig:
     correction_share: float = 0.5
     """Probability that a piece of feedback is a correction (else an evaluation); 1.0 = corrections only."""
     mistake_rate: float = 0.4
-    """Probability that a piece of feedback is wrong."""
+    """Probability that a piece of feedback is wrong (regional: outside the task's region)."""
     no_mistakes_in_aq: bool = False
     """No mistakes at steps where the agent queries for aleatoric uncertainty."""
     model: str = "paper"
@@ -110,12 +126,21 @@ class TeacherConfig:
     """Scales feedback_rate (CEILing 3x uses 3)."""
     attention_span_steps: int | None = None
     """stretches: redraw the engagement after this many queried steps of one stretch (None: once per stretch)."""
+    inconsistency: str = "uniform"
+    """Where mistakes fall: 'uniform' (mistake_rate everywhere, the paper's) or 'regional' (module docstring)."""
+    region_mistake_rate: float = 0.4
+    """regional: probability that feedback judging a state in the task's inconsistency region is wrong."""
 
     def __post_init__(self) -> None:
         if self.model not in TEACHER_MODELS:
             raise SettingsError(f"teacher model must be one of {', '.join(TEACHER_MODELS)}, got {self.model!r}")
-        fractions = ("feedback_rate", "correction_share", "mistake_rate", "query_response_probability")
-        require_fractions(self, (*fractions, "query_feedback_rate"), prefix="teacher ", error=SettingsError)
+        if self.inconsistency not in TEACHER_INCONSISTENCIES:
+            raise SettingsError(
+                f"teacher inconsistency must be one of {', '.join(TEACHER_INCONSISTENCIES)}, got {self.inconsistency!r}"
+            )
+        fractions = ("feedback_rate", "correction_share", "mistake_rate", "region_mistake_rate")
+        fractions += ("query_response_probability", "query_feedback_rate")
+        require_fractions(self, fractions, prefix="teacher ", error=SettingsError)
         require_positive(self.rate_multiplier, "teacher rate_multiplier", error=SettingsError)
         require_in(self.error_weight, "teacher error_weight", 1.0, error=SettingsError)
         require_positive(self.response_shape, "teacher response_shape", error=SettingsError)
@@ -127,6 +152,36 @@ class TeacherConfig:
     def effective_rate(self) -> float:
         """The feedback rate after the multiplier, capped at 1."""
         return min(1.0, self.feedback_rate * self.rate_multiplier)
+
+    @property
+    def regional(self) -> bool:
+        """Whether the mistakes depend on the state (``inconsistency == 'regional'``)."""
+        return self.inconsistency == "regional"
+
+    @property
+    def mistakes_in_words(self) -> str:
+        """How often it errs, for the text of tables and figures ("wrong 40% of the time")."""
+        if self.regional:
+            return (
+                f"wrong {100 * self.region_mistake_rate:.0f}% of the time in the task's inconsistency region "
+                f"and {100 * self.mistake_rate:.0f}% elsewhere"
+            )
+        return f"wrong {100 * self.mistake_rate:.0f}% of the time"
+
+
+def task_region(task: Task, config: TeacherConfig) -> StateRegion | None:
+    """The region a simulated teacher of ``task`` is given: the task's ``inconsistency_region``.
+
+    A regional teacher needs one: a ``SettingsError`` naming the task if it has none. A uniform
+    teacher gets it too (None if the task has none), to say where each state lies (``last_in_region``).
+    """
+    region = task.inconsistency_region
+    if config.regional and region is None:
+        raise SettingsError(
+            f"teacher inconsistency 'regional' needs the task's inconsistency_region, but task {task.name!r} has none; "
+            "give the task a tasks.StateRegion or use inconsistency 'uniform'"
+        )
+    return region
 
 
 @dataclass
@@ -161,6 +216,10 @@ class TeacherTally:
     """Pieces that reached a decision."""
     dropped: int = 0
     """Pieces still on their way when an episode ended (error_driven only)."""
+    decided_in_region: int = 0
+    """Pieces decided whose judged state (s_t for a correction, s_{t-1} for an evaluation) lay in the region."""
+    mistakes_in_region: int = 0
+    """Of those, wrong on purpose."""
 
 
 @dataclass(frozen=True)
@@ -179,6 +238,10 @@ class TeacherObservation:
     """The action executed at t-1, or None at the episode's first step."""
     agent_action: int | None = None
     """pi(s_t), the agent's own action at s_t (error_driven tilts its attention by it)."""
+    in_region: bool = False
+    """s_t lies in the task's inconsistency region (what a correction judges)."""
+    previous_in_region: bool = False
+    """s_{t-1} lay in the region (what an evaluation judges); False at the episode's first step."""
 
 
 def budget_probability(rate: float, query_share: float, queried: bool) -> float:
@@ -209,15 +272,31 @@ class SimulatedTeacher:
     With an ``oracle``, ``feedback(view, now)`` runs the oracle's protocol itself:
     ``reset(env)`` at each episode's first decision, ``observe(a_{t-1})`` and
     ``act(env, s_t)`` at every decision, and the agent's query and action at s_t from
-    ``view.prediction``.
+    ``view.prediction``. With a ``region`` (the task's ``inconsistency_region``, see
+    ``task_region``) it also asks whether s_t lies in it (``last_in_region``); a regional
+    teacher (``TeacherConfig.inconsistency``) needs one.
     """
 
     def __init__(
-        self, config: TeacherConfig, n_actions: int, rng: np.random.Generator | int, oracle: Oracle | None = None
+        self,
+        config: TeacherConfig,
+        n_actions: int,
+        rng: np.random.Generator | int,
+        oracle: Oracle | None = None,
+        region: StateRegion | None = None,
     ) -> None:
         if n_actions < 2:
             raise SettingsError(f"a teacher needs at least 2 actions, got {n_actions}")
+        if config.regional and region is None:
+            raise SettingsError(
+                "teacher inconsistency 'regional' needs a region (the task's inconsistency_region), got None"
+            )
         self.config = config
+        self.region = region
+        """Where the teacher asks whether each state lies (None: nowhere)."""
+        self.last_in_region: bool | None = None
+        """Whether s_t of the latest decision lies in the region (None without a region or before a decision)."""
+        self._previous_in_region = False
         self.n_actions = n_actions
         self.rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         self.oracle = oracle
@@ -230,6 +309,11 @@ class SimulatedTeacher:
         self._query_share_estimate = 0.0
         self._on_the_way: list[tuple[float, int, Feedback]] = []
         """(arrival time, order, value), a heap: the earliest arrival first."""
+
+    @classmethod
+    def for_task(cls, config: TeacherConfig, task: Task, rng: np.random.Generator | int) -> SimulatedTeacher:
+        """The teacher of a simulated run on ``task``: its actions, a new oracle and its region (``task_region``)."""
+        return cls(config, task.n_actions, rng, oracle=task.make_oracle(), region=task_region(task, config))
 
     @property
     def active(self) -> bool:
@@ -250,9 +334,12 @@ class SimulatedTeacher:
         if view.episode_step == 0:
             oracle.reset(view.env)
             self._previous_oracle_action = None
+            self._previous_in_region = False
         else:
             oracle.observe(view.previous_action)
         oracle_action = oracle.act(view.env, view.observation)
+        in_region = None if self.region is None else self.region.contains(view.env, view.observation)
+        self.last_in_region = in_region
         prediction = view.prediction
         query = prediction.query
         seen = TeacherObservation(
@@ -262,8 +349,11 @@ class SimulatedTeacher:
             self._previous_oracle_action,
             view.previous_action,
             prediction.policy_action,
+            bool(in_region),
+            self._previous_in_region,
         )
         self._previous_oracle_action = oracle_action
+        self._previous_in_region = bool(in_region)
         return self.respond(seen, now)
 
     def respond(self, seen: TeacherObservation, now: float = 0.0) -> tuple[Feedback, ...]:
@@ -343,16 +433,27 @@ class SimulatedTeacher:
     # ------------------------------------------------------------------ what feedback
     def _one_feedback(self, seen: TeacherObservation) -> Feedback | None:
         c, rng = self.config, self.rng
-        mistake_rate = 0.0 if (c.no_mistakes_in_aq and seen.query_aleatoric) else c.mistake_rate
-        mistaken = bool(rng.random() < mistake_rate)
+        mistake_draw = rng.random()  # drawn before the kind, as ever: the same seed gives the same feedback
         correct = bool(rng.random() < c.correction_share)
         if not correct and seen.previous_action is None:
             return None  # nothing to evaluate at an episode's first step
+        judged_in_region = seen.in_region if correct else seen.previous_in_region
+        mistaken = bool(mistake_draw < self._mistake_probability(seen, judged_in_region))
         self.state.feedback_given += 1
         self.tally.decided += 1
         self.tally.mistakes += mistaken
+        self.tally.decided_in_region += judged_in_region
+        self.tally.mistakes_in_region += judged_in_region and mistaken
         if correct:
             action = wrong_correction(seen.oracle_action, self.n_actions, rng) if mistaken else seen.oracle_action
             return Correction(action)
         h = evaluation_label(seen.previous_oracle_action, seen.previous_action)
         return Evaluation(-h if mistaken else h)
+
+    def _mistake_probability(self, seen: TeacherObservation, judged_in_region: bool) -> float:
+        """The chance that this piece is wrong: 0 at an aleatoric query with "no mistakes in AQ", else the
+        region's rate (regional, the judged state in the region) or ``mistake_rate``."""
+        c = self.config
+        if c.no_mistakes_in_aq and seen.query_aleatoric:
+            return 0.0
+        return c.region_mistake_rate if c.regional and judged_in_region else c.mistake_rate

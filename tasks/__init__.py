@@ -1,7 +1,9 @@
 """Environments, their oracle experts, key maps and decision rates.
 
 Public API: `Task` (one environment with its controls and expert), `Oracle`
-(the expert protocol), `TASKS` (read-only name -> Task), `get_task(name)` and
+(the expert protocol), `StateRegion` (where a regional simulated teacher is inconsistent;
+every built-in task has one, measured by `bench/inconsistency_regions.py` with
+`tasks.regions`), `TASKS` (read-only name -> Task), `get_task(name)` and
 `register_task(task)`; `key_combo(*controls)` names held key combinations in key maps.
 
 The catalogue is built here, once, by explicit calls: the classic and Atari tasks
@@ -14,7 +16,7 @@ charged (Skiing's unpassed gates).
 """
 
 from tasks import cartpole, enduro, pong, skiing
-from tasks.base import Oracle, Task, key_combo, unfinished_episode_penalty
+from tasks.base import Oracle, StateRegion, Task, key_combo, unfinished_episode_penalty
 from tasks.errors import DuplicateTaskError, TaskDefinitionError, TaskError, UnknownTaskError
 from tasks.registry import TASKS, get_task, register_task
 from tasks.robot.catalog import register_robot_tasks
@@ -34,6 +36,7 @@ __all__ = [
     "TASKS",
     "DuplicateTaskError",
     "Oracle",
+    "StateRegion",
     "Task",
     "TaskDefinitionError",
     "TaskError",

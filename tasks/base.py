@@ -15,6 +15,11 @@ RGB screen (`env.unwrapped.ale.getScreenRGB()`); none uses learned weights.
 Seeding follows Gymnasium's rule: `Task.make_env(seed=s)` returns an
 environment that seeds itself (and its action space) with `s` at its first
 reset and never again, unless a caller passes an explicit seed to `reset`.
+
+`StateRegion` is a part of a task's state space named by one scalar a person
+sees (the pole swings fast, the skier is on the right): a `Task`'s
+`inconsistency_region` is where a regional simulated teacher errs more often
+(Sect. 3.2.2: a person is inconsistent in some situations; `session.simulated`).
 """
 
 from __future__ import annotations
@@ -110,6 +115,61 @@ class Oracle(Protocol):
 EnvWrapper = Callable[[gym.Env], gym.Env]
 
 
+def _is_number(value: object) -> bool:
+    """An int or float, not a bool."""
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+@dataclass(frozen=True)
+class StateRegion:
+    """A region of a task's state space where a teacher is inconsistent (paper Sect. 3.2.2).
+
+    "A person is inconsistent in some situations": the region is where one scalar that a person
+    sees lies beyond a threshold, ``feature(env, s) >= threshold`` (``above``) or ``<= threshold``.
+    A regional simulated teacher (``session.simulated``, Sect. 4.1.1) errs there at another rate
+    than elsewhere, so that an aleatoric query (A(s) > th_a) can be checked against it. Each task's
+    threshold is fixed by ``bench/inconsistency_regions.py`` at the quantile that puts ``share``
+    (25%) of the states its oracle visits inside.
+    """
+
+    name: str
+    """Short identifier, e.g. "fast_pole" (for results and tables)."""
+    description: str
+    """What a person on screen would see, one sentence, e.g. "the pole swings fast"."""
+    feature: Callable[[gym.Env, np.ndarray], float]
+    """The scalar: a module-level (picklable) function of the environment and the learner's
+    observation; it may read the unwrapped environment (RAM, simulator state) but must not change
+    it. NaN where the scalar is undefined (Pong's ball out of play): never inside."""
+    threshold: float
+    """The boundary value of the feature (inside includes it)."""
+    above: bool
+    """True: the region is feature >= threshold; False: feature <= threshold."""
+    share: float
+    """The share of the oracle's visited states inside the region, measured when the threshold was fixed."""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name or self.name.split() != [self.name]:
+            raise TaskDefinitionError(f"expected a short region name without spaces, got {self.name!r}")
+        where = f"region {self.name!r}"
+        if not isinstance(self.description, str) or not self.description.strip():
+            raise TaskDefinitionError(f"{where}: expected a one-sentence description, got {self.description!r}")
+        if not callable(self.feature) or "<" in getattr(self.feature, "__qualname__", ""):
+            raise TaskDefinitionError(
+                f"{where}: expected a module-level (picklable) function as the feature, got {self.feature!r}"
+            )
+        if not _is_number(self.threshold) or not math.isfinite(self.threshold):
+            raise TaskDefinitionError(f"{where}: expected a finite number as the threshold, got {self.threshold!r}")
+        if not isinstance(self.above, bool):
+            raise TaskDefinitionError(f"{where}: expected above to be True or False, got {self.above!r}")
+        if not _is_number(self.share) or not 0.0 <= self.share <= 1.0:
+            raise TaskDefinitionError(f"{where}: expected a share between 0 and 1, got {self.share!r}")
+
+    def contains(self, env: gym.Env, observation: np.ndarray) -> bool:
+        """Whether the state (``env`` with its latest ``observation``) lies in the region."""
+        value = float(self.feature(env, observation))
+        return value >= self.threshold if self.above else value <= self.threshold
+
+
 def key_combo(*controls: str) -> str:
     """The key/gamepad-map name of controls held together: sorted, joined by "+" ("left+up").
 
@@ -186,6 +246,8 @@ class Task:
     """Applied in order after `gymnasium.make`, turning raw observations into the learner format."""
     step_seconds: float | None = None
     """Simulated clock per decision for simulated teachers; None means 1 / decision_rate_hz."""
+    inconsistency_region: StateRegion | None = None
+    """Where a regional simulated teacher is inconsistent (`StateRegion`; Sect. 3.2.2); None: nowhere named."""
 
     def __post_init__(self) -> None:
         for name in ("key_map", "gamepad_map", "env_kwargs", "people_env_kwargs"):
@@ -231,6 +293,10 @@ class Task:
             )
         if not callable(self.oracle_factory):
             raise TaskDefinitionError(f"{where}: expected a callable oracle_factory, got {self.oracle_factory!r}")
+        if self.inconsistency_region is not None and not isinstance(self.inconsistency_region, StateRegion):
+            raise TaskDefinitionError(
+                f"{where}: expected a StateRegion or None as inconsistency_region, got {self.inconsistency_region!r}"
+            )
 
     @property
     def n_actions(self) -> int:

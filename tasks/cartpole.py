@@ -11,6 +11,8 @@ Settings and why:
   episodes covers most of that range.
 - Expert: push right iff 0.1 x + 0.5 x_dot + 10 theta + 2 theta_dot > 0; it
   balances every seed to the cap (200 of 200).
+- Inconsistency region (`FAST_POLE`, Sect. 3.2.2): "the pole swings fast", |theta_dot| at or
+  above the 75th percentile of the expert's visited states (`bench/inconsistency_regions.py`).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from tasks.base import Task
+from tasks.base import StateRegion, Task
 
 PUSH_LEFT, PUSH_RIGHT = 0, 1
 RULE_WEIGHTS = np.array([0.1, 0.5, 10.0, 2.0])
@@ -42,6 +44,25 @@ class CartPoleOracle:
     def observe(self, executed_action: int) -> None:
         """Nothing to remember: the rule is stateless."""
 
+
+def pole_angular_speed(env: gym.Env, observation: Any) -> float:
+    """|theta_dot|, the pole's angular speed in rad/s (state index 3): how fast a person sees it swing."""
+    return abs(float(observation[3]))
+
+
+FAST_POLE_THRESHOLD = 0.2898
+"""|theta_dot| (rad/s) at the 75th percentile of the expert's visited states; measured by
+bench/inconsistency_regions.py (20 episodes, seeds 0-19, 4,000 states): 25.0% of them inside."""
+
+FAST_POLE = StateRegion(
+    name="fast_pole",
+    description="the pole swings fast",
+    feature=pole_angular_speed,
+    threshold=FAST_POLE_THRESHOLD,
+    above=True,
+    share=0.250,
+)
+"""CartPole's inconsistency region: the pole's angular speed at or above FAST_POLE_THRESHOLD."""
 
 CARTPOLE = Task(
     name="cartpole",
@@ -67,4 +88,5 @@ CARTPOLE = Task(
         "the other: there is no 'do nothing'. The episode ends when the pole falls too far, "
         "the cart leaves the track, or after 200 steps (20 seconds)."
     ),
+    inconsistency_region=FAST_POLE,
 )

@@ -26,6 +26,13 @@ Settings and why:
 - Simulated teacher: feedback on 10% of the steps during the first 80
   episodes (the paper's learners converge within 45-120 episodes, Table 4).
 
+Inconsistency region (`FAST_CAR`, Sect. 3.2.2): "the car drives fast", the speed (RAM byte 22,
+0 at a standstill) at or above the 75th percentile of the expert's visited states
+(`bench/inconsistency_regions.py`). The speed is not saturated: the expert accelerates all
+the time but hits cars often enough (the speed drops to 6 and builds up again) that it is at
+its maximum (120) in about 0.2% of its decisions, and a person sees it as how fast the road
+and the other cars move.
+
 The expert (`EnduroOracle`) always accelerates and steers from the RGB
 screen: per row of the road area the background is the row's most common
 colour, the outermost other pixels are the road edges, and the remaining
@@ -46,8 +53,8 @@ import cv2
 import gymnasium as gym
 import numpy as np
 
-from tasks.atari import ALE_FRAMESKIP, STICKY_ACTIONS, StackedGreyFrames, screen_rgb
-from tasks.base import Task, key_combo
+from tasks.atari import ALE_FRAMESKIP, STICKY_ACTIONS, StackedGreyFrames, ram, screen_rgb
+from tasks.base import StateRegion, Task, key_combo
 
 NOOP, FIRE, RIGHT, LEFT, DOWN, DOWN_RIGHT, DOWN_LEFT, RIGHT_FIRE, LEFT_FIRE = range(9)
 
@@ -227,6 +234,26 @@ def preprocess(env: gym.Env) -> gym.Env:
     return StackedGreyFrames(env, FRAME_STACK, SCREEN_SIZE)
 
 
+def car_speed(env: gym.Env, observation: Any) -> float:
+    """The player's car's speed (RAM byte 22: 0 at a standstill, 120 at most)."""
+    return float(ram(env)[22])
+
+
+FAST_CAR_THRESHOLD = 68
+"""ram[22] at the 75th percentile of the expert's visited states; measured by
+bench/inconsistency_regions.py (the first 20,000 decisions from seeds 0, 1, ...; speeds 0-120, median 53):
+24.6% of them inside."""
+
+FAST_CAR = StateRegion(
+    name="fast_car",
+    description="the car drives fast",
+    feature=car_speed,
+    threshold=FAST_CAR_THRESHOLD,
+    above=True,
+    share=0.246,
+)
+"""Enduro's inconsistency region: the car's speed at or above FAST_CAR_THRESHOLD."""
+
 ENDURO = Task(
     name="enduro",
     env_id="ALE/Enduro-v5",
@@ -286,4 +313,5 @@ ENDURO = Task(
         "at speed). Each car you pass scores +1, each car that passes you -1; hitting a car slows "
         "you down."
     ),
+    inconsistency_region=FAST_CAR,
 )

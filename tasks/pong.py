@@ -37,6 +37,13 @@ rule of one RAM frame (`PongMarkovOracle`), whose action is a function of that o
 `PongOracle` is not: its action depends on the paddle's hidden position, which no single frame
 shows, so a memoryless learner cannot imitate it exactly (README, Table 3's Pong checks).
 
+Inconsistency regions (Sect. 3.2.2): "the ball is close to the player's paddle", the ball's x
+(ram[49]) at or above the 75th percentile of the expert's visited states with the ball in play
+(`BALL_NEAR_PADDLE` for pong, `BALL_NEAR_PADDLE_DECODED` for pong_decoded's own expert;
+`bench/inconsistency_regions.py`). While no ball is in play ram[49] holds a leftover value
+(mostly 52, also 0, 143 or 205), so the feature is undefined there (NaN, never inside) rather
+than thresholding those values with the ball's.
+
 RAM facts (AtariARI and probing): ram[51] player paddle y, ram[50] opponent
 paddle y, ram[49] ball x, ram[54] ball y (0 while no ball is in play),
 ram[56] ball y velocity and ram[58] minus its x velocity (int8, per frame).
@@ -58,7 +65,7 @@ import gymnasium as gym
 import numpy as np
 
 from tasks.atari import ALE_FRAMESKIP, STICKY_ACTIONS, ram, signed_byte, sticky_action_probability
-from tasks.base import Task, key_combo
+from tasks.base import StateRegion, Task, key_combo
 
 NOOP, FIRE, UP, DOWN, UP_FIRE, DOWN_FIRE = range(6)
 DIRECTION = {NOOP: 0, FIRE: 0, UP: -1, DOWN: 1, UP_FIRE: -1, DOWN_FIRE: 1}
@@ -304,6 +311,39 @@ class DecodedPongObservation(gym.ObservationWrapper):
         return decoded_observation(observation)
 
 
+def ball_x_in_play(env: gym.Env, observation: Any) -> float:
+    """The ball's x (RAM byte 49; the player's paddle is at 188, on the right), NaN while no ball is in play."""
+    ram_bytes = ram(env)
+    return float(ram_bytes[49]) if ram_bytes[54] != 0 else math.nan
+
+
+BALL_NEAR_PADDLE_THRESHOLD = 157
+"""ram[49] at the 75th percentile of PongOracle's visited states with the ball in play; measured by
+bench/inconsistency_regions.py (the first 20,000 decisions from seeds 0, 1, ...; ball in play at 96.3% of
+them): 25.3% of the in-play states and 24.4% of all states inside."""
+BALL_NEAR_PADDLE_DECODED_THRESHOLD = 158
+"""The same for pong_decoded's PongMarkovOracle (ball in play at 80.0% of its 20,000 decisions, as it misses
+more): 24.8% of the in-play states and 19.9% of all states inside."""
+
+BALL_NEAR_PADDLE = StateRegion(
+    name="ball_near_paddle",
+    description="the ball is close to the player's paddle",
+    feature=ball_x_in_play,
+    threshold=BALL_NEAR_PADDLE_THRESHOLD,
+    above=True,
+    share=0.244,
+)
+"""Pong's inconsistency region: the ball in play with x at or above BALL_NEAR_PADDLE_THRESHOLD."""
+BALL_NEAR_PADDLE_DECODED = StateRegion(
+    name="ball_near_paddle",
+    description="the ball is close to the player's paddle",
+    feature=ball_x_in_play,
+    threshold=BALL_NEAR_PADDLE_DECODED_THRESHOLD,
+    above=True,
+    share=0.199,
+)
+"""pong_decoded's inconsistency region, measured with its own expert."""
+
 PONG = Task(
     name="pong",
     env_id="ALE/Pong-v5",
@@ -341,6 +381,7 @@ PONG = Task(
         "UP and DOWN move your paddle; no key keeps it still. The paddle lags a little behind "
         "the keys. Hitting the ball with the paddle's edge sends it off at a steep angle."
     ),
+    inconsistency_region=BALL_NEAR_PADDLE,
 )
 
 PONG_DECODED = dataclasses.replace(
@@ -349,6 +390,7 @@ PONG_DECODED = dataclasses.replace(
     observation_kind="state",
     wrappers=(DecodedPongObservation,),
     oracle_factory=PongMarkovOracle,
+    inconsistency_region=BALL_NEAR_PADDLE_DECODED,
 )
 """Pong with the six decoded RAM bytes as the learner's observation and `PongMarkovOracle` as the
 expert (protocol change 6); everything else as `PONG`."""

@@ -24,6 +24,9 @@ Settings and why:
 - Simulated teacher: feedback on 20% of the steps during the first 30
   episodes (about 110 feedback per expert-length episode; Skiing needs more
   episodes than CartPole because gates are rare events).
+- Inconsistency region (`RIGHT_SIDE`, Sect. 3.2.2): "the skier is on the right side of the
+  slope", ram[25] (the skier's x) at or above the 75th percentile of the expert's visited
+  states (`bench/inconsistency_regions.py`).
 
 The expert (`SkiingOracle`) aims at the centre of the next gate, picks the
 straightest heading whose sideways/downhill speed ratio still reaches that
@@ -45,7 +48,7 @@ from typing import Any
 import gymnasium as gym
 
 from tasks.atari import ALE_FRAMESKIP, bcd, ram
-from tasks.base import Task
+from tasks.base import StateRegion, Task
 
 NOOP, RIGHT, LEFT = 0, 1, 2
 
@@ -135,6 +138,26 @@ class GatesRemainingInfo(gym.Wrapper):
 MISSED_GATE_PENALTY = -500.0
 """What the game charges per missed gate at the finish (5 s on its clock)."""
 
+
+def skier_x(env: gym.Env, observation: Any) -> float:
+    """The skier's horizontal position on the screen (RAM byte 25; larger is further right)."""
+    return float(ram(env)[25])
+
+
+RIGHT_SIDE_THRESHOLD = 77
+"""ram[25] at the 75th percentile of the expert's visited states; measured by
+bench/inconsistency_regions.py (20 episodes, seeds 0-19, 11,020 states): 25.4% of them inside."""
+
+RIGHT_SIDE = StateRegion(
+    name="right_side",
+    description="the skier is on the right side of the slope",
+    feature=skier_x,
+    threshold=RIGHT_SIDE_THRESHOLD,
+    above=True,
+    share=0.254,
+)
+"""Skiing's inconsistency region: the skier's x at or above RIGHT_SIDE_THRESHOLD."""
+
 SKIING = Task(
     name="skiing",
     env_id="ALE/Skiing-v5",
@@ -168,4 +191,5 @@ SKIING = Task(
         "Pointing straight down is fastest; a missed gate costs 5 seconds, hitting a tree or flag "
         "makes the skier fall."
     ),
+    inconsistency_region=RIGHT_SIDE,
 )

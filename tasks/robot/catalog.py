@@ -21,6 +21,14 @@ Settings and why:
   episodes (more for the short goalkeeper episodes and the two-axis pendulum).
   These are starting points for the simulated-teacher experiments, not tuned.
 
+Inconsistency regions (Sect. 3.2.2: where a regional simulated teacher errs more often), one
+scalar a person sees per task, thresholded by `bench/inconsistency_regions.py` so that 25% of
+the states the task's expert visits lie inside: box pushing, the box close to its target
+(the distance at or below the 25th percentile: the fine last pushes); goalkeeper, the puck
+close to the goal line (object_y at or above the 75th percentile); the pendulums, the ball
+swinging fast (its horizontal speed at or above the 75th percentile). The short episodes of
+goalkeeper and the pendulums are measured over 100 episodes, box pushing over 20.
+
 Controls. Keys (pygame names): arrows move; space (and "down" on one-axis
 tasks) is stay; on planar tasks q / e / z / c are the diagonals up-left /
 up-right / down-left / down-right, and the numeric keypad ("[1]".."[9]", "[5]"
@@ -31,11 +39,13 @@ pygame's sign) and "button_x" for stay.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
+from typing import Any
 
 import gymnasium as gym
 
-from tasks.base import Oracle, Task
+from tasks.base import Oracle, StateRegion, Task
 from tasks.registry import TASKS, register_task
 from tasks.robot.configs import (
     BoxPushingConfig,
@@ -74,6 +84,62 @@ def make_pendulum_oracle() -> Oracle:
     from tasks.robot.pendulum import PendulumOracle
 
     return PendulumOracle()
+
+
+def observation_entry(env: gym.Env, observation: Any, name: str) -> float:
+    """The entry ``name`` of a robot task's observation (by the environment's ``observation_names``)."""
+    return float(observation[env.unwrapped.observation_names.index(name)])
+
+
+def box_target_distance(env: gym.Env, observation: Any) -> float:
+    """How far the box's centre is from the target's (m), from the observed box_x and box_y."""
+    target_x, target_y = env.unwrapped.config.target_position
+    box_x, box_y = observation_entry(env, observation, "box_x"), observation_entry(env, observation, "box_y")
+    return math.hypot(box_x - target_x, box_y - target_y)
+
+
+def puck_y(env: gym.Env, observation: Any) -> float:
+    """The puck's y (m); the goal line is at GoalkeeperConfig.line_y (0.45), the start at -0.45."""
+    return observation_entry(env, observation, "object_y")
+
+
+def ball_horizontal_speed(env: gym.Env, observation: Any) -> float:
+    """The ball's horizontal speed in the world frame (m/s): |ball_vx| in 1D, |(ball_vx, ball_vy)| in 2D."""
+    names = env.unwrapped.observation_names
+    velocity = [float(observation[names.index(n)]) for n in ("ball_vx", "ball_vy") if n in names]
+    return math.hypot(*velocity)
+
+
+BOX_NEAR_TARGET_THRESHOLD = 0.1469
+"""Metres at the 25th percentile of the expert's visited states; measured by bench/inconsistency_regions.py
+(20 episodes, seeds 0-19, 2,215 states): 25.0% of them inside."""
+PUCK_NEAR_LINE_THRESHOLD = 0.1800
+"""object_y (m) at the 75th percentile; measured by bench/inconsistency_regions.py (100 episodes, seeds 0-99,
+2,155 states): 25.0% of them inside."""
+FAST_BALL_1D_THRESHOLD = 1.148
+"""|ball_vx| (m/s) at the 75th percentile; measured by bench/inconsistency_regions.py (100 episodes,
+seeds 0-99, 5,472 states): 25.0% of them inside."""
+FAST_BALL_2D_THRESHOLD = 0.6508
+"""|(ball_vx, ball_vy)| (m/s) at the 75th percentile; measured by bench/inconsistency_regions.py
+(100 episodes, seeds 0-99, 2,521 states): 25.0% of them inside."""
+
+BOX_NEAR_TARGET = StateRegion(
+    "box_near_target",
+    "the box is close to its target outline",
+    box_target_distance,
+    BOX_NEAR_TARGET_THRESHOLD,
+    above=False,
+    share=0.25,
+)
+PUCK_NEAR_LINE = StateRegion(
+    "puck_near_line", "the puck is close to the goal line", puck_y, PUCK_NEAR_LINE_THRESHOLD, above=True, share=0.25
+)
+FAST_BALL_1D = StateRegion(
+    "fast_ball", "the ball swings fast", ball_horizontal_speed, FAST_BALL_1D_THRESHOLD, above=True, share=0.25
+)
+FAST_BALL_2D = StateRegion(
+    "fast_ball", "the ball swings fast", ball_horizontal_speed, FAST_BALL_2D_THRESHOLD, above=True, share=0.25
+)
 
 
 Direction = tuple[int, ...]
@@ -159,6 +225,7 @@ def _robot_task(
     feedback_episodes: int,
     description: str,
     instructions: str,
+    inconsistency_region: StateRegion,
 ) -> Task:
     """A robot task acting by `moves`: its controls follow from the moves' axes, its rate and cap from `config`.
 
@@ -180,6 +247,7 @@ def _robot_task(
         feedback_episodes=feedback_episodes,
         description=description,
         instructions=instructions,
+        inconsistency_region=inconsistency_region,
     )
 
 
@@ -202,6 +270,7 @@ BOX_PUSHING = _robot_task(
         "Push on a side of the box to slide it; push near a corner to turn it. "
         "Reward (R) good moves, punish (F) bad ones."
     ),
+    inconsistency_region=BOX_NEAR_TARGET,
 )
 
 GOALKEEPER = _robot_task(
@@ -216,6 +285,7 @@ GOALKEEPER = _robot_task(
         "LEFT and RIGHT move the paddle along the line; space or DOWN keeps it still. "
         "Reward (R) good moves, punish (F) bad ones."
     ),
+    inconsistency_region=PUCK_NEAR_LINE,
 )
 
 PENDULUM_1D = _robot_task(
@@ -234,6 +304,7 @@ PENDULUM_1D = _robot_task(
         "where the ball is calms the swing. The bar turns green when the swing is stopped. "
         "Reward (R) good moves, punish (F) bad ones."
     ),
+    inconsistency_region=FAST_BALL_1D,
 )
 
 PENDULUM_2D = _robot_task(
@@ -252,6 +323,7 @@ PENDULUM_2D = _robot_task(
         "where the ball is calms the swing. The bar turns green when the swing is stopped. "
         "Reward (R) good moves, punish (F) bad ones."
     ),
+    inconsistency_region=FAST_BALL_2D,
 )
 
 ROBOT_TASKS: tuple[Task, ...] = (BOX_PUSHING, GOALKEEPER, PENDULUM_1D, PENDULUM_2D)

@@ -42,6 +42,7 @@ TABLES = {
     "forms",
     "answers",
     "text_answers",
+    "step_audits",
     "events",
 }
 

@@ -40,6 +40,19 @@ def test_fig6_is_a_png_plot(tmp_path):
         assert image.format == "PNG" and image.size[0] > 600
 
 
+def test_fig6_on_skiing_is_drawn_from_table_2s_rows_7_and_8(tmp_path):
+    path = reproduce_fig6(
+        tmp_path, seeds=1, episodes=1, workers=1, progress=False, table="table2",
+        learner_settings={"episode_update_steps": 5},
+    )
+    assert path.name == "fig6-table2.png"
+    assert sorted(p.name for p in (tmp_path / "runs").iterdir()) == ["table2-7-seed0.json.gz", "table2-8-seed0.json.gz"]
+    assert "fig6 in" in run_status("fig6", tmp_path, seeds=1, episodes=1, task="skiing", learner_settings={"episode_update_steps": 5})
+    assert "1 of 1 stored" in run_status("fig6", tmp_path, seeds=1, episodes=1, task="skiing", learner_settings={"episode_update_steps": 5})
+    with pytest.raises(ValueError, match="Fig. 6 is drawn from table1 or table2"):
+        reproduce_fig6(tmp_path, seeds=1, table="table3")
+
+
 @pytest.fixture(scope="module")
 def fig6_command(tmp_path_factory):
     """``icreate reproduce fig6`` run once for the tests that read its output: (stdout, results folder)."""

@@ -93,7 +93,8 @@ def test_table_rows_map_to_valid_specs():
         (["reproduce", "table7"], "expected one of: table1"),
         (["reproduce", "table1", "--teacher", "speed=1"], "--teacher expects NAME=VALUE"),
         (["reproduce", "table1", "--teacher", "mistake_rate=abc"], "expected a number or true/false"),
-        (["reproduce", "fig6", "--task", "pong_decoded"], "--task applies to the tables only"),
+        (["reproduce", "fig6", "--task", "pong_decoded"], "fig6 --task must be one of cartpole, skiing"),
+        (["reproduce", "fig7", "--task", "skiing"], "--task applies to the tables and fig6 only"),
         (["reproduce", "table3", "--task", "enduro", "--status"], "--task must be a variant of table3's task 'pong'"),
         (["reproduce", "table3", "--task", "pongg", "--status"], "expected one of the task names"),
     ],
@@ -283,3 +284,47 @@ def _state(pid: int) -> str:
         return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
     except (FileNotFoundError, IndexError):
         return ""
+
+
+def test_a_timed_run_teaches_for_its_clock_time_at_its_rate_and_updates_within_episodes():
+    """The study's setting in a simulated run: 15 decisions per second, an update every 10 s, 40 s of teaching."""
+    spec = RunSpec(
+        "cartpole",
+        "ICREATe",
+        2,
+        task_teacher("cartpole", feedback_episodes=1),
+        1,
+        FAST,
+        "timed",
+        decision_rate_hz=15.0,
+        update_interval_s=10.0,
+        teaching_seconds=40.0,
+    )
+    result = run_learning(spec)
+    teaching = [e for e in result.episodes if e["teaching"]]
+    assert sum(e["length"] for e in teaching) == 600  # 40 s x 15 per second, the last episode cut at the end
+    assert len(teaching) > 1  # feedback_episodes=1 does not end a timed run: the teacher teaches throughout
+    assert all(e["corrections"] + e["rewards"] + e["punishments"] > 0 for e in teaching[:-1])
+    assert teaching[-1]["sim_seconds"] == pytest.approx(40.0)
+    assert run_learning(spec) == result
+
+
+def test_updates_within_an_episode_start_once_the_interval_has_passed():
+    from learner import Agent
+    from session import EpisodeEnvironment, EpisodeLog, SimulatedClock, SimulatedTeacher, TeachingSession
+    from tasks import get_task
+
+    task = get_task("cartpole")
+    agent = Agent(task.observation_shape, task.n_actions, "PL", seed=0, episode_update_steps=2)
+    config = task_teacher("cartpole", feedback_rate=1.0, correction_share=1.0, mistake_rate=0.0)
+    teacher = SimulatedTeacher(config, 2, 0, oracle=task.make_oracle())  # corrects every step: it balances
+    log = EpisodeLog({"run": "x"}, dataset_size=lambda: agent.dataset_size)
+    session = TeachingSession(agent, teacher, log, EpisodeEnvironment(task.make_env(seed=0)))
+    clock = SimulatedClock(0.1)
+    try:
+        session.run_episode(clock, update_interval_s=1.0, until=3.05)  # cut at 3.05 s
+    finally:
+        agent.close()
+    assert log.rows[0]["length"] == 31
+    assert session.in_episode_updates == 3  # at 1.0, 2.0 and 3.0 s (the session's start counts as an update)
+    assert agent.updates == 4  # and the one at the episode's end

@@ -412,7 +412,7 @@ def test_torch_threads_must_be_a_positive_int():
 
 def test_an_agent_saved_by_the_per_head_format_gets_a_clear_error():
     state = Agent((4,), 2, "PL").state_dict() | {"format_version": 1}
-    with pytest.raises(SettingsError, match="expected an agent state of format 3, got 1 .saved by an earlier version"):
+    with pytest.raises(SettingsError, match="expected an agent state of format 3 or 4, got 1 .saved by an earlier version"):
         Agent.from_state_dict(state)
 
 
@@ -539,10 +539,10 @@ def test_an_agent_of_the_pickled_format_2_gets_a_clear_error():
     }
     buffer = io.BytesIO()
     torch.save(old, buffer)
-    with pytest.raises(AgentStateError, match="expected an agent state of format 3 .plain data., got one that pickles"):
+    with pytest.raises(AgentStateError, match="expected an agent state of format 3 or 4 .plain data., got one that pickles"):
         Agent.from_bytes(buffer.getvalue())
     in_memory = Agent((4,), 2, "PL").state_dict() | {"format_version": 2}
-    with pytest.raises(SettingsError, match="format 3, got 2 .saved by an earlier version, which pickled"):
+    with pytest.raises(SettingsError, match="format 3 or 4, got 2 .saved by an earlier version, which pickled"):
         Agent.from_state_dict(in_memory)
 
 
