@@ -16,6 +16,9 @@ its own threads (``LearnerSettings.torch_threads``). ``--loaded`` starts a secon
 process that keeps one core busy for the whole run; the plain loop then also runs
 under torch's defaults, which is what made an update 15x slower here.
 
+The agent has the settings of a learner profile (``--profile``, default the study's: every feature
+of the profile on, e.g. bootstrap masks and out-of-bag mistake targets).
+
 Run: ``python bench/learner_latency.py`` (quiet) and ``python bench/learner_latency.py --loaded``;
 ``--quick`` for a short run.
 """
@@ -32,7 +35,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from learner import Agent, Correction, Evaluation
+from learner import LEARNER_PROFILES, Agent, Correction, Evaluation, profile_settings
 from learner.dataset import SampleSource
 from learner.labels import categorical_cross_entropy, feedback_labels
 from learner.settings import default_architecture
@@ -62,8 +65,16 @@ def _observations(shape, n, rng):
     return rng.integers(0, 256, size=(n, *shape), dtype=np.uint8)
 
 
+PROFILE = {"name": "expressive"}
+"""The learner profile of every agent here (set from ``--profile`` in ``main``)."""
+
+
+def _agent(shape, n_actions) -> Agent:
+    return Agent(shape, n_actions, "EAQPR", seed=0, **profile_settings(PROFILE["name"]))
+
+
 def step_latency(shape, n_actions, steps, rng) -> tuple[float, float]:
-    agent = Agent(shape, n_actions, "EAQPR", seed=0)
+    agent = _agent(shape, n_actions)
     observations = _observations(shape, min(steps, 2_000), rng)
     times = np.empty(steps)
     for i in range(steps):
@@ -77,7 +88,7 @@ def step_latency(shape, n_actions, steps, rng) -> tuple[float, float]:
 
 def _filled_agent(shape, n_actions, samples, rng) -> Agent:
     """An EAQPR agent whose D holds ``samples`` random triples (frames stored as their encoding)."""
-    agent = Agent(shape, n_actions, "EAQPR", seed=0)
+    agent = _agent(shape, n_actions)
     actions = rng.integers(0, n_actions, size=samples)
     h = np.where(actions % 2 == 1, 1, -1)
     for start in range(0, samples, 500):
@@ -149,14 +160,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="fewer steps and repeats")
     parser.add_argument("--loaded", action="store_true", help="a second process keeps one core busy throughout")
+    parser.add_argument(
+        "--profile", choices=sorted(LEARNER_PROFILES), help="the learner profile (default: the study's)"
+    )
     args = parser.parse_args()
+    from study_protocol import default_config
+
+    PROFILE["name"] = args.profile or default_config().learner_profile
     rng = np.random.default_rng(0)
     steps = 2_000 if args.quick else 20_000
     repeats = 1 if args.quick else 3
     with competing_process(args.loaded):
         print(
             f"torch {torch.__version__}, torch's default threads {torch.get_num_threads()} (not changed here), "
-            f"{'a competing process on one core' if args.loaded else 'quiet machine'}"
+            f"{'a competing process on one core' if args.loaded else 'quiet machine'}, "
+            f"learner profile '{PROFILE['name']}' {dict(profile_settings(PROFILE['name']))}"
         )
         print("agent.step latency, EAQPR, feedback on 1/3 of steps")
         for shape, n_actions in SHAPES:

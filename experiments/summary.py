@@ -5,8 +5,10 @@ A results folder (``docs/results/v1``) holds one sub-folder per teacher and lear
 ``reproduce_table`` wrote (``table1.csv`` and ``table1-claims.csv``, ...) and Fig. 6's
 ``fig6-shape.csv``. ``claims_summary`` reads them all and writes ``claims.md`` beside them:
 per claim, setting and table, the seeds behind it, the verdict (``experiments.claims.verdict``)
-and every comparison with its means and Holm-adjusted p; then Fig. 6's shape per panel.
-Nothing is rerun: the summary is only as complete as the folders are.
+and every comparison with its means and Holm-adjusted p; beside it, for the claim's rows that ask
+(queries on some steps), how informative their queries were (``informativeness``: the tables'
+evidence columns of ``experiments.evidence``; "-" for tables written before they existed); then
+Fig. 6's shape per panel. Nothing is rerun: the summary is only as complete as the folders are.
 """
 
 from __future__ import annotations
@@ -40,6 +42,30 @@ def _share(row, column: str) -> str:
     return "not stored" if value is None or pd.isna(value) else f"{100 * value:.0f}%"
 
 
+def _number(value) -> str:
+    return "-" if value is None or pd.isna(value) else f"{value:.2f}"
+
+
+def informativeness(table: pd.DataFrame, rows: list[int]) -> str:
+    """How informative the queries of ``rows`` were, for those that asked: AUROC of u_e for the agent's error,
+    the lift of epistemic queries, the epistemic query share of the first tenth -> the last quarter, and the
+    AUROC of u_a for the teacher's label being wrong (means over the row's seeds, ``experiments.evidence``)."""
+    if "auroc_epistemic_agent_wrong" not in table.columns:
+        return "-"
+    parts = []
+    for number in rows:
+        found = table[table["number"] == number]
+        if found.empty or not found.iloc[0]["query_share"] > 0:
+            continue
+        r = found.iloc[0]
+        parts.append(
+            f"{number}: u_e AUROC {_number(r['auroc_epistemic_agent_wrong'])}, lift {_number(r['lift_epistemic'])}, "
+            f"EQ {_number(r['epistemic_query_share_first_tenth'])}->{_number(r['epistemic_query_share_last_quarter'])}; "
+            f"u_a AUROC (label wrong) {_number(r['auroc_aleatoric_label_wrong'])}"
+        )
+    return "; ".join(parts) or "no row asks"
+
+
 def claims_summary(root: Path | str) -> Path:
     """Write ``<root>/claims.md`` from every setting folder under ``root``; returns its path."""
     root = Path(root)
@@ -53,9 +79,14 @@ def claims_summary(root: Path | str) -> Path:
         "(descriptive, no test). Smallest Holm p possible: what the table's seeds allow (2 / 2^pairs times its "
         "number of comparisons); where it is 0.05 or more no comparison can hold and the verdict could not be decided.",
         "",
+        "Queries: for the claim's rows that ask, the AUROC of u_e for \"the agent's action is not the oracle's\", the "
+        "lift of epistemic queries (P(agent wrong | query) / P(agent wrong | no query)), the epistemic query share of "
+        "the first tenth of teaching -> its last quarter, and the AUROC of u_a for \"the teacher's label is wrong\" "
+        "(`session.informativeness`; means over seeds; \"-\" for runs stored before these measures existed).",
+        "",
         "| claim | setting | table | seeds | verdict | A's mean ahead | smallest Holm p possible | "
-        "comparisons (mean A vs mean B, Holm p) |",
-        "|---|---|---|---|---|---|---|---|",
+        "comparisons (mean A vs mean B, Holm p) | queries |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     shapes = []
     for folder in settings:
@@ -73,9 +104,10 @@ def claims_summary(root: Path | str) -> Path:
                     for r in chosen.itertuples()
                 )
                 ahead = f"{int((chosen['mean_difference'] > 0).sum())} of {len(chosen)}"
+                involved = sorted({int(n) for n in (*chosen["better_row"], *chosen["worse_row"])})
                 lines.append(
                     f"| ({claim}) {text} | {folder.name} | {name} | {seeds} | {verdict(list(chosen['outcome']))} | "
-                    f"{ahead} | {possible} | {detail} |"
+                    f"{ahead} | {possible} | {detail} | {informativeness(table, involved)} |"
                 )
         shape_file = folder / "fig6-shape.csv"
         if shape_file.exists():

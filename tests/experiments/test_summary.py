@@ -41,3 +41,25 @@ def test_the_summary_gives_each_claim_its_verdict_per_setting(tmp_path):
 def test_claims_needs_a_results_folder(tmp_path, capsys):
     assert main(["reproduce", "claims", "--out", str(tmp_path / "missing")]) == 2
     assert "--out must be a results folder" in capsys.readouterr().err
+
+
+def test_each_claim_shows_how_informative_the_queries_of_its_asking_rows_were(tmp_path):
+    folder = tmp_path / "paper-bootstrapped"
+    _setting(folder, {15: [200.0] * 10, 16: [150.0 + i for i in range(10)]}, 10)
+    table = pd.read_csv(folder / "table1.csv")
+    table["query_share"] = [0.4, 0.0]
+    table["auroc_epistemic_agent_wrong"] = [0.71, np.nan]
+    table["lift_epistemic"] = [1.83, np.nan]
+    table["epistemic_query_share_first_tenth"] = [0.6, np.nan]
+    table["epistemic_query_share_last_quarter"] = [0.2, np.nan]
+    table["auroc_aleatoric_label_wrong"] = [np.nan, np.nan]
+    table.to_csv(folder / "table1.csv", index=False)
+    text = claims_summary(tmp_path).read_text()
+    line = next(line for line in text.splitlines() if line.startswith("| (d)"))
+    assert line.endswith("| 15: u_e AUROC 0.71, lift 1.83, EQ 0.60->0.20; u_a AUROC (label wrong) - |")
+
+
+def test_tables_written_before_the_measures_show_a_dash(tmp_path):
+    _setting(tmp_path / "paper-expressive", {15: [200.0] * 10, 16: [150.0 + i for i in range(10)]}, 10)
+    line = next(line for line in claims_summary(tmp_path).read_text().splitlines() if line.startswith("| (d)"))
+    assert line.endswith("| - |")
