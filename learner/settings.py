@@ -248,6 +248,13 @@ LEARNER_PROFILES: Mapping[str, Mapping[str, object]] = MappingProxyType(
     {
         "regularised": MappingProxyType({}),
         "expressive": MappingProxyType({"weight_decay": 0.0}),
+        "calibrated-skiing": MappingProxyType(
+            {
+                "weight_decay": 0.0,
+                "epistemic_threshold": 0.2681845751329329,
+                "aleatoric_threshold": 0.07213727215782961,
+            }
+        ),
     }
 )
 """Named learner profiles of the reproduction (``docs/results/protocol.md``), as overrides of the defaults.
@@ -259,6 +266,12 @@ LEARNER_PROFILES: Mapping[str, Mapping[str, object]] = MappingProxyType(
   follows consistent labels closely and A(s) is high where the feedback contradicts itself.
 
 Only the regularisation differs, so the two profiles compare that one choice.
+
+* ``calibrated-skiing``: protocol version 2's choice (``docs/results/protocol.md``, change 1 of version 2:
+  the screening's ``v1-calibrated``): the expressive learner with th_e and th_a set by the calibration rule
+  for the study's setting on Skiing (15 decisions/s, an update every 10 s, ten-minute sessions:
+  ``docs/results/v2/screening/calibration/v1-calibrated.json``). The study's profile. Its thresholds are
+  Skiing's: for another task or setting, calibrate (``bench/informative_queries.py``) and pass them.
 """
 
 

@@ -16,7 +16,7 @@ holds one ``[study]`` table::
     break_minutes = 0
     decision_rate_hz = 15
     update_interval_s = 10
-    learner_profile = "expressive"
+    learner_profile = "calibrated-skiing"
     forms = { after_consent = [], before_practice = ["demographics"], after_session = ["session_comment"], end = ["ranking", "open_question"] }
 
 ``decision_rate_hz`` is the agent's decisions per second (omitted: the task's own
@@ -24,8 +24,10 @@ rate for people). ``update_interval_s`` is the session time between the starts o
 the agent's updates within an episode (omitted: updates at episode ends only; a
 Skiing episode lasts about a minute, so a ten-minute session would learn 6-9
 times). ``learner_profile`` names the learner's settings (the learner's
-``LEARNER_PROFILES``: "regularised", the defaults, or "expressive", without the
-L2 penalty; omitted: "regularised").
+``LEARNER_PROFILES``: "regularised", the defaults; "expressive", without the
+L2 penalty; "calibrated-skiing", the expressive learner with the query thresholds
+calibrated for this study's setting on Skiing, reproduction protocol version 2's choice;
+omitted: "regularised").
 
 ``forms`` places the study's other forms (instrument ids, in order) at four
 positions of the plan (``FORM_POSITIONS``): after the consent, before the
@@ -69,7 +71,7 @@ DEFAULT_CONDITIONS = frozenset(PAPER_CONDITIONS)
 DEFAULT_TASKS = frozenset({"cartpole", "skiing", "pong", "enduro"})
 DEFAULT_QUESTIONNAIRES = ("sus", "tlx", "acceptance")
 DEFAULT_SEED = 20240611
-DEFAULT_PROFILES = frozenset({"regularised", "expressive"})
+DEFAULT_PROFILES = frozenset({"regularised", "expressive", "calibrated-skiing"})
 """The learner's profile names (``learner.LEARNER_PROFILES``; the entry point injects the real set)."""
 LEGACY_VALUES: Mapping[str, Any] = MappingProxyType(
     {"decision_rate_hz": None, "update_interval_s": None, "learner_profile": "regularised"}
@@ -145,7 +147,7 @@ class StudyConfig:
     update_interval_s: float | None = 10.0
     """Seconds of session time between the starts of the agent's updates within an episode; None updates at
     episode ends only (a file without it: None)."""
-    learner_profile: str = "expressive"
+    learner_profile: str = "calibrated-skiing"
     """The learner's settings by name (``learner.LEARNER_PROFILES``), with the app's ``--learner`` overrides on
     top (a file without it: "regularised", the learner's defaults)."""
     forms: FormPlan = DEFAULT_FORMS

@@ -181,7 +181,7 @@ def test_play_teaches_with_the_study_profile_unless_told_another(tmp_path):
             (session,) = store.sessions("demo")
             stored[name] = session.settings
     study_profile = default_config().learner_profile
-    assert stored["default"]["learner_profile"] == study_profile == "expressive"
+    assert stored["default"]["learner_profile"] == study_profile == "calibrated-skiing"
     assert stored["default"]["learner_settings"] == profile_settings(study_profile, episode_update_steps=20)
     assert stored["regularised"]["learner_profile"] == "regularised"
     assert stored["regularised"]["learner_settings"] == profile_settings("regularised", episode_update_steps=20)

@@ -51,7 +51,7 @@ def test_a_new_default_configuration_file_has_the_studys_learning_settings(tmp_p
     assert created and (config.decision_rate_hz, config.update_interval_s, config.learner_profile) == (
         15.0,
         10.0,
-        "expressive",
+        "calibrated-skiing",
     )
     text = (tmp_path / "default.toml").read_text(encoding="utf-8")
-    assert "decision_rate_hz = 15\n" in text and 'learner_profile = "expressive"\n' in text
+    assert "decision_rate_hz = 15\n" in text and 'learner_profile = "calibrated-skiing"\n' in text

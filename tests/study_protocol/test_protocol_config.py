@@ -28,7 +28,7 @@ def test_the_default_is_the_papers_user_study():
     assert (config.practice_minutes, config.session_minutes, config.break_minutes) == (5.0, 10.0, 0.0)
     assert config.questionnaires == ("sus", "tlx", "acceptance")
     assert config.decision_rate_hz == 15.0  # the study's settings of learning (a file without them: as before)
-    assert (config.update_interval_s, config.learner_profile) == (10.0, "expressive")
+    assert (config.update_interval_s, config.learner_profile) == (10.0, "calibrated-skiing")  # protocol v2
     assert config.n_conditions == 5
 
 
@@ -96,7 +96,7 @@ def test_the_learning_settings_are_read_written_and_hashed(tmp_path):
     config = parse_config('[study]\ndecision_rate_hz = 12\nupdate_interval_s = 7.5\nlearner_profile = "regularised"\n')
     assert (config.decision_rate_hz, config.update_interval_s, config.learner_profile) == (12.0, 7.5, "regularised")
     assert parse_config(config_to_toml(config)) == config
-    assert 'learner_profile = "expressive"' in write_default_config(tmp_path / "s.toml").read_text()
+    assert 'learner_profile = "calibrated-skiing"' in write_default_config(tmp_path / "s.toml").read_text()
     assert "update_interval_s = 10\n" in (tmp_path / "s.toml").read_text()
     hashes = {
         config_hash(c)
@@ -150,12 +150,12 @@ def test_an_injected_task_set_replaces_the_default_one():
         (
             'learner_profile = "fancy"',
             "study.learner_profile",
-            "expected a learner profile name (one of: expressive, regularised), got a string 'fancy'",
+            "expected a learner profile name (one of: calibrated-skiing, expressive, regularised), got a string 'fancy'",
         ),
         (
             "learner_profile = 0",
             "study.learner_profile",
-            "expected a learner profile name (one of: expressive, regularised), got an integer 0",
+            "expected a learner profile name (one of: calibrated-skiing, expressive, regularised), got an integer 0",
         ),
         ("seed = -4", "study.seed", "expected a non-negative integer, got an integer -4"),
         ("seed = 1.5", "study.seed", "expected a non-negative integer, got a number 1.5"),
