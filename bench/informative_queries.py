@@ -12,7 +12,10 @@ read back, not rerun; a calibration file is written once all its runs are in):
 
 Run: ``python bench/informative_queries.py --out docs/results/v2/screening --workers 2`` (all stages);
 ``--stage report`` regenerates the report from the stored runs; ``--alternatives a,b`` and ``--tasks``
-restrict a stage (a partial report says which runs are missing).
+restrict a stage (a partial report says which runs are missing). ``--stage targets`` measures the
+issue's targets on version 2's results (``docs/results/v2/targets.md``: Fig. 6's fade and the
+epistemic queries' lift and AUROC on Tables 1-2, the region runs of the chosen alternative, the
+study-learning benchmark, Table 1's ICREATe rows against version 1).
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ from experiments.screening import (  # noqa: E402
     decide,
     get_alternative,
     median_measures,
+    run_measures,  # noqa: E402
     screening_specs,
     version_1_thresholds,
 )
@@ -224,7 +228,8 @@ def report(out: Path, alternatives: list[Alternative], tasks: tuple[str, ...]) -
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, required=True, help="output folder (resumable)")
-    parser.add_argument("--stage", choices=("calibrate", "screen", "report", "all"), default="all")
+    parser.add_argument("--stage", choices=("calibrate", "screen", "report", "all", "targets"), default="all")
+    parser.add_argument("--chosen", default="v1-calibrated", help="targets: the alternative version 2 chose")
     parser.add_argument("--alternatives", default=",".join(ALTERNATIVE_NAMES), help="comma-separated (default all)")
     parser.add_argument("--tasks", default=",".join(TASKS), help=f"comma-separated (default {','.join(TASKS)})")
     parser.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
@@ -237,11 +242,128 @@ def main() -> None:
     unknown = [t for t in tasks if t not in TASKS]
     if unknown:
         parser.error(f"--tasks: expected some of {', '.join(TASKS)}, got {', '.join(unknown)}")
+    if args.stage == "targets":
+        root = args.out.parent  # docs/results/v2
+        text = targets(root, root.parent / "v1", args.out, root / "study-learning", args.chosen)
+        (root / "targets.md").write_text(text, encoding="utf-8")
+        print(text)
+        return
     if args.stage in ("calibrate", "all"):
         calibrate(args.out, alternatives, tasks, args.workers)
     if args.stage in ("screen", "all"):
         screen(args.out, alternatives, tasks, args.workers)
     print(report(args.out, alternatives, tasks))
+
+
+
+# ------------------------------------------------------------------------------------------ version 2's targets
+def _row_runs(folder: Path, table: str, row: int) -> list[RunResult]:
+    """Every stored run of a table row in ``folder`` (``runs/<table>-<row>-seed<s>.json.gz``), by seed."""
+    from experiments.sweep import read_result
+
+    paths = sorted((folder / "runs").glob(f"{table}-{row}-seed*.json*"), key=lambda p: int(p.name.split("seed")[1].split(".")[0]))
+    return [read_result(p) for p in paths]
+
+
+def _median(values: list[float]) -> float:
+    import numpy as np
+
+    finite = [v for v in values if v is not None and not math.isnan(v)]
+    return float(np.median(finite)) if finite else math.nan
+
+
+FIG6_PANELS = {"cartpole": ("table1", (15, 16)), "skiing": ("table2", (7, 8))}
+ICREATE_ROWS = {"table1": range(9, 19), "table2": range(3, 11)}
+
+
+def targets(v2: Path, v1: Path, screening: Path, study: Path, chosen: str) -> str:
+    """The issue's targets on version 2's results (the protocol's "Version 2's runs"), as a Markdown page."""
+    lines = ["# Version 2: the informative-queries targets, measured", ""]
+    lines += ["Fig. 6's shape and the epistemic queries (rows of Fig. 6; medians over the seeds stored):", "",
+              "| task | row | seeds | EQ share first tenth | last quarter | fade (<= half) | lift e | AUROC u_e | lift >= 1.5 | AUROC >= 0.65 |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for task, (table, rows) in FIG6_PANELS.items():
+        for row in rows:
+            runs = _row_runs(v2 / "paper-calibrated", table, row)
+            if not runs:
+                lines.append(f"| {task} | {row} | 0 | - | - | - | - | - | - | - |")
+                continue
+            m = [run_measures(r) for r in runs]
+            first = _median([x["epistemic_query_share_first_tenth"] for x in m])
+            last = _median([x["epistemic_query_share_last_quarter"] for x in m])
+            lift = _median([x["lift_epistemic"] for x in m])
+            auroc = _median([x["auroc_epistemic_agent_wrong"] for x in m])
+            lines.append(
+                f"| {task} | {row} | {len(runs)} | {_fmt(first)} | {_fmt(last)} | {'yes' if first > 0 and last <= 0.5 * first else 'no'} "
+                f"| {_fmt(lift)} | {_fmt(auroc)} | {'yes' if lift >= 1.5 else 'no'} | {'yes' if auroc >= 0.65 else 'no'} |"
+            )
+    lines += ["", f"With the regional teacher in the study's setting (the screening's region runs of `{chosen}`, "
+              "seeds 2000-2002, medians):", "",
+              "| task | AQ per decision in region | outside | ratio (>= 3) | in region 5%-60% |", "|---|---|---|---|---|"]
+    for task in TASKS:
+        alternative = get_alternative(chosen)
+        try:
+            specs = screening_specs(alternative, task, thresholds_of(screening, alternative, task))
+            region = median_measures([_stored(screening, s) for s in specs if s.method == "AQ"])
+        except (LookupError, SystemExit):
+            lines.append(f"| {task} | - | - | - | - |")
+            continue
+        inside, outside, ratio = (region[k] for k in ("aleatoric_query_share_region", "aleatoric_query_share_outside",
+                                                       "aleatoric_region_ratio"))
+        lines.append(f"| {task} | {_fmt(inside)} | {_fmt(outside)} | {_fmt(ratio)} ({'yes' if ratio >= 3 else 'no'}) | "
+                     f"{'yes' if 0.05 <= inside <= 0.60 else 'no'} |")
+    lines += ["", "The study-learning benchmark (medians over participants):", ""]
+    lines += study_targets(study)
+    lines += ["", "Table 1's ICREATe rows against version 1 (median Return over the seeds stored):", "",
+              "| row | v1 median | v2 median | seeds v1 / v2 | at or above v1 |", "|---|---|---|---|---|"]
+    from experiments.metrics import final_return
+
+    for row in ICREATE_ROWS["table1"]:
+        old = [final_return(r.teaching_returns, r.evaluation_returns) for r in _row_runs(v1 / "paper-expressive", "table1", row)]
+        new = [final_return(r.teaching_returns, r.evaluation_returns) for r in _row_runs(v2 / "paper-calibrated", "table1", row)]
+        a, b = _median(old), _median(new)
+        lines.append(f"| {row} | {_fmt(a)} | {_fmt(b)} | {len(old)} / {len(new)} | {'-' if not new else ('yes' if b >= a else 'no')} |")
+    return "\n".join(lines) + "\n"
+
+
+def study_targets(study: Path) -> list[str]:
+    """The study-learning benchmark's targets from its stored sessions."""
+    import numpy as np
+
+    from session.informativeness import InformativenessReport
+
+    sessions = [json.loads(p.read_text()) for p in sorted((study / "sessions").glob("*.json"))]
+    if not sessions:
+        return ["(no session stored yet)"]
+    lines = ["| condition | sessions | queries | epistemic | aleatoric | EQ share first third | last third |",
+             "|---|---|---|---|---|---|---|"]
+    by: dict[str, list] = {}
+    for s in sessions:
+        by.setdefault(s["condition"], []).append(s)
+    medians = {}
+    for condition, own in by.items():
+        reports = [InformativenessReport.from_dict(s["informativeness"]) for s in own if s.get("informativeness")]
+        medians[condition] = {
+            "queries": float(np.median([s["counts"]["queries"] for s in own])),
+            "epistemic": float(np.median([s["counts"]["queries_epistemic"] for s in own])),
+            "aleatoric": float(np.median([s["counts"]["queries_aleatoric"] for s in own])),
+            "first": _median([r.first_third("epistemic") for r in reports]),
+            "last": _median([r.last_third("epistemic") for r in reports]),
+        }
+        m = medians[condition]
+        lines.append(f"| {condition} | {len(own)} | {m['queries']:,.0f} | {m['epistemic']:,.0f} | {m['aleatoric']:,.0f} | "
+                     f"{_fmt(m['first'])} | {_fmt(m['last'])} |")
+    checks = []
+    if "PL" in medians:
+        checks.append(f"- PL never asks: {'yes' if all(s['counts']['queries'] == 0 for s in by['PL']) else 'no'}")
+    if "AQ" in medians:
+        checks.append(f"- AQ asks at least 50 times: {'yes' if medians['AQ']['queries'] >= 50 else 'no'}")
+    if "EAQ" in medians:
+        checks.append(f"- EAQ asks for aleatoric reasons at least 50 times: {'yes' if medians['EAQ']['aleatoric'] >= 50 else 'no'}")
+    if "EQ" in medians:
+        eq = medians["EQ"]
+        checks.append(f"- EQ's query share, last third <= half of the first: {'yes' if eq['first'] > 0 and eq['last'] <= 0.5 * eq['first'] else 'no'}")
+    return [*lines, "", *checks]
 
 
 if __name__ == "__main__":
