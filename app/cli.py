@@ -382,11 +382,12 @@ def _add_app_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--script-seed", type=int, default=0, help="seed of the scripted participant (default 0)")
     group.add_argument(
         "--script-style",
-        choices=("human_like", "tapping"),
+        choices=("human_like", "tapping", "closed_loop"),
         default="human_like",
         help="how the scripted participant teaches: human_like holds correction keys over stretches and taps "
-        "rewards and punishments, with late reactions, look-aways and mistakes; tapping taps one key per look "
-        "(default human_like)",
+        "rewards and punishments, with late reactions, look-aways and mistakes; tapping taps one key per look; "
+        "closed_loop watches the game while it holds a key and lets go when the turn is done, in a style drawn "
+        "from the simulated population with --script-seed (default human_like)",
     )
     group.add_argument(
         "--mistake-rate", type=_share, default=0.2, help="share of the script's wrong feedback (default 0.2)"

@@ -14,6 +14,9 @@ same input layer as a real keyboard and mouse.
   (the gate repeats the correction at every decision in between); rewards,
   punishments and "I don't know" are tapped. Held keys are released whenever the
   session stops taking feedback, a window covers the game or the screen changes.
+- Teaching, style ``closed_loop``: the same, with ``session.ClosedLoopParticipant`` (a style drawn
+  from the population with the script's seed, kept in the script's record): it watches the game
+  while it holds a key, lets go when the turn is done, notices the smiley, tires.
 - Teaching, style ``tapping``: at each look it asks its rules (``session.ScriptedTeacher``,
   the same ``Teacher`` a session could use directly) what to give: a correction with the
   oracle's action, a reward / punishment of the last action, hold, "I don't know",
@@ -38,7 +41,7 @@ from __future__ import annotations
 
 import json
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -60,6 +63,7 @@ from common.vocabulary import FeedbackKind
 from learner import PUNISHMENT, REWARD, Correction, Evaluation, Feedback, Hold
 from questionnaires import FreeTextResponse, NumberResponse, RankingResponse, TickScaleResponse
 from session import HumanLikeParticipant, KeyAction, PressCorrection, ReleaseCorrection, ScriptedTeacher, Tap
+from session.participant import ClosedLoopParticipant, draw_style
 from tasks import Task
 
 
@@ -124,6 +128,8 @@ class ScriptRecord:
     """One entry per submitted form, in order: instrument id, answers, items changed from the review."""
     actions: list[tuple[float, str, str]] = field(default_factory=list)
     """(app time, scene, what it did)."""
+    style: dict[str, Any] | None = None
+    """The closed-loop style it was drawn (``ParticipantStyle.as_dict``), None in the other styles."""
 
     def as_json(self) -> dict[str, Any]:
         """A JSON-ready copy."""
@@ -131,11 +137,16 @@ class ScriptRecord:
             "presses": {str(k): dict(v) for k, v in self.presses.items()},
             "forms": self.forms,
             "actions": [list(a) for a in self.actions],
+            "style": self.style,
         }
 
     def write(self, path: str | Path) -> None:
         """Save as JSON (``icreate study --script-log``)."""
         Path(path).write_text(json.dumps(self.as_json(), indent=1), encoding="utf-8")
+
+
+STYLE_KEY = 7
+"""Spawn key of the closed-loop style's draw, a child of the script's seed (the script's own draws use the seed)."""
 
 
 class ScriptedParticipant:
@@ -153,12 +164,22 @@ class ScriptedParticipant:
                 self._action_keys[action] = name
         self.teacher = ScriptedTeacher(settings, task.make_oracle(), tuple(self._action_keys), self.rng)
         """What it gives at a look at the game in the tapping style (and its expert, which it plays in practice)."""
-        self.human_like = (
-            HumanLikeParticipant(settings.human_like_settings, task.make_oracle(), tuple(self._action_keys), self.rng)
-            if settings.style == "human_like"
-            else None
-        )
-        """How it teaches in the human-like style (None in the tapping style)."""
+        self.human_like: HumanLikeParticipant | ClosedLoopParticipant | None = None
+        """How it teaches in the human-like or closed-loop style (None in the tapping style)."""
+        if settings.style == "human_like":
+            self.human_like = HumanLikeParticipant(
+                settings.human_like_settings, task.make_oracle(), tuple(self._action_keys), self.rng
+            )
+        elif settings.style == "closed_loop":
+            style = draw_style(np.random.default_rng(np.random.SeedSequence(settings.seed, spawn_key=(STYLE_KEY,))))
+            region = task.inconsistency_region if style.region_mistake_rate is not None else None
+            if style.region_mistake_rate is not None and region is None:
+                style = replace(style, region_mistake_rate=None)  # a task without a region: its usual rate
+            self.human_like = ClosedLoopParticipant(
+                style, task.make_oracle(), tuple(self._action_keys), self.rng, region=region,
+                remaining=task.correction_remaining,
+            )
+        self.record.style = None if not isinstance(self.human_like, ClosedLoopParticipant) else style.as_dict()
         self._scene: Scene | None = None
         self._next_at = 0.0
         self._state: dict[str, Any] = {}

@@ -28,7 +28,7 @@ from common.checks import (
 from session.humanlike import HumanLikeSettings
 
 ClockKind = Literal["wall", "stepped"]
-ScriptStyle = Literal["human_like", "tapping"]
+ScriptStyle = Literal["human_like", "tapping", "closed_loop"]
 SCRIPT_STYLES: tuple[str, ...] = get_args(ScriptStyle)
 
 
@@ -221,7 +221,9 @@ class ScriptSettings:
     seed: int = 0
     """Seed of every random choice of the script (reaction times, answers, mistakes)."""
     style: ScriptStyle = "human_like"
-    """How it teaches: ``human_like`` (held corrections, tapped evaluations) or ``tapping`` (one tap per look)."""
+    """How it teaches: ``human_like`` (held corrections, tapped evaluations), ``tapping`` (one tap per look) or
+    ``closed_loop`` (``session.ClosedLoopParticipant``, a style drawn from ``session.participant.POPULATION`` with
+    the script's seed: it watches the game while it holds a key and lets go when the turn is done)."""
     mistake_rate: float = 0.2
     """Share of the feedback that is wrong (a wrong correction, or a flipped evaluation), in either style."""
     human_like: HumanLikeSettings | None = None

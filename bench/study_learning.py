@@ -51,6 +51,7 @@ from app.flow import live_teaching_plan  # noqa: E402
 from app.live.teaching import LiveSession  # noqa: E402
 from app.settings import AppSettings, DisplaySettings, RunSettings, ScriptSettings  # noqa: E402
 from data import SessionRecord, StudyLedger, StudyStore  # noqa: E402
+from experiments import study_medians  # noqa: E402
 from experiments.study_learning import csv_rows, markdown  # noqa: E402
 from learner import CONDITIONS, Correction, Hold  # noqa: E402
 from learner.settings import LEARNER_PROFILES  # noqa: E402
@@ -68,6 +69,13 @@ from session import (  # noqa: E402
 )
 from session.gate import feedback_kind  # noqa: E402
 from session.oracle import EpisodeOracle  # noqa: E402
+from session.participant import (  # noqa: E402
+    EXPERT_STYLE,
+    ClosedLoopParticipant,
+    ParticipantStyle,
+    draw_style,
+    tally_as_dict,
+)
 from study_protocol import StudyConfig, default_config, participant_schedule  # noqa: E402
 from tasks import get_task  # noqa: E402
 
@@ -116,10 +124,21 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
     plan = _plan(config, job)
     task = plan.task
     actions = tuple(dict.fromkeys(a for name, a in task.key_map.items() if not name.startswith("[")))
-    script_seed = np.random.SeedSequence(job["script_seed"], spawn_key=(job["position"],))
+    style_name = job.get("style", "human_like")
+    closed_loop = style_name in CLOSED_LOOP_STYLES
+    # the closed-loop participants are paired: one stream of draws per participant, the same in every condition
+    script_seed = np.random.SeedSequence(job["script_seed"], spawn_key=(0,) if closed_loop else (job["position"],))
     rng = np.random.default_rng(script_seed)
     inconsistency, region = job.get("inconsistency", "uniform"), None
-    if job.get("style", "human_like") == "tapping":
+    style = None
+    if closed_loop:
+        style = participant_style(style_name, job["participant"], job.get("population_seed", 0), plan.duration_s)
+        region = task.inconsistency_region if style.region_mistake_rate is not None else None
+        inconsistency = "regional" if region is not None else "uniform"
+        participant = ClosedLoopParticipant(
+            style, task.make_oracle(), actions, rng, region=region, remaining=task.correction_remaining
+        )
+    elif style_name == "tapping":
         if inconsistency != "uniform":
             raise ValueError(f"the tapping participant has no regional inconsistency, got {inconsistency!r}")
         participant = TappingParticipant(ScriptSettings(), task.make_oracle(), actions, rng)
@@ -169,9 +188,13 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
         "position": job["position"],
         "seed": job["seed"],
         "script_seed": job["script_seed"],
-        "style": job.get("style", "human_like"),
-        **_inconsistency_record(inconsistency, job.get("region_mistake_rate"), region),
+        "style": style_name,
+        "participant_style": None if style is None else style.as_dict(),
+        **_inconsistency_record(
+            inconsistency, style.region_mistake_rate if style is not None else job.get("region_mistake_rate"), region
+        ),
         "evaluation_returns": summary["evaluation_returns"],
+        "evaluation_episodes": summary.get("evaluation_episodes"),
         "teaching_returns": summary["teaching_returns"],
         "counts": {k: summary[k] for k in session.counts.as_dict()},
         "updates": session.agent.updates,
@@ -183,6 +206,20 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
         "plan": plan.record(),
         "wall_seconds": round(time.perf_counter() - started, 1),
     }
+
+
+CLOSED_LOOP_STYLES = ("population", "expert")
+"""The ``session.participant`` styles: a participant drawn from the population, or the capacity check's expert."""
+
+
+def participant_style(name: str, participant: int, population_seed: int, session_s: float | None) -> ParticipantStyle:
+    """Participant ``participant``'s style: drawn from ``POPULATION`` with its own child of ``population_seed``
+    (the same in each of its conditions), or ``EXPERT_STYLE``; tiring over the session's length."""
+    if name == "expert":
+        style = EXPERT_STYLE
+    else:
+        style = draw_style(np.random.default_rng(np.random.SeedSequence(population_seed, spawn_key=(participant,))))
+    return replace(style, session_s=session_s or style.session_s)
 
 
 def _inconsistency_record(inconsistency: str, rate: float | None, region) -> dict[str, Any]:
@@ -284,9 +321,11 @@ class _Auditor:
         return self._handed_region
 
 
-def _tally(participant: HumanLikeParticipant | TappingParticipant) -> dict[str, Any]:
+def _tally(participant: HumanLikeParticipant | TappingParticipant | ClosedLoopParticipant) -> dict[str, Any]:
     """The participant's tally as JSON (its Counter of taps as a plain dict)."""
     tally = participant.tally
+    if isinstance(participant, ClosedLoopParticipant):
+        return tally_as_dict(tally)
     if isinstance(tally, Counter):
         return {str(k): v for k, v in tally.items()}
     return {f.name: _plain(getattr(tally, f.name)) for f in fields(tally)}
@@ -304,10 +343,14 @@ def jobs(args: argparse.Namespace, config: StudyConfig) -> list[dict[str, Any]]:
     interval = config.update_interval_s if args.update_interval == "study" else _interval(args.update_interval)
     profile = args.profile or config.learner_profile
     minutes = args.minutes if args.minutes is not None else config.session_minutes
+    conditions = getattr(args, "conditions", None)
+    wanted = None if not conditions else {c.strip() for c in conditions.split(",") if c.strip()}
     out = []
     for participant in range(1, args.participants + 1):
         schedule = participant_schedule(config, participant - 1)
         for position, (condition, seed) in enumerate(zip(schedule.conditions, schedule.seeds, strict=True), start=1):
+            if wanted is not None and condition not in wanted:
+                continue
             out.append(
                 {
                     "config": config,
@@ -321,6 +364,7 @@ def jobs(args: argparse.Namespace, config: StudyConfig) -> list[dict[str, Any]]:
                     "profile": profile,
                     "minutes": minutes,
                     "style": args.participant_style,
+                    "population_seed": getattr(args, "population_seed", 0),
                     "inconsistency": args.inconsistency,
                     "region_mistake_rate": args.region_mistake_rate if args.inconsistency == "regional" else None,
                 }
@@ -359,13 +403,22 @@ def report(out: Path, conditions: tuple[str, ...]) -> str:
     outcomes = [json.loads(p.read_text()) for p in sorted((out / "sessions").glob("*.json"))]
     text = markdown(outcomes, conditions, title="Study-learning benchmark: what ten-minute sessions taught")
     (out / "study-learning.md").write_text(text, encoding="utf-8")
-    rows = csv_rows(outcomes, conditions)
+    _write_csv(out / "study-learning.csv", csv_rows(outcomes, conditions))
+    measured = [o for o in outcomes if o.get("evaluation_episodes")]  # sessions stored with the evaluation's outcomes
+    if measured:
+        medians = study_medians.markdown(measured, conditions, title="Study-learning benchmark: medians and paired differences")
+        (out / "study-learning-medians.md").write_text(medians, encoding="utf-8")
+        _write_csv(out / "study-learning-medians.csv", study_medians.csv_rows(measured, conditions))
+        text += "\n" + medians
+    return text
+
+
+def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
     if rows:
-        with open(out / "study-learning.csv", "w", newline="", encoding="utf-8") as handle:
+        with open(path, "w", newline="", encoding="utf-8") as handle:
             writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
             writer.writeheader()
             writer.writerows(rows)
-    return text
 
 
 def main() -> None:
@@ -381,10 +434,17 @@ def main() -> None:
     parser.add_argument("--profile", choices=sorted(LEARNER_PROFILES), help="learner profile (default: the study's)")
     parser.add_argument(
         "--participant-style",
-        choices=("human_like", "tapping"),
+        choices=("human_like", "tapping", *CLOSED_LOOP_STYLES),
         default="human_like",
-        help="the scripted participant: human_like (session.HumanLikeParticipant, default) or tapping (the app's "
-        "earlier script, one tapped key per look)",
+        help="the scripted participant: human_like (session.HumanLikeParticipant, default), tapping (the app's "
+        "earlier script, one tapped key per look), population (session.ClosedLoopParticipant, each participant's "
+        "style drawn from session.participant.POPULATION) or expert (the capacity check: EXPERT_STYLE)",
+    )
+    parser.add_argument(
+        "--population-seed", type=int, default=0, help="population: the seed the participants' styles are drawn from"
+    )
+    parser.add_argument(
+        "--conditions", help="comma-separated conditions to run (default: the study's five), e.g. PL for the capacity check"
     )
     parser.add_argument(
         "--inconsistency",
@@ -405,17 +465,26 @@ def main() -> None:
     args = parser.parse_args()
     if args.participants < 1:
         parser.error(f"--participants: expected at least 1, got {args.participants}")
-    if args.inconsistency == "regional" and args.participant_style == "tapping":
-        parser.error("--inconsistency regional: expected --participant-style human_like, got tapping")
+    if args.inconsistency == "regional" and args.participant_style != "human_like":
+        parser.error(
+            f"--inconsistency regional: expected --participant-style human_like, got {args.participant_style} "
+            "(the population's participants are inconsistent in the region by their styles)"
+        )
     config = default_config()
     unknown = [c for c in config.conditions if c not in CONDITIONS]
     if unknown:
         parser.error(f"the study's conditions {unknown} are not learner conditions")
+    if args.conditions:
+        asked = [c.strip() for c in args.conditions.split(",") if c.strip()]
+        foreign = [c for c in asked if c not in config.conditions]
+        if not asked or foreign:
+            parser.error(f"--conditions: expected some of {', '.join(config.conditions)}, got {args.conditions!r}")
     sessions = args.out / "sessions"
     sessions.mkdir(parents=True, exist_ok=True)
     if not args.report_only:
         todo = [j for j in jobs(args, config) if not (sessions / f"{session_key(j['participant'], j['condition'])}.json").exists()]
         print(f"{len(todo)} sessions to run ({args.workers} at once)", flush=True)
+        run_started = time.perf_counter()
         with ProcessPoolExecutor(max_workers=args.workers) as pool:
             for future in as_completed([pool.submit(run_session, job) for job in todo]):
                 outcome = future.result()
@@ -428,6 +497,8 @@ def main() -> None:
                     f"{outcome['wall_seconds']} s",
                     flush=True,
                 )
+        if todo:
+            print(f"{len(todo)} sessions in {time.perf_counter() - run_started:.0f} s of wall time", flush=True)
     print(report(args.out, config.conditions))
 
 

@@ -40,6 +40,9 @@ class LabelTally:
     passive_labels: int = 0
     """(s_t, a_t, +1) aggregated by passive rewarding."""
     passive_labels_right: int = 0
+    correction_labels: int = 0
+    """Of the teacher labels, the corrections (a held key's repeats included)."""
+    correction_labels_right: int = 0
 
     def as_dict(self) -> dict[str, int]:
         return asdict(self)
@@ -103,6 +106,9 @@ class LabelAudit:
             if right is not None:
                 tally.teacher_labels += 1
                 tally.teacher_labels_right += right
+                if isinstance(value, Correction):
+                    tally.correction_labels += 1
+                    tally.correction_labels_right += right
                 self._label_checked(value, right)
         if result is not None and result.passive_reward:
             tally.passive_labels += 1

@@ -60,6 +60,7 @@ class BackgroundEvaluation:
             self.episodes,
             {
                 "evaluation_returns": [round(e.episode_return, 3) for e in self.episodes],
+                "evaluation_episodes": [e.outcome() for e in self.episodes],
                 "decisions": progress.decisions,
                 "seconds": round(progress.seconds, 3),
             },
@@ -98,7 +99,12 @@ class BackgroundEvaluation:
 
 def started_payload(evaluator: PolicyEvaluator, seed: int) -> dict[str, Any]:
     """What the ``evaluation_started`` event holds."""
-    return {"episodes": evaluator.episodes, "max_steps": evaluator.max_steps, "evaluation_seed": seed}
+    return {
+        "episodes": evaluator.episodes,
+        "max_steps": evaluator.max_steps,
+        "noop_max": evaluator.noop_max,
+        "evaluation_seed": seed,
+    }
 
 
 def unfinished_evaluations(store: StudyStore) -> tuple[EventRecord, ...]:

@@ -5,7 +5,16 @@ with the policy's own action at every decision (``agent.predict``: no learning, 
 feedback) on the environment it is given, adding the truncation penalty of an
 episode cut by the task's step cap (e.g. Skiing's unpassed gates). It counts the
 decisions at which the condition would have asked, and the uncertain ones (u above
-th, whatever the condition), as ``EpisodeCounts``.
+th, whatever the condition), as ``EpisodeCounts``. With ``noop_max`` each episode
+starts with 0..noop_max no-op decisions (drawn uniformly from ``rng``; the ALE's no-op
+starts, Machado et al. 2018), so that the episodes of a deterministic game and a greedy
+policy differ; each ``EvaluationEpisode`` says whether it ended with the task
+(``finished``), how many gates it left unpassed (``gates_remaining``, Skiing) and its no-ops.
+
+The study's evaluation rule is the task's: ``Task.evaluation_cap`` (Skiing: 4,500
+decisions, about 8 times the expert's course) and ``Task.evaluation_noop_max`` (Skiing:
+30); ``TeachingPlan`` records both. The simulated-teacher tables keep their own rule
+(the task's episode cap, no no-ops), fixed by their protocol.
 
 Simulated runs evaluate on their own environment, after the teaching episodes;
 the app evaluates on a separate environment in a worker thread
@@ -25,6 +34,7 @@ from concurrent.futures import wait as wait_for_futures
 from dataclasses import dataclass
 
 import gymnasium as gym
+import numpy as np
 
 from common.vocabulary import EpisodeCounts
 from learner import Agent, UpdateCancelled
@@ -39,11 +49,27 @@ class EvaluationEpisode:
     episode_return: float
     counts: EpisodeCounts
     """Its length, the queries the condition would have made, and the uncertain ratios; no feedback."""
+    finished: bool = False
+    """It ended with the task (terminated), not at the cap."""
+    gates_remaining: int | None = None
+    """Gates it left unpassed at its end (``info["gates_remaining"]``: Skiing), None where the task has none."""
+    noops: int = 0
+    """No-op decisions it started with (part of its length and return)."""
 
     @property
     def length(self) -> int:
         """Number of decisions."""
         return self.counts.length
+
+    def outcome(self) -> dict[str, object]:
+        """What a store keeps of it beside its episode record: return, decisions, finished, gates, no-ops."""
+        return {
+            "return": round(self.episode_return, 3),
+            "decisions": self.length,
+            "finished": self.finished,
+            "gates_remaining": self.gates_remaining,
+            "noops": self.noops,
+        }
 
 
 def evaluate_policy(
@@ -54,15 +80,30 @@ def evaluate_policy(
     *,
     tick: Callable[[], None] | None = None,
     on_episode: Callable[[EvaluationEpisode], None] | None = None,
+    noop_max: int = 0,
+    noop_action: int | None = None,
+    rng: np.random.Generator | None = None,
 ) -> tuple[EvaluationEpisode, ...]:
-    """Play ``episodes`` greedy episodes of ``agent`` on ``env``; ``tick`` is called after every decision."""
+    """Play ``episodes`` greedy episodes of ``agent`` on ``env``; ``tick`` is called after every decision.
+
+    ``noop_max`` > 0 starts each episode with ``rng.integers(0, noop_max + 1)`` decisions of ``noop_action``.
+    """
+    if noop_max and (noop_action is None or rng is None):
+        raise ValueError(f"no-op starts (noop_max {noop_max}) need a noop_action and an rng, got {noop_action}, {rng}")
     agent.wait()
     results = []
     for _ in range(episodes):
         observation, _ = env.reset()
-        total, length, terminated, info = 0.0, 0, False, {}
+        total, length, terminated, truncated, info = 0.0, 0, False, False, {}
         tallies = dict.fromkeys(("qe", "qa", "q", "ue", "ua", "u"), 0)
-        while length < max_steps:
+        noops = int(rng.integers(0, noop_max + 1)) if noop_max else 0
+        while length < noops and not (terminated or truncated):
+            observation, reward, terminated, truncated, info = env.step(noop_action)
+            total += float(reward)
+            length += 1
+            if tick is not None:
+                tick()
+        while length < max_steps and not (terminated or truncated):
             prediction = agent.predict(observation)
             ue = prediction.epistemic_uncertainty > agent.thresholds.epistemic
             ua = prediction.aleatoric_uncertainty > agent.thresholds.aleatoric
@@ -77,8 +118,6 @@ def evaluate_policy(
             length += 1
             if tick is not None:
                 tick()
-            if terminated or truncated:
-                break
         total += unfinished_episode_penalty(terminated, info)  # e.g. Skiing's unpassed gates
         counts = EpisodeCounts.from_tallies(
             length,
@@ -89,7 +128,8 @@ def evaluate_policy(
             uncertain_aleatoric=tallies["ua"],
             uncertain_any=tallies["u"],
         )
-        episode = EvaluationEpisode(total, counts)
+        gates = info.get("gates_remaining")
+        episode = EvaluationEpisode(total, counts, bool(terminated), None if gates is None else int(gates), noops)
         results.append(episode)
         if on_episode is not None:
             on_episode(episode)
@@ -136,17 +176,27 @@ def _evaluate_on_new_environment(
     max_steps: int,
     tick: Callable[[], None],
     on_episode: Callable[[EvaluationEpisode], None] | None = None,
+    noop_max: int = 0,
 ) -> tuple[EvaluationEpisode, ...]:
-    env = task.make_env(seed=seed, render_mode=None, for_people=True)
+    env = task.make_env(seed=seed, render_mode=None, for_people=True, max_episode_steps=max_steps)
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(NOOP_KEY,))) if noop_max else None
     try:
-        return evaluate_policy(agent, env, episodes, max_steps, tick=tick, on_episode=on_episode)
+        return evaluate_policy(
+            agent, env, episodes, max_steps, tick=tick, on_episode=on_episode,
+            noop_max=noop_max, noop_action=task.noop_action, rng=rng,
+        )
     finally:
         env.close()
         agent.close()
 
 
+NOOP_KEY = 0x4E4F4F50
+"""Spawn key of the no-op counts' generator, a child of the evaluation seed (the environment has the seed itself)."""
+
+
 class PolicyEvaluator:
-    """``evaluate_policy`` on a new environment of ``task`` (seeded ``seed``) in a worker thread.
+    """``evaluate_policy`` on a new environment of ``task`` (seeded ``seed``, capped at ``max_steps``) in a worker
+    thread, each episode starting with 0..``noop_max`` no-ops drawn from a child of ``seed``.
 
     The evaluator owns the agent from ``start`` on and closes it at the end; the
     frame loop polls ``done`` and keeps drawing meanwhile.
@@ -160,9 +210,11 @@ class PolicyEvaluator:
         episodes: int,
         max_steps: int,
         *,
+        noop_max: int = 0,
         perf_counter: Callable[[], float] = time.perf_counter,
     ) -> None:
         self._args = (agent, task, seed, episodes, max_steps)
+        self.noop_max = noop_max
         self.episodes = episodes
         self.max_steps = max_steps
         self._executor: ThreadPoolExecutor | None = None
@@ -178,7 +230,9 @@ class PolicyEvaluator:
         """Begin in the background."""
         self._started_at = self._perf()
         self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="icreate-evaluation")
-        self._future = self._executor.submit(_evaluate_on_new_environment, *self._args, self._tick, self._episode)
+        self._future = self._executor.submit(
+            _evaluate_on_new_environment, *self._args, self._tick, self._episode, self.noop_max
+        )
 
     def _tick(self) -> None:
         if self._cancelled.is_set():

@@ -34,7 +34,9 @@ class TeachingPlan:
     """Length of the session; None runs until ``stop``."""
     evaluation_episodes: int = 3
     evaluation_max_steps: int | None = None
-    """None: the task's episode cap."""
+    """The cap of an evaluation episode; None: the task's rule (``Task.evaluation_cap``)."""
+    evaluation_noop_max: int | None = None
+    """No-op starts of the evaluation episodes (0..this many); None: the task's rule (``Task.evaluation_noop_max``)."""
     episode_pause_s: float = 0.6
     max_catch_up: int = 3
     learner_settings: Mapping[str, Any] = field(default_factory=dict)
@@ -81,6 +83,16 @@ class TeachingPlan:
         return int(np.random.SeedSequence(self.seed).generate_state(2)[1])
 
     @property
+    def evaluation_cap(self) -> int:
+        """The cap of an evaluation episode in decisions."""
+        return self.evaluation_max_steps or self.task.evaluation_cap
+
+    @property
+    def evaluation_noops(self) -> int:
+        """The most no-op decisions an evaluation episode starts with."""
+        return self.task.evaluation_noop_max if self.evaluation_noop_max is None else self.evaluation_noop_max
+
+    @property
     def duration_s(self) -> float | None:
         """Length in seconds, or None."""
         return None if self.minutes is None else 60.0 * self.minutes
@@ -95,7 +107,8 @@ class TeachingPlan:
             "decision_rate_hz": self.decision_rate_hz,
             "minutes": self.minutes,
             "evaluation_episodes": self.evaluation_episodes,
-            "evaluation_max_steps": self.evaluation_max_steps or self.task.max_episode_steps,
+            "evaluation_max_steps": self.evaluation_cap,
+            "evaluation_noop_max": self.evaluation_noops,
             "episode_pause_s": self.episode_pause_s,
             "learner_settings": dict(self.learner_settings),
             "env_id": self.task.env_id,

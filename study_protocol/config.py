@@ -17,6 +17,7 @@ holds one ``[study]`` table::
     decision_rate_hz = 15
     update_interval_s = 10
     learner_profile = "calibrated-skiing"
+    paired_seeds = true
     forms = { after_consent = [], before_practice = ["demographics"], after_session = ["session_comment"], end = ["ranking", "open_question"] }
 
 ``decision_rate_hz`` is the agent's decisions per second (omitted: the task's own
@@ -27,7 +28,10 @@ times). ``learner_profile`` names the learner's settings (the learner's
 ``LEARNER_PROFILES``: "regularised", the defaults; "expressive", without the
 L2 penalty; "calibrated-skiing", the expressive learner with the query thresholds
 calibrated for this study's setting on Skiing, reproduction protocol version 2's choice;
-omitted: "regularised").
+omitted: "regularised"). ``paired_seeds`` gives each participant one session seed
+for all conditions (the same agent, the same games, the same final evaluation), so
+that a difference between two of a participant's conditions is the conditions'
+and not the seeds' (omitted: false, a seed per condition as before).
 
 ``forms`` places the study's other forms (instrument ids, in order) at four
 positions of the plan (``FORM_POSITIONS``): after the consent, before the
@@ -39,11 +43,11 @@ conditions runs only at the end, when every condition has been met.
 
 The learning settings follow the same rule: the defaults (and so a newly written
 default file) are the values above, but a file without ``decision_rate_hz``,
-``update_interval_s`` or ``learner_profile`` (written before they existed) keeps
-the behaviour of then: the task's rate, updates at episode ends only, the
-regularised learner. Such a file's configuration also hashes as it did then
-(``config_hash`` leaves those two later fields out while they hold the values of
-a file without them), so an existing store keeps its configuration hash.
+``update_interval_s``, ``learner_profile`` or ``paired_seeds`` (written before they
+existed) keeps the behaviour of then: the task's rate, updates at episode ends only,
+the regularised learner, a seed per condition. Such a file's configuration also hashes
+as it did then (``config_hash`` leaves the later fields out while they hold the values
+of a file without them), so an existing store keeps its configuration hash.
 
 Condition, task and learner-profile names are checked against sets the caller
 injects (the learner and tasks packages own the real lists; this package must
@@ -74,11 +78,11 @@ DEFAULT_SEED = 20240611
 DEFAULT_PROFILES = frozenset({"regularised", "expressive", "calibrated-skiing"})
 """The learner's profile names (``learner.LEARNER_PROFILES``; the entry point injects the real set)."""
 LEGACY_VALUES: Mapping[str, Any] = MappingProxyType(
-    {"decision_rate_hz": None, "update_interval_s": None, "learner_profile": "regularised"}
+    {"decision_rate_hz": None, "update_interval_s": None, "learner_profile": "regularised", "paired_seeds": False}
 )
 """What a file without these keys (written before they existed) runs: the task's rate, updates at
 episode ends only, the regularised learner (the defaults of a new study differ, see ``StudyConfig``)."""
-FIELDS_ADDED_LATER = ("update_interval_s", "learner_profile")
+FIELDS_ADDED_LATER = ("update_interval_s", "learner_profile", "paired_seeds")
 """Fields added after stores existed: ``config_hash`` includes them only when they differ from
 ``LEGACY_VALUES``, so the configuration of an existing store hashes as it did when it was created."""
 FORM_POSITIONS = ("after_consent", "before_practice", "after_session", "end")
@@ -150,6 +154,9 @@ class StudyConfig:
     learner_profile: str = "calibrated-skiing"
     """The learner's settings by name (``learner.LEARNER_PROFILES``), with the app's ``--learner`` overrides on
     top (a file without it: "regularised", the learner's defaults)."""
+    paired_seeds: bool = True
+    """One session seed per participant for all its conditions (``study_protocol.participants``): the same agent
+    initialisation, games and final evaluation in every condition (a file without it: False, a seed per condition)."""
     forms: FormPlan = DEFAULT_FORMS
     """The other forms and where they run (a file without ``forms`` runs none: ``NO_FORMS``)."""
 
@@ -280,6 +287,10 @@ def config_from_mapping(
             f"got {kind_of(profile)} {profile!r}",
         )
     values["learner_profile"] = profile
+    paired = study.get("paired_seeds", LEGACY_VALUES["paired_seeds"])
+    if not isinstance(paired, bool):
+        raise ConfigError(file, key("paired_seeds"), f"expected true or false, got {kind_of(paired)} {paired!r}")
+    values["paired_seeds"] = paired
     values["forms"] = _forms(file, key("forms"), study.get("forms"), values["questionnaires"], known_forms)
     return StudyConfig(**values)
 
@@ -359,6 +370,8 @@ def _toml_value(value: Any) -> str:
         return "{ " + ", ".join(f"{p} = {_toml_value(value.at(p))}" for p in FORM_POSITIONS) + " }"
     if isinstance(value, tuple | list):
         return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, bool):
+        return "true" if value else "false"
     if isinstance(value, str):
         return json.dumps(value)  # a JSON string is a valid TOML basic string
     if isinstance(value, float) and value.is_integer():

@@ -53,10 +53,13 @@ def _condition_key(condition: str) -> int:
     return int.from_bytes(hashlib.sha256(condition.encode("utf-8")).digest()[:4], "little")
 
 
-def session_seed(study_seed: int, participant_index: int, condition: str) -> int:
-    """The seed (0 <= seed < 2**32) of a participant's teaching session with ``condition``."""
+def session_seed(study_seed: int, participant_index: int, condition: str | None) -> int:
+    """The seed (0 <= seed < 2**32) of a participant's teaching session with ``condition``; with ``condition``
+    None the one seed of all its sessions (paired seeds: ``StudyConfig.paired_seeds``)."""
     check_participant_index(participant_index)
-    spawn_key = (participant_index, _SESSION_KEY, _condition_key(condition))
+    spawn_key = (participant_index, _SESSION_KEY) if condition is None else (
+        participant_index, _SESSION_KEY, _condition_key(condition)
+    )
     sequence = np.random.SeedSequence(entropy=study_seed, spawn_key=spawn_key)
     return int(sequence.generate_state(1, dtype=np.uint32)[0])
 
@@ -103,6 +106,6 @@ def participant_schedule(config: StudyConfig, participant_index: int) -> Partici
         participant_index=participant_index,
         order_id=order_id,
         conditions=order,
-        seeds=tuple(session_seed(config.seed, participant_index, c) for c in order),
+        seeds=tuple(session_seed(config.seed, participant_index, None if config.paired_seeds else c) for c in order),
         practice_seed=practice_seed(config.seed, participant_index),
     )

@@ -248,6 +248,18 @@ class Task:
     """Simulated clock per decision for simulated teachers; None means 1 / decision_rate_hz."""
     inconsistency_region: StateRegion | None = None
     """Where a regional simulated teacher is inconsistent (`StateRegion`; Sect. 3.2.2); None: nowhere named."""
+    evaluation_max_steps: int | None = None
+    """The cap of a greedy evaluation episode in decisions (None: `max_episode_steps`): set well past a slow
+    learner's time, so that an evaluated episode ends with the task, not at a cap (Skiing's course)."""
+    evaluation_noop_max: int = 0
+    """A greedy evaluation episode starts with 0..this many `noop_action` decisions (drawn uniformly per
+    episode; the ALE's no-op starts, Machado et al. 2018), so that episodes of a deterministic game and
+    policy differ; 0: none."""
+    correction_remaining: Callable[[gym.Env, Any], int | None] | None = None
+    """How many steps of the expert's current correction are left at a state, as a person sees it on screen
+    (Skiing: heading steps to the heading the expert wants), so that a simulated person can let go of a key
+    before the turn is overdone (`session.participant`); None: the task shows no such thing. A module-level
+    function (picklable)."""
 
     def __post_init__(self) -> None:
         for name in ("key_map", "gamepad_map", "env_kwargs", "people_env_kwargs"):
@@ -293,10 +305,27 @@ class Task:
             )
         if not callable(self.oracle_factory):
             raise TaskDefinitionError(f"{where}: expected a callable oracle_factory, got {self.oracle_factory!r}")
+        if self.evaluation_max_steps is not None and (
+            not isinstance(self.evaluation_max_steps, int) or self.evaluation_max_steps <= 0
+        ):
+            raise TaskDefinitionError(
+                f"{where}: expected None or a positive integer evaluation_max_steps, got {self.evaluation_max_steps!r}"
+            )
+        if not isinstance(self.evaluation_noop_max, int) or self.evaluation_noop_max < 0:
+            raise TaskDefinitionError(
+                f"{where}: expected a non-negative integer evaluation_noop_max, got {self.evaluation_noop_max!r}"
+            )
+        if self.evaluation_noop_max and self.noop_action is None:
+            raise TaskDefinitionError(f"{where}: no-op starts (evaluation_noop_max) need a noop_action, got None")
         if self.inconsistency_region is not None and not isinstance(self.inconsistency_region, StateRegion):
             raise TaskDefinitionError(
                 f"{where}: expected a StateRegion or None as inconsistency_region, got {self.inconsistency_region!r}"
             )
+
+    @property
+    def evaluation_cap(self) -> int:
+        """The cap of a greedy evaluation episode: `evaluation_max_steps`, else `max_episode_steps`."""
+        return self.evaluation_max_steps or self.max_episode_steps
 
     @property
     def n_actions(self) -> int:
@@ -309,12 +338,15 @@ class Task:
         seed: int | None = None,
         render_mode: str | None = None,
         for_people: bool = False,
+        max_episode_steps: int | None = None,
     ) -> gym.Env:
         """A new environment whose observations are in the learner's format.
 
         seed: applied once, at the first reset (None: unseeded).
         render_mode: passed to `gymnasium.make` ("rgb_array", "human" or None).
         for_people: apply `people_env_kwargs` (e.g. no sticky actions) on top of `env_kwargs`.
+        max_episode_steps: the episode cap in decisions (None: the task's `max_episode_steps`; an
+            evaluation uses `evaluation_cap`).
         """
         kwargs = dict(self.env_kwargs)
         if for_people:
@@ -323,7 +355,7 @@ class Task:
         for wrap in self.wrappers:
             env = wrap(env)
         # The cap counts decisions, so it goes outside wrappers that skip frames.
-        env = TimeLimit(env, max_episode_steps=self.max_episode_steps)
+        env = TimeLimit(env, max_episode_steps=max_episode_steps or self.max_episode_steps)
         if env.action_space != gym.spaces.Discrete(self.n_actions):
             env.close()
             raise TaskDefinitionError(

@@ -101,6 +101,12 @@ def desired_heading(ram_bytes: Any) -> int:
     return 8 + turn if dx > 0 else 7 - turn
 
 
+def heading_steps_to_go(env: gym.Env, observation: Any) -> int:
+    """The heading steps between the skier's heading and the one the expert wants (what a person sees of a turn)."""
+    ram_bytes = ram(env).tolist()
+    return abs(desired_heading(ram_bytes) - _heading(ram_bytes))
+
+
 class SkiingOracle:
     """Rule-based Skiing expert over RAM; stateless, so it recovers from any state."""
 
@@ -158,6 +164,12 @@ RIGHT_SIDE = StateRegion(
 )
 """Skiing's inconsistency region: the skier's x at or above RIGHT_SIDE_THRESHOLD."""
 
+EVALUATION_MAX_STEPS = 4_500
+"""The cap of a study's greedy evaluation episode: 5 minutes of game time, well past a slow skier (measured by
+``bench/evaluation_rule.py``: the expert's course 551-562 decisions with 0-30 no-ops, a random policy
+1,079-1,612, the expert with 80% random actions 764-1,144; only a skier turned sideways and stopped
+reaches it)."""
+
 SKIING = Task(
     name="skiing",
     env_id="ALE/Skiing-v5",
@@ -192,4 +204,7 @@ SKIING = Task(
         "makes the skier fall."
     ),
     inconsistency_region=RIGHT_SIDE,
+    correction_remaining=heading_steps_to_go,
+    evaluation_max_steps=EVALUATION_MAX_STEPS,
+    evaluation_noop_max=30,
 )

@@ -385,9 +385,10 @@ class LiveSession(PacedSession):
     def _start_evaluation(self) -> None:
         self._discard_pending("session over")
         self.loop.update(background=True)
-        max_steps = self.plan.evaluation_max_steps or self.plan.task.max_episode_steps
+        plan = self.plan
         self._evaluator = PolicyEvaluator(
-            self.agent, self.plan.task, self.plan.evaluation_seed, self.plan.evaluation_episodes, max_steps
+            self.agent, plan.task, plan.evaluation_seed, plan.evaluation_episodes, plan.evaluation_cap,
+            noop_max=plan.evaluation_noops,
         )
         self._evaluator.start()
         self.state = SessionState.EVALUATING
@@ -437,6 +438,7 @@ class LiveSession(PacedSession):
             "session_seconds": round(self.time, 3),
             "teaching_returns": [round(r, 3) for r in self.returns],
             "evaluation_returns": [round(e.episode_return, 3) for e in self.evaluation],
+            "evaluation_episodes": [e.outcome() for e in self.evaluation],
             "dropped_decisions": self.ticker.dropped,
             "in_episode_updates": self.in_episode_updates,
             "update_waits": len(self.update_waits),

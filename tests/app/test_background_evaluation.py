@@ -41,7 +41,7 @@ def test_the_session_completes_before_its_evaluation_which_is_stored_when_done(
     evaluation = session.background
     assert evaluation is not None and evaluation.session_id == sid
     assert [e.payload for e in line_store.events(kind=STARTED)] == [
-        {"episodes": 2, "max_steps": 20, "evaluation_seed": session.plan.evaluation_seed}
+        {"episodes": 2, "max_steps": 20, "noop_max": 0, "evaluation_seed": session.plan.evaluation_seed}
     ]
     settle(evaluation)
     episodes = line_store.episodes(sid)
@@ -52,6 +52,7 @@ def test_the_session_completes_before_its_evaluation_which_is_stored_when_done(
     assert end.session_id == sid
     assert end.payload["evaluation_returns"] == [round(e.episode_return, 3) for e in episodes if e.evaluation]
     assert end.payload["decisions"] == 40 and evaluation.progress.text == "all 2 episodes played"
+    assert [e["decisions"] for e in end.payload["evaluation_episodes"]] == [20, 20]  # each episode's outcome
     assert evaluation.poll() and len(line_store.events(kind=ENDED)) == 1  # stored once
 
 

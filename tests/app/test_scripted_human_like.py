@@ -110,6 +110,25 @@ def test_the_tapping_style_taps_one_key_per_piece_of_feedback(
     assert {k: stored[k] + discarded[k] for k in pressed} == dict(pressed)
 
 
+def test_the_closed_loop_style_holds_corrections_draws_its_style_from_the_seed_and_lets_go_at_the_end(
+    display, fonts, wall_clock, line_task, line_store, make_session
+):
+    from session.participant import ClosedLoopParticipant
+
+    script, session, steps, end, discarded = _teach(
+        display, fonts, wall_clock, line_task, line_store, make_session, "closed_loop"
+    )
+    assert isinstance(script.human_like, ClosedLoopParticipant)
+    assert script.record.style == script.human_like.style.as_dict() and script.record.as_json()["style"]["name"]
+    again = ScriptedParticipant(ScriptSettings(seed=2, style="closed_loop"), line_task, KeyBindings())
+    assert again.human_like.style == script.human_like.style  # drawn from the script's seed
+    pressed = script.record.presses[session.recorder.session_id]
+    stored = Counter(s.feedback_kind for s in steps if s.feedback_kind)
+    assert pressed["correction"] > 0
+    assert stored["correction"] + discarded["correction"] == pressed["correction"] + end["repeats"]
+    assert script.human_like.held_action is None and session.gate.held_action is None
+
+
 def test_a_scene_change_releases_a_held_key(display, line_task):
     import pygame
 
@@ -133,7 +152,7 @@ def test_script_settings_choose_a_style_and_share_the_mistake_rate():
     assert ScriptSettings(mistake_rate=0.35).human_like_settings == HumanLikeSettings(mistake_rate=0.35)
     own = HumanLikeSettings(mistake_rate=0.1, look_away_probability=0.0)
     assert ScriptSettings(mistake_rate=0.1, human_like=own).human_like_settings is own
-    with pytest.raises(AppError, match="script style must be one of human_like, tapping, got 'typing'"):
+    with pytest.raises(AppError, match="script style must be one of human_like, tapping, closed_loop, got 'typing'"):
         ScriptSettings(style="typing")
     with pytest.raises(
         AppError, match=r"human_like.mistake_rate must equal the script's mistake_rate \(0.2\), got 0.1"
@@ -146,7 +165,7 @@ def test_the_command_line_takes_the_style_and_the_mistake_rate_for_either(tmp_pa
     argv = ["play", "--script", "--headless"]
     script = _app_settings(parser.parse_args(argv)).script
     assert script.style == "human_like" and script.human_like_settings.mistake_rate == 0.2  # the defaults
-    for style in ("human_like", "tapping"):
+    for style in ("human_like", "tapping", "closed_loop"):
         script = _app_settings(parser.parse_args([*argv, "--script-style", style, "--mistake-rate", "0.05"])).script
         assert (script.style, script.mistake_rate, script.human_like_settings.mistake_rate) == (style, 0.05, 0.05)
     with pytest.raises(SystemExit):

@@ -111,7 +111,7 @@ def test_participants_get_consecutive_indices_orders_and_seeds(store, ledger):
     assert [r.order_id for r in records] == [*range(10), 0, 1]
     schedule = store.schedule("P003")
     assert schedule.conditions == ("EAQ", "EAQPR", "AQ", "PL", "EQ")
-    assert schedule.seed("EAQ") == 465945024
+    assert schedule.seed("EAQ") == schedule.seed("PL") == 3891623322  # paired seeds (a new study's default)
     assert store.participant("P003").practice_seed == 281775722
     with pytest.raises(DuplicateParticipantError, match="participant 'P003' exists already"):
         ledger.add_participant("P003")

@@ -153,6 +153,8 @@ def test_the_audit_reports_a_known_run():
         "teacher_labels_right": 1,
         "passive_labels": 0,
         "passive_labels_right": 0,
+        "correction_labels": 2,
+        "correction_labels_right": 1,
     }
 
 

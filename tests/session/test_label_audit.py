@@ -60,6 +60,8 @@ def test_the_audit_tallies_a_known_episode_and_hands_every_call_on():
         "teacher_labels_right": 2,
         "passive_labels": 1,
         "passive_labels_right": 0,
+        "correction_labels": 1,
+        "correction_labels_right": 1,
     }
     assert inner.calls == [("step", 0), ("step", 0), ("step", 1), ("step", 1), ("end", 4.0), ("finish", "completed")]
 

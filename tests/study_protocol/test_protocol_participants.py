@@ -1,5 +1,7 @@
 """Participant ids, schedules and derived seeds."""
 
+from dataclasses import replace
+
 import pytest
 
 from study_protocol import (
@@ -48,8 +50,18 @@ def test_seeds_differ_across_participants_conditions_and_studies():
     assert practice_seed(1, 0) not in seeds
 
 
-def test_the_schedule_records_order_positions_and_seeds():
+def test_paired_seeds_give_a_participant_one_seed_for_all_conditions():
     config = default_config()
+    assert config.paired_seeds
+    schedule = participant_schedule(config, 3)
+    assert len(set(schedule.seeds)) == 1
+    assert schedule.seed("PL") == session_seed(config.seed, 3, None) != session_seed(config.seed, 3, "PL")
+    assert participant_schedule(config, 4).seed("PL") != schedule.seed("PL")  # participants still differ
+    assert schedule.practice_seed != schedule.seed("PL")
+
+
+def test_the_schedule_records_order_positions_and_seeds():
+    config = replace(default_config(), paired_seeds=False)  # a seed per condition (a file without paired_seeds)
     schedule = participant_schedule(config, 3)
     assert schedule.order_id == 3
     assert schedule.conditions == ("EAQ", "EAQPR", "AQ", "PL", "EQ")
