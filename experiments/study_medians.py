@@ -207,7 +207,100 @@ def markdown(outcomes: Sequence[Outcome], conditions: Sequence[str], *, title: s
                     f"- {MEASURES[measure][0]}, {condition} - {baseline}: {d.median:,.1f} [{d.ci_low:,.1f}, "
                     f"{d.ci_high:,.1f}], p {d.p_value:.3g}, positive for {d.positive} of {d.pairs}"
                 )
+    targets = protocol_targets(outcomes, evaluation_cap=_evaluation_cap(outcomes))
+    if targets:
+        lines += ["", "Protocol v2's targets on these sessions (`experiments.study_medians.protocol_targets`):", "", *targets]
     return "\n".join(lines) + "\n"
+
+
+CORRECTIONS_TARGET = 0.70
+"""Protocol v2 target 1: the population's median share of corrections right against the oracle."""
+CORRECTIONS_SPREAD = 0.60
+"""... and at least one participant below this share (people differ)."""
+CAPACITY_TARGET = -6_000.0
+"""Protocol v2 target 2: the capacity check's median greedy return over its participants."""
+FINISHED_TARGET = 0.90
+"""Protocol v2 target 3: the share of all evaluation episodes that end with the course."""
+
+
+def participant_correction_accuracy(outcomes: Sequence[Outcome]) -> dict[int, float]:
+    """Participant -> its corrections right over its sessions pooled (corrections right / corrections audited)."""
+    right: dict[int, int] = {}
+    total: dict[int, int] = {}
+    for o in outcomes:
+        audit = o.get("label_audit") or {}
+        p = o["participant"]
+        right[p] = right.get(p, 0) + int(audit.get("correction_labels_right", 0))
+        total[p] = total.get(p, 0) + int(audit.get("correction_labels", 0))
+    return {p: right[p] / total[p] for p in sorted(total) if total[p]}
+
+
+def episodes_differ(outcome: Outcome) -> bool | None:
+    """Whether a session's evaluation episodes differ in return or length (None with fewer than two)."""
+    episodes = _episodes(outcome)
+    if len(episodes) < 2:
+        return None
+    return len({(e["return"], e["decisions"]) for e in episodes}) > 1
+
+
+def _verdict(ok: bool) -> str:
+    return "met" if ok else "not met"
+
+
+def protocol_targets(outcomes: Sequence[Outcome], *, evaluation_cap: int | None = None) -> list[str]:
+    """Protocol v2's targets 1-3 on stored sessions, one line each with the figure and 'met' / 'not met'.
+
+    Target 1 is judged on the participants that are not the expert style; target 2 only when every
+    session is the expert style's (the capacity check). With ``evaluation_cap`` the count of
+    evaluation episodes that ran to the cap (the skier stopped) and the median return of the episodes
+    that ended with the course are added, as what explains target 3.
+    """
+    lines = []
+    styles = {o["participant"]: (o.get("participant_style") or {}).get("name", o.get("style")) for o in outcomes}
+    accuracy = participant_correction_accuracy([o for o in outcomes if styles[o["participant"]] != "expert"])
+    if accuracy:
+        values = list(accuracy.values())
+        median, low = float(np.median(values)), min(values)
+        worst = min(accuracy, key=accuracy.get)
+        lines.append(
+            f"- target 1, corrections right (per participant, sessions pooled): median {100 * median:.0f}% "
+            f"(>= {100 * CORRECTIONS_TARGET:.0f}%: {_verdict(median >= CORRECTIONS_TARGET)}), lowest "
+            f"{100 * low:.0f}% (P{worst}, {styles[worst]}; one below {100 * CORRECTIONS_SPREAD:.0f}%: "
+            f"{_verdict(low < CORRECTIONS_SPREAD)}); per participant: "
+            + ", ".join(f"P{p} {styles[p]} {100 * a:.0f}%" for p, a in accuracy.items())
+        )
+    if styles and all(name == "expert" for name in styles.values()):
+        per_participant: dict[int, list[float]] = {}
+        for o in outcomes:
+            per_participant.setdefault(o["participant"], []).append(_mean(o["evaluation_returns"]))
+        median = float(np.median([_mean(v) for v in per_participant.values()]))
+        lines.append(
+            f"- target 2, capacity: median greedy return {median:,.0f} over {len(per_participant)} participants "
+            f"(>= {CAPACITY_TARGET:,.0f}: {_verdict(median >= CAPACITY_TARGET)})"
+        )
+    judged = [d for d in (episodes_differ(o) for o in outcomes) if d is not None]
+    episodes = [e for o in outcomes for e in _episodes(o)]
+    if judged and episodes:
+        finished = sum(bool(e["finished"]) for e in episodes) / len(episodes)
+        lines.append(
+            f"- target 3, evaluation: episodes differ in {sum(judged)} of {len(judged)} sessions "
+            f"(every one: {_verdict(all(judged))}); {100 * finished:.0f}% of {len(episodes)} episodes ended with "
+            f"the course (>= {100 * FINISHED_TARGET:.0f}%: {_verdict(finished >= FINISHED_TARGET)})"
+        )
+        if evaluation_cap is not None:
+            capped = sum(e["decisions"] >= evaluation_cap for e in episodes)
+            done = [e["return"] for e in episodes if e["finished"]]
+            tail = f"; the median return of those that ended with the course: {np.median(done):,.0f}" if done else ""
+            lines.append(f"  ({capped} of {len(episodes)} ran to the cap of {evaluation_cap:,} decisions: the skier "
+                         f"had stopped{tail})")
+    return lines
+
+
+def _evaluation_cap(outcomes: Sequence[Outcome]) -> int | None:
+    """The sessions' evaluation cap (``plan.evaluation_max_steps``) when they share one."""
+    caps = {(o.get("plan") or {}).get("evaluation_max_steps") for o in outcomes}
+    caps.discard(None)
+    return int(caps.pop()) if len(caps) == 1 else None
 
 
 def csv_rows(outcomes: Sequence[Outcome], conditions: Sequence[str]) -> list[dict[str, Any]]:

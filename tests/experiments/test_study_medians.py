@@ -12,6 +12,8 @@ from experiments.study_medians import (
     markdown,
     median_interval,
     paired_difference,
+    participant_correction_accuracy,
+    protocol_targets,
 )
 
 
@@ -69,3 +71,28 @@ def test_the_report_lists_styles_measures_and_paired_differences():
     assert "- return, EQ - PL: 0.0 [0.0, 0.0], p 1, positive for 0 of 2" in text
     rows = csv_rows(outcomes, ("PL", "EQ"))
     assert rows[0]["condition"] == "PL" and rows[0]["return_median"] == -5001.5 and rows[0]["return_n"] == 2
+
+
+def test_the_protocols_targets_are_judged_on_the_stored_sessions():
+    # P1 holder 8/10 and 6/10 right (70%), P2 tapper 5/10 twice (50%): median 60%, lowest 50%.
+    outcomes = [_outcome(1, "PL", (-5000.0, -7000.0)), _outcome(1, "EQ", (-5000.0, -7000.0), corrections=(6, 10)),
+                _outcome(2, "PL", (-6000.0, -6000.0), corrections=(5, 10), finished=(True, True)),
+                _outcome(2, "EQ", (-6000.0, -6000.0), corrections=(5, 10))]
+    assert participant_correction_accuracy(outcomes) == {1: 0.7, 2: 0.5}
+    lines = protocol_targets(outcomes, evaluation_cap=600)
+    assert lines[0].startswith("- target 1, corrections right (per participant, sessions pooled): median 60% "
+                               "(>= 70%: not met), lowest 50% (P2, tapper; one below 60%: met)")
+    # P2's episodes are equal (same return, same length): 2 of 4 sessions differ; 5 of 8 episodes finished.
+    assert lines[1] == ("- target 3, evaluation: episodes differ in 2 of 4 sessions (every one: not met); 62% of 8 "
+                        "episodes ended with the course (>= 90%: not met)")
+    assert "8 of 8 ran to the cap of 600 decisions" in lines[2] and lines[2].endswith("course: -6,000)")
+    assert not any("target 2" in line for line in lines)  # not the capacity check
+
+
+def test_the_capacity_target_is_the_median_return_of_the_expert_participants():
+    outcomes = [_outcome(p, "PL", (r, r)) for p, r in ((1, -5000.0), (2, -7000.0), (3, -5500.0))]
+    for o in outcomes:
+        o["participant_style"] = {"name": "expert"}
+    lines = protocol_targets(outcomes)
+    assert lines[0] == "- target 2, capacity: median greedy return -5,500 over 3 participants (>= -6,000: met)"
+    assert not any("target 1" in line for line in lines)
