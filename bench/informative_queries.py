@@ -46,7 +46,6 @@ from experiments.screening import (  # noqa: E402
     decide,
     get_alternative,
     median_measures,
-    run_measures,  # noqa: E402
     screening_specs,
     version_1_thresholds,
 )
@@ -288,11 +287,10 @@ def targets(v2: Path, v1: Path, screening: Path, study: Path, chosen: str) -> st
             if not runs:
                 lines.append(f"| {task} | {row} | 0 | - | - | - | - | - | - | - |")
                 continue
-            m = [run_measures(r) for r in runs]
-            first = _median([x["epistemic_query_share_first_tenth"] for x in m])
-            last = _median([x["epistemic_query_share_last_quarter"] for x in m])
-            lift = _median([x["lift_epistemic"] for x in m])
-            auroc = _median([x["auroc_epistemic_agent_wrong"] for x in m])
+            m = median_measures(runs)
+            first, last, lift, auroc = (m[k] for k in ("epistemic_query_share_first_tenth",
+                                                       "epistemic_query_share_last_quarter", "lift_epistemic",
+                                                       "auroc_epistemic_agent_wrong"))
             lines.append(
                 f"| {task} | {row} | {len(runs)} | {_fmt(first)} | {_fmt(last)} | {'yes' if first > 0 and last <= 0.5 * first else 'no'} "
                 f"| {_fmt(lift)} | {_fmt(auroc)} | {'yes' if lift >= 1.5 else 'no'} | {'yes' if auroc >= 0.65 else 'no'} |"

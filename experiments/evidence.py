@@ -60,18 +60,19 @@ EVIDENCE_COLUMNS = (
 
 
 def bootstrap_interval(
-    values: Sequence[float], *, level: float = 0.95, resamples: int = 10_000, seed: int = 0
+    values: Sequence[float], *, level: float = 0.95, resamples: int = 10_000, seed: int = 0, statistic=np.mean
 ) -> tuple[float, float]:
-    """The percentile bootstrap interval of the mean of ``values`` (one value: that value twice)."""
+    """The percentile bootstrap interval of ``statistic`` (the mean; or e.g. ``np.median``) of ``values``
+    (one value: that value twice)."""
     data = np.asarray(values, dtype=float)
     if data.size == 0:
         raise ValueError("a bootstrap interval needs at least one value")
     if data.size == 1:
         return float(data[0]), float(data[0])
     rng = np.random.default_rng(seed)
-    means = data[rng.integers(0, data.size, (resamples, data.size))].mean(axis=1)
+    estimates = statistic(data[rng.integers(0, data.size, (resamples, data.size))], axis=1)
     tail = (1.0 - level) / 2.0
-    low, high = np.quantile(means, [tail, 1.0 - tail])
+    low, high = np.quantile(estimates, [tail, 1.0 - tail])
     return float(low), float(high)
 
 

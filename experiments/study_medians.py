@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from experiments.claims import wilcoxon_signed_rank
+from experiments.evidence import bootstrap_interval, mean_ignoring_nan
 from experiments.study_learning import TABLE5_FEEDBACK, TABLE5_PERFORMANCE, feedback_instances
 
 GAME_SECONDS_PER_DECISION = 4 / 60
@@ -41,18 +42,13 @@ def _share(numerator: float, denominator: float) -> float:
     return numerator / denominator if denominator else math.nan
 
 
-def _mean(values: Sequence[float]) -> float:
-    values = [v for v in values if v is not None and not (isinstance(v, float) and math.isnan(v))]
-    return float(np.mean(values)) if values else math.nan
-
-
 MEASURES: Mapping[str, tuple[str, Callable[[Outcome], float]]] = {
-    "return": ("return", lambda o: _mean(o["evaluation_returns"])),
-    "gates_missed": ("gates missed", lambda o: _mean([e["gates_remaining"] for e in _episodes(o)])),
-    "finished": ("episodes ended with the course", lambda o: _mean([float(e["finished"]) for e in _episodes(o)])),
+    "return": ("return", lambda o: mean_ignoring_nan(o["evaluation_returns"])),
+    "gates_missed": ("gates missed", lambda o: mean_ignoring_nan([e["gates_remaining"] for e in _episodes(o)])),
+    "finished": ("episodes ended with the course", lambda o: mean_ignoring_nan([float(e["finished"]) for e in _episodes(o)])),
     "seconds": (
         "game seconds",
-        lambda o: _mean([e["decisions"] * GAME_SECONDS_PER_DECISION for e in _episodes(o)]),
+        lambda o: mean_ignoring_nan([e["decisions"] * GAME_SECONDS_PER_DECISION for e in _episodes(o)]),
     ),
     "feedback": ("feedback instances", lambda o: float(feedback_instances(o["counts"]))),
     "queries_epistemic": ("epistemic queries", lambda o: float(o["counts"].get("queries_epistemic", math.nan))),
@@ -117,13 +113,7 @@ class PairedDifference:
 
 def median_interval(values: Sequence[float], *, resamples: int = 10_000, seed: int = 0) -> tuple[float, float]:
     """The 95% percentile bootstrap interval of the median (one value: that value twice)."""
-    data = np.asarray(values, dtype=float)
-    if data.size == 1:
-        return float(data[0]), float(data[0])
-    rng = np.random.default_rng(seed)
-    medians = np.median(data[rng.integers(0, data.size, (resamples, data.size))], axis=1)
-    low, high = np.quantile(medians, [0.025, 0.975])
-    return float(low), float(high)
+    return bootstrap_interval(values, resamples=resamples, seed=seed, statistic=np.median)
 
 
 def paired_difference(
@@ -272,8 +262,8 @@ def protocol_targets(outcomes: Sequence[Outcome], *, evaluation_cap: int | None 
     if styles and all(name == "expert" for name in styles.values()):
         per_participant: dict[int, list[float]] = {}
         for o in outcomes:
-            per_participant.setdefault(o["participant"], []).append(_mean(o["evaluation_returns"]))
-        median = float(np.median([_mean(v) for v in per_participant.values()]))
+            per_participant.setdefault(o["participant"], []).append(mean_ignoring_nan(o["evaluation_returns"]))
+        median = float(np.median([mean_ignoring_nan(v) for v in per_participant.values()]))
         lines.append(
             f"- target 2, capacity: median greedy return {median:,.0f} over {len(per_participant)} participants "
             f"(>= {CAPACITY_TARGET:,.0f}: {_verdict(median >= CAPACITY_TARGET)})"
