@@ -6,7 +6,7 @@ first-order carry-over (each ordered pair of neighbours occurs once); for an odd
 n the n reversed rows are added, giving 2n orders in which each condition appears
 twice in each position and each ordered pair of neighbours occurs twice.
 Participants are assigned orders from a table fixed before the study:
-participant index mod the number of orders (instruments.md).
+participant index mod the number of orders (docs/instruments.md, "Counterbalancing").
 """
 
 from __future__ import annotations

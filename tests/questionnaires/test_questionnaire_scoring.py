@@ -1,4 +1,4 @@
-"""Known-answer and property tests of the scoring rules (instruments.md)."""
+"""Known-answer and property tests of the scoring rules (docs/instruments.md)."""
 
 import math
 
@@ -12,7 +12,7 @@ SUS_BEST = [5, 1, 5, 1, 5, 1, 5, 1, 5, 1]
 SUS_WORST = [1, 5, 1, 5, 1, 5, 1, 5, 1, 5]
 
 
-def test_sus_known_answers_from_instruments_md():
+def test_sus_known_answers_from_the_published_rule():
     assert sus_score([3] * 10) == 50.0
     assert sus_score(SUS_BEST) == 100.0
     assert sus_score(SUS_WORST) == 0.0

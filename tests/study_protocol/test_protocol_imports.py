@@ -1,4 +1,4 @@
-"""The import rules of DESIGN.md: protocol, questionnaires and the store load neither torch nor pygame."""
+"""The import rules of docs/architecture.md: protocol, questionnaires and the store load neither torch nor pygame."""
 
 import subprocess
 import sys
