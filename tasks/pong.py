@@ -35,7 +35,7 @@ same game with another learner observation and expert: the six RAM bytes that de
 play (`decoded_observation`: both paddles' y, the ball's x and y, its two velocities) and a
 rule of one RAM frame (`PongMarkovOracle`), whose action is a function of that observation.
 `PongOracle` is not: its action depends on the paddle's hidden position, which no single frame
-shows, so a memoryless learner cannot imitate it exactly (README, Table 3's Pong checks).
+shows, so a memoryless learner cannot imitate it exactly (docs/results.md, Table 3's Pong checks).
 
 Inconsistency regions (Sect. 3.2.2): "the ball is close to the player's paddle", the ball's x
 (ram[49]) at or above the 75th percentile of the expert's visited states with the ball in play
