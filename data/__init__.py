@@ -27,6 +27,7 @@ from data.errors import (
     UnknownRecordError,
 )
 from data.ledger import StudyLedger
+from data.observations import ObservationBlob, decode_observation, encode_observation
 from data.records import (
     EVENT_KINDS,
     FEEDBACK_KINDS,
@@ -34,15 +35,12 @@ from data.records import (
     AnswerRecord,
     EpisodeRecord,
     EventRecord,
-    ObservationBlob,
     ParticipantRecord,
     PhaseAttempt,
     SessionRecord,
     StepAuditRecord,
     StepRecord,
     TextAnswerRecord,
-    decode_observation,
-    encode_observation,
     summarize_episode,
 )
 from data.schema import SCHEMA_VERSION

@@ -14,15 +14,12 @@ by the caller: ``monotonic_time`` from the app's clock, ``wall_time`` as Unix ti
 from __future__ import annotations
 
 import json
-import math
 import re
-import zlib
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
+from operator import attrgetter
 from types import MappingProxyType
 from typing import Any
-
-import numpy as np
 
 from common.vocabulary import (
     EPISODE_COUNT_FIELDS,
@@ -35,12 +32,13 @@ from common.vocabulary import (
     SessionKind,
     SessionStatus,
 )
+from data.checks import check_bool, check_choice, check_float, check_int, check_text, fail
 from data.errors import RecordError
+from data.observations import ObservationBlob
 
 FEEDBACK_KINDS = tuple(kind.value for kind in FeedbackKind)
 """Feedback kinds of a step; the label is the corrected action, h = +1 / -1, or hold on (1) / off (0)."""
 QUERY_CAUSES = tuple(cause.value for cause in QueryCause)
-OBSERVATION_CODECS = ("raw", "zlib")
 SESSION_KINDS = tuple(kind.value for kind in SessionKind)
 SESSION_STATUSES = tuple(status.value for status in SessionStatus)
 PARTICIPANT_KINDS = tuple(kind.value for kind in ParticipantKind)
@@ -63,55 +61,13 @@ EVENT_KINDS = (
     "informativeness",
 )
 """Event kinds the project writes; any lower-case snake_case kind is accepted."""
-COMPRESS_ABOVE_BYTES = 4096
-MAX_OBSERVATION_BYTES = 64 * 2**20
-"""The largest observation a blob may hold (64 MiB; a stack of four 84x84 frames is 28 KiB, an RGB
-Atari screen 100 KiB): a stored shape beyond it is refused before anything is decompressed."""
-
-
-def _fail(record: str, name: str, expected: str, value: Any) -> RecordError:
-    return RecordError(f"{record}.{name}: expected {expected}, got {value!r}")
-
-
-def _check_int(record: str, name: str, value: Any, minimum: int | None = 0) -> None:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise _fail(record, name, "an integer", value)
-    if minimum is not None and value < minimum:
-        raise _fail(record, name, f"an integer >= {minimum}", value)
-
-
-def _check_float(record: str, name: str, value: Any, *, optional: bool = False) -> None:
-    if value is None and optional:
-        return
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer) or math.isnan(value):
-        raise _fail(record, name, "a number" + (" or None" if optional else ""), value)
-
-
-def _check_bool(record: str, name: str, value: Any) -> None:
-    if not isinstance(value, bool | np.bool_):
-        raise _fail(record, name, "True or False", value)
-
-
-def _check_choice(record: str, name: str, value: Any, choices: tuple[str, ...], *, optional: bool = False) -> None:
-    if value is None and optional:
-        return
-    if value not in choices:
-        shown = ", ".join(repr(c) for c in choices) + (" or None" if optional else "")
-        raise _fail(record, name, f"one of {shown}", value)
-
-
-def _check_text(record: str, name: str, value: Any, *, optional: bool = False) -> None:
-    if value is None and optional:
-        return
-    if not isinstance(value, str) or not value:
-        raise _fail(record, name, "a non-empty string" + (" or None" if optional else ""), value)
 
 
 def _frozen_json(record: str, name: str, value: Mapping[str, Any] | None) -> Mapping[str, Any]:
     """A read-only copy of a JSON object (checked serialisable now, not at write time)."""
     value = {} if value is None else value
     if not isinstance(value, Mapping):
-        raise _fail(record, name, "a mapping (a JSON object)", value)
+        raise fail(record, name, "a mapping (a JSON object)", value)
     try:
         text = json.dumps(dict(value), allow_nan=False, sort_keys=True)
     except (TypeError, ValueError) as error:
@@ -122,106 +78,6 @@ def _frozen_json(record: str, name: str, value: Mapping[str, Any] | None) -> Map
 def to_json(mapping: Mapping[str, Any]) -> str:
     """The canonical JSON text of a record's payload or settings."""
     return json.dumps(dict(mapping), allow_nan=False, sort_keys=True, separators=(",", ":"))
-
-
-@dataclass(frozen=True, slots=True)
-class ObservationBlob:
-    """An observation as stored: its bytes (raw or zlib-compressed), dtype string and shape."""
-
-    data: bytes
-    dtype: str
-    """numpy dtype string with byte order, e.g. ``'|u1'``, ``'<f4'``."""
-    shape: tuple[int, ...]
-    codec: str = "raw"
-
-    def __post_init__(self) -> None:
-        _check_choice("ObservationBlob", "codec", self.codec, OBSERVATION_CODECS)
-        if not isinstance(self.data, bytes):
-            raise _fail("ObservationBlob", "data", "bytes", type(self.data).__name__)
-
-
-def encode_observation(
-    observation: np.ndarray | None, codec: str = "auto", *, compress_above: int = COMPRESS_ABOVE_BYTES
-) -> ObservationBlob | None:
-    """Pack an observation for a ``StepRecord``; ``codec`` "auto" compresses arrays of ``compress_above`` bytes or more.
-
-    ``None`` stays None (a session may store no observations, e.g. large pixels).
-    """
-    if observation is None:
-        return None
-    array = np.ascontiguousarray(observation)
-    if array.dtype.hasobject:
-        raise RecordError(f"observation: expected a numeric array, got dtype {array.dtype}")
-    if array.nbytes > MAX_OBSERVATION_BYTES:
-        raise RecordError(f"observation: expected at most {MAX_OBSERVATION_BYTES} bytes, got {array.nbytes}")
-    raw = array.tobytes()
-    if codec == "auto":
-        codec = "zlib" if len(raw) >= compress_above else "raw"
-    _check_choice("observation", "codec", codec, (*OBSERVATION_CODECS, "auto"))
-    data = zlib.compress(raw, 1) if codec == "zlib" else raw
-    return ObservationBlob(data=data, dtype=array.dtype.str, shape=tuple(int(n) for n in array.shape), codec=codec)
-
-
-def observation_nbytes(dtype: str, shape: tuple[int, ...]) -> int:
-    """The bytes an array of ``dtype`` and ``shape`` holds, checked: a numeric dtype, sizes >= 0, at most the cap."""
-    try:
-        kind = np.dtype(dtype)
-    except TypeError as error:
-        raise RecordError(f"observation blob: expected a numpy dtype string such as '<f4', got {dtype!r}") from error
-    if kind.hasobject or kind.itemsize == 0:
-        raise RecordError(f"observation blob: expected a numeric dtype, got {dtype!r}")
-    if not isinstance(shape, tuple) or any(isinstance(n, bool) or not isinstance(n, int) or n < 0 for n in shape):
-        raise RecordError(f"observation blob: expected a shape of sizes >= 0, got {shape!r}")
-    nbytes = math.prod(shape) * kind.itemsize
-    if nbytes > MAX_OBSERVATION_BYTES:
-        raise RecordError(
-            f"observation blob: expected at most {MAX_OBSERVATION_BYTES} bytes, got a shape {shape} of {dtype!r} "
-            f"that needs {nbytes}"
-        )
-    return nbytes
-
-
-def _inflate(data: bytes, expected: int, dtype: str, shape: tuple[int, ...]) -> bytes:
-    """zlib ``data`` decompressed to exactly ``expected`` bytes; at most ``expected`` + 1 are ever produced."""
-    what = f"{expected} bytes for shape {shape} of {dtype!r}"
-    inflater = zlib.decompressobj()
-    try:
-        raw = inflater.decompress(data, expected + 1)  # a max_length of 0 would mean no limit: never pass 0
-    except zlib.error as error:
-        raise RecordError(
-            f"observation blob: expected zlib data of {what}, got data zlib cannot read ({error})"
-        ) from error
-    if len(raw) > expected:
-        raise RecordError(
-            f"observation blob: expected zlib data of {what}, got data that decompresses to more "
-            "(refused without decompressing the rest)"
-        )
-    if not inflater.eof:
-        raise RecordError(f"observation blob: expected zlib data of {what}, got a stream that ends early")
-    if len(raw) != expected:
-        raise RecordError(f"observation blob: expected zlib data of {what}, got {len(raw)} bytes")
-    if inflater.unused_data:
-        raise RecordError(f"observation blob: expected one zlib stream, got {len(inflater.unused_data)} bytes after it")
-    return raw
-
-
-def decode_observation(blob: ObservationBlob) -> np.ndarray:
-    """The array a blob holds (a fresh, writable array).
-
-    The blob's dtype and shape say how many bytes it may hold (at most ``MAX_OBSERVATION_BYTES``):
-    compressed data is decompressed only that far, so a zip bomb is refused, not expanded.
-    """
-    expected = observation_nbytes(blob.dtype, tuple(blob.shape))
-    if blob.codec == "zlib":
-        raw = _inflate(blob.data, expected, blob.dtype, tuple(blob.shape))
-    elif len(blob.data) != expected:
-        raise RecordError(
-            f"observation blob: expected {expected} raw bytes for shape {tuple(blob.shape)} of {blob.dtype!r}, "
-            f"got {len(blob.data)}"
-        )
-    else:
-        raw = blob.data
-    return np.frombuffer(raw, dtype=np.dtype(blob.dtype)).reshape(blob.shape).copy()
 
 
 @dataclass(frozen=True, slots=True)
@@ -262,25 +118,25 @@ class StepRecord:
     def __post_init__(self) -> None:
         name = "StepRecord"
         for key in ("session_id", "step_index", "episode_index", "episode_step", "policy_action", "executed_action"):
-            _check_int(name, key, getattr(self, key), None if key.endswith("action") else 0)
+            check_int(name, key, getattr(self, key), None if key.endswith("action") else 0)
         for key in ("monotonic_time", "wall_time", "env_reward"):
-            _check_float(name, key, getattr(self, key))
+            check_float(name, key, getattr(self, key))
         for key in ("epistemic_uncertainty", "aleatoric_uncertainty"):
-            _check_float(name, key, getattr(self, key), optional=True)
+            check_float(name, key, getattr(self, key), optional=True)
         for key in ("passive", "query", "updated"):
-            _check_bool(name, key, getattr(self, key))
+            check_bool(name, key, getattr(self, key))
         if self.observation is not None and not isinstance(self.observation, ObservationBlob):
-            raise _fail(
+            raise fail(
                 name,
                 "observation",
                 "an ObservationBlob (see encode_observation) or None",
                 type(self.observation).__name__,
             )
-        _check_choice(name, "feedback_kind", self.feedback_kind, FEEDBACK_KINDS, optional=True)
+        check_choice(name, "feedback_kind", self.feedback_kind, FEEDBACK_KINDS, optional=True)
         _check_feedback_label(self.feedback_kind, self.feedback_label)
-        _check_choice(name, "query_cause", self.query_cause, QUERY_CAUSES, optional=True)
+        check_choice(name, "query_cause", self.query_cause, QUERY_CAUSES, optional=True)
         if self.query != (self.query_cause is not None):
-            raise _fail(name, "query_cause", "a cause exactly when query is True", (self.query, self.query_cause))
+            raise fail(name, "query_cause", "a cause exactly when query is True", (self.query, self.query_cause))
 
 
 @dataclass(frozen=True, slots=True)
@@ -306,13 +162,13 @@ class StepAuditRecord:
 
     def __post_init__(self) -> None:
         name = "StepAuditRecord"
-        _check_int(name, "session_id", self.session_id)
-        _check_int(name, "step_index", self.step_index)
+        check_int(name, "session_id", self.session_id)
+        check_int(name, "step_index", self.step_index)
         if self.oracle_action is not None:
-            _check_int(name, "oracle_action", self.oracle_action, None)
+            check_int(name, "oracle_action", self.oracle_action, None)
         for key in ("label_right", "in_region"):
             if getattr(self, key) is not None:
-                _check_bool(name, key, getattr(self, key))
+                check_bool(name, key, getattr(self, key))
 
     def agent_right(self, step: StepRecord) -> bool | None:
         """Whether ``step``'s policy action is the oracle's (None when the oracle's is not known)."""
@@ -333,43 +189,73 @@ def _check_feedback_label(kind: str | None, label: Any) -> None:
         FeedbackKind.HOLD: (0, 1),
     }
     if kind == FeedbackKind.CORRECTION:
-        _check_int("StepRecord", "feedback_label", label, None)
+        check_int("StepRecord", "feedback_label", label, None)
         return
     allowed = expected[kind]
     if label not in allowed or isinstance(label, bool):
         shown = " or ".join("None" if a is None else str(a) for a in allowed)
-        raise _fail("StepRecord", "feedback_label", f"{shown} for feedback kind {kind!r}", label)
+        raise fail("StepRecord", "feedback_label", f"{shown} for feedback kind {kind!r}", label)
 
 
-@dataclass(frozen=True, slots=True)
+EPISODE_COLUMNS: tuple[str, ...] = (
+    "session_id",
+    "episode_index",
+    "episode_return",
+    *EPISODE_COUNT_FIELDS,
+    "evaluation",
+    "wall_time",
+)
+"""The columns of a stored episode (``data.schema``'s ``episodes``), in order: an ``EpisodeRecord``'s fields with
+its ``EpisodeCounts`` spelled out."""
+_COUNT_INTEGERS = tuple(f.name for f in fields(EpisodeCounts) if f.type == "int")
+_COUNT_RATIOS = tuple(f.name for f in fields(EpisodeCounts) if f.type == "float")
+
+
+@dataclass(frozen=True, slots=True, init=False)
 class EpisodeRecord:
-    """One episode of a session with the paper's counts (Tables 1-5) and uncertain ratios (Fig. 6)."""
+    """One episode of a session with the paper's counts (Tables 1-5) and uncertain ratios (Fig. 6).
+
+    The counters are one ``EpisodeCounts`` (``counts``), the type the agent and the
+    simulated runs count in; each of its fields reads as the record's own too
+    (``record.corrections``), as the columns of the stored episode hold them
+    (``EPISODE_COLUMNS``). Built with the counts as keywords,
+    ``EpisodeRecord(session_id, episode_index, episode_return, length, corrections=1, ...)``,
+    or from an ``EpisodeCounts`` (``from_counts``, or ``counts=``).
+    """
 
     session_id: int
     episode_index: int
     episode_return: float
     """Sum of the environment's rewards."""
-    length: int
-    """Number of decisions."""
-    corrections: int = 0
-    rewards: int = 0
-    punishments: int = 0
-    passive_rewards: int = 0
-    queries_epistemic: int = 0
-    """Queries caused by epistemic uncertainty (cause 'epistemic' or 'both')."""
-    queries_aleatoric: int = 0
-    """Queries caused by aleatoric uncertainty (cause 'aleatoric' or 'both')."""
-    queries_total: int = 0
-    """Steps with a query (a 'both' query counts once)."""
-    uncertain_ratio_epistemic: float = 0.0
-    """Share of the episode's steps with epistemic uncertainty above its threshold."""
-    uncertain_ratio_aleatoric: float = 0.0
-    uncertain_ratio_any: float = 0.0
-    """Share of steps above either threshold."""
+    counts: EpisodeCounts
+    """The episode's counters: its length (decisions), feedback counts, queries and uncertain ratios."""
     evaluation: bool = False
     """Played without feedback to measure the final policy."""
     wall_time: float | None = None
     """Unix time at the end of the episode."""
+
+    def __init__(
+        self,
+        session_id: int,
+        episode_index: int,
+        episode_return: float,
+        length: int | None = None,
+        *,
+        counts: EpisodeCounts | None = None,
+        evaluation: bool = False,
+        wall_time: float | None = None,
+        **count_fields: int | float,
+    ) -> None:
+        if counts is None:
+            if length is None:
+                raise TypeError("EpisodeRecord(): expected the episode's length (or its counts), got neither")
+            counts = EpisodeCounts(length=length, **count_fields)
+        elif length is not None or count_fields:
+            raise TypeError("EpisodeRecord(): expected the counts either as counts= or as keywords, got both")
+        given = {"session_id": session_id, "episode_index": episode_index, "episode_return": episode_return}
+        for name, value in {**given, "counts": counts, "evaluation": evaluation, "wall_time": wall_time}.items():
+            object.__setattr__(self, name, value)
+        self._check()
 
     @classmethod
     def from_counts(
@@ -382,53 +268,35 @@ class EpisodeRecord:
         evaluation: bool = False,
         wall_time: float | None = None,
     ) -> EpisodeRecord:
-        """The record of an episode with ``counts`` (``EpisodeCounts`` carries the same names)."""
+        """The record of an episode with ``counts``."""
         return cls(
-            session_id=session_id,
-            episode_index=episode_index,
-            episode_return=float(episode_return),
-            **counts.as_dict(),
-            evaluation=evaluation,
-            wall_time=wall_time,
+            session_id, episode_index, float(episode_return), counts=counts, evaluation=evaluation, wall_time=wall_time
         )
 
-    @property
-    def counts(self) -> EpisodeCounts:
-        """The episode's counters as one ``EpisodeCounts``."""
-        return EpisodeCounts(**{name: getattr(self, name) for name in EPISODE_COUNT_FIELDS})
-
-    def __post_init__(self) -> None:
+    def _check(self) -> None:
         name = "EpisodeRecord"
-        for key in (
-            "session_id",
-            "episode_index",
-            "length",
-            "corrections",
-            "rewards",
-            "punishments",
-            "passive_rewards",
-            "queries_epistemic",
-            "queries_aleatoric",
-            "queries_total",
-        ):
-            _check_int(name, key, getattr(self, key))
-        _check_float(name, "episode_return", self.episode_return)
-        _check_float(name, "wall_time", self.wall_time, optional=True)
-        _check_bool(name, "evaluation", self.evaluation)
-        ratios = (self.uncertain_ratio_epistemic, self.uncertain_ratio_aleatoric, self.uncertain_ratio_any)
-        for key, ratio in zip(
-            ("uncertain_ratio_epistemic", "uncertain_ratio_aleatoric", "uncertain_ratio_any"), ratios, strict=True
-        ):
-            _check_float(name, key, ratio)
+        for key in ("session_id", "episode_index", *_COUNT_INTEGERS):
+            check_int(name, key, getattr(self, key))
+        check_float(name, "episode_return", self.episode_return)
+        check_float(name, "wall_time", self.wall_time, optional=True)
+        check_bool(name, "evaluation", self.evaluation)
+        for key in _COUNT_RATIOS:
+            ratio = getattr(self, key)
+            check_float(name, key, ratio)
             if not 0.0 <= ratio <= 1.0:
-                raise _fail(name, key, "a share between 0 and 1", ratio)
+                raise fail(name, key, "a share between 0 and 1", ratio)
         low, high = max(self.queries_epistemic, self.queries_aleatoric), self.queries_epistemic + self.queries_aleatoric
         if not low <= self.queries_total <= high:
-            raise _fail(
+            raise fail(
                 name, "queries_total", f"between {low} and {high} (from the per-cause counts)", self.queries_total
             )
         if self.queries_total > self.length:
-            raise _fail(name, "queries_total", f"at most the episode length {self.length}", self.queries_total)
+            raise fail(name, "queries_total", f"at most the episode length {self.length}", self.queries_total)
+
+
+for _name in EPISODE_COUNT_FIELDS:  # record.length, record.corrections, ...: the fields of its counts
+    setattr(EpisodeRecord, _name, property(attrgetter(f"counts.{_name}"), doc=f"``counts.{_name}``."))
+del _name
 
 
 def summarize_episode(
@@ -498,9 +366,9 @@ class ParticipantRecord:
     """'active', 'withdrawn', 'finished' or 'erased'."""
 
     def __post_init__(self) -> None:
-        _check_text("ParticipantRecord", "participant_id", self.participant_id)
-        _check_choice("ParticipantRecord", "kind", self.kind, PARTICIPANT_KINDS)
-        _check_choice("ParticipantRecord", "status", self.status, PARTICIPANT_STATUSES)
+        check_text("ParticipantRecord", "participant_id", self.participant_id)
+        check_choice("ParticipantRecord", "kind", self.kind, PARTICIPANT_KINDS)
+        check_choice("ParticipantRecord", "status", self.status, PARTICIPANT_STATUSES)
 
 
 @dataclass(frozen=True, slots=True)
@@ -530,15 +398,15 @@ class SessionRecord:
 
     def __post_init__(self) -> None:
         name = "SessionRecord"
-        _check_text(name, "participant_id", self.participant_id)
-        _check_choice(name, "kind", self.kind, SESSION_KINDS)
-        _check_text(name, "task", self.task)
-        _check_float(name, "started_wall", self.started_wall)
-        _check_text(name, "condition", self.condition, optional=self.kind == SessionKind.PRACTICE)
+        check_text(name, "participant_id", self.participant_id)
+        check_choice(name, "kind", self.kind, SESSION_KINDS)
+        check_text(name, "task", self.task)
+        check_float(name, "started_wall", self.started_wall)
+        check_text(name, "condition", self.condition, optional=self.kind == SessionKind.PRACTICE)
         if self.seed is not None:
-            _check_int(name, "seed", self.seed)
-        _check_int(name, "attempt", self.attempt, 1)
-        _check_choice(name, "status", self.status, SESSION_STATUSES)
+            check_int(name, "seed", self.seed)
+        check_int(name, "attempt", self.attempt, 1)
+        check_choice(name, "status", self.status, SESSION_STATUSES)
         object.__setattr__(self, "settings", _frozen_json(name, "settings", self.settings))
 
 
@@ -586,7 +454,7 @@ class TextAnswerRecord:
     form_id: int | None = None
 
     def __post_init__(self) -> None:
-        _check_choice("TextAnswerRecord", "kind", self.kind, TEXT_ANSWER_KINDS)
+        check_choice("TextAnswerRecord", "kind", self.kind, TEXT_ANSWER_KINDS)
 
     @property
     def ranking(self) -> tuple[tuple[str, str], ...]:
@@ -610,9 +478,9 @@ class EventRecord:
 
     def __post_init__(self) -> None:
         if not isinstance(self.kind, str) or not EVENT_KIND_PATTERN.fullmatch(self.kind):
-            raise _fail("EventRecord", "kind", "a lower-case snake_case name such as 'pause'", self.kind)
-        _check_float("EventRecord", "wall_time", self.wall_time)
-        _check_float("EventRecord", "monotonic_time", self.monotonic_time, optional=True)
+            raise fail("EventRecord", "kind", "a lower-case snake_case name such as 'pause'", self.kind)
+        check_float("EventRecord", "wall_time", self.wall_time)
+        check_float("EventRecord", "monotonic_time", self.monotonic_time, optional=True)
         object.__setattr__(self, "payload", _frozen_json("EventRecord", "payload", self.payload))
 
 

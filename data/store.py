@@ -99,12 +99,13 @@ import numpy as np
 
 import data.errors as errors
 from data.faults import fault_kind, is_fault, store_fault
+from data.observations import ObservationBlob
 from data.provenance import git_commit, package_version, store_metadata
 from data.records import (
+    EPISODE_COLUMNS,
     AnswerRecord,
     EpisodeRecord,
     EventRecord,
-    ObservationBlob,
     ParticipantRecord,
     PhaseAttempt,
     SessionRecord,
@@ -175,7 +176,7 @@ _INSERT_STEP = _insert_sql("steps", STEP_COLUMNS)
 STEP_AUDIT_COLUMNS = tuple(f.name for f in dataclasses.fields(StepAuditRecord))
 """The columns of a stored step audit (``data.schema.STEP_AUDITS``)."""
 _INSERT_STEP_AUDIT = _insert_sql("step_audits", STEP_AUDIT_COLUMNS)
-_EPISODE_COLUMNS = tuple(f.name for f in dataclasses.fields(EpisodeRecord))
+_EPISODE_COLUMNS = EPISODE_COLUMNS
 _PARTICIPANT_COLUMNS = tuple(f.name for f in dataclasses.fields(ParticipantRecord))
 _INSERT_PARTICIPANT = _insert_sql("participants", _PARTICIPANT_COLUMNS)
 _SELECT_PARTICIPANTS = f"SELECT {', '.join(_PARTICIPANT_COLUMNS)} FROM participants"
