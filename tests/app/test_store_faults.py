@@ -8,7 +8,7 @@ import shutil
 
 import pytest
 
-import data.store
+import data.store.connection
 from app.cli import main
 from app.scenes.base import Outcome
 from app.settings import AppSettings, KeyBindings
@@ -86,8 +86,8 @@ def test_a_read_only_store_is_one_line(tmp_path, monkeypatch, capsys):
     store_path = tmp_path / "study.sqlite"
     assert main(["study", "--store", str(store_path), "--frame-limit", "1"]) == 0
     capsys.readouterr()
-    real_connect = data.store._connect  # SQLite opens a file it may not write read-only (as for chmod 444)
-    monkeypatch.setattr(data.store, "_connect", lambda p, mode, **kw: real_connect(p, "ro", **kw))
+    real_connect = data.store.connection._connect  # SQLite opens a file it may not write read-only (as for chmod 444)
+    monkeypatch.setattr(data.store.connection, "_connect", lambda p, mode, **kw: real_connect(p, "ro", **kw))
     assert main(["study", "--store", str(store_path), "--frame-limit", "1"]) == 2
     line = one_line(capsys.readouterr().err)
     assert f"{store_path} cannot be written: the file or its folder is read-only" in line
@@ -97,14 +97,14 @@ def test_a_read_only_store_is_one_line(tmp_path, monkeypatch, capsys):
 def test_a_full_disk_stops_the_session_keeps_what_was_stored_and_the_copy_resumes(tmp_path, monkeypatch, capsys):
     store_path = tmp_path / "study.sqlite"
     assert main(["study", "--store", str(store_path), "--frame-limit", "1"]) == 0  # the study's store exists
-    real_configure = data.store._configure_writer
+    real_configure = data.store.connection._configure_writer
 
     def small_disk(connection, path):  # SQLite's own "database or disk is full", a few pages from now
         real_configure(connection, path)
         pages = connection.execute("PRAGMA page_count").fetchone()[0]
         connection.execute(f"PRAGMA max_page_count = {pages + 12}")
 
-    monkeypatch.setattr(data.store, "_configure_writer", small_disk)
+    monkeypatch.setattr(data.store.connection, "_configure_writer", small_disk)
     assert main(["study", "--store", str(store_path), "--participant", "P001", *RUN, "--frame-limit", "3000"]) == 2
     line = one_line(capsys.readouterr().err)
     assert f"icreate study: error: the disk holding {store_path} is full" in line

@@ -16,7 +16,7 @@ from dataclasses import replace
 
 import pytest
 
-import data.store
+import data.store.connection
 from data import StepRecord, StudyLedger, StudyStore
 from study_protocol import NO_FORMS, PhaseKind, default_config
 
@@ -144,8 +144,8 @@ def read_only_file(monkeypatch):
         if _run("chattr", "+i", str(path)):
             undo.append(lambda: _run("chattr", "-i", str(path)))
             return "chattr"
-        real_connect = data.store._connect
-        monkeypatch.setattr(data.store, "_connect", lambda p, mode, **kw: real_connect(p, "ro", **kw))
+        real_connect = data.store.connection._connect
+        monkeypatch.setattr(data.store.connection, "_connect", lambda p, mode, **kw: real_connect(p, "ro", **kw))
         return "mode=ro"
 
     yield make

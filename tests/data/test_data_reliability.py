@@ -21,7 +21,8 @@ import time
 
 import pytest
 
-import data.store
+import data.store.connection
+import data.store.durability
 from data import (
     EpisodeRecord,
     EventRecord,
@@ -162,7 +163,7 @@ def test_unusable_locations_give_clear_errors(tmp_path, where, message):
 def test_a_directory_that_is_not_writable_is_refused_before_anything_is_created(tmp_path, monkeypatch):
     real_access = os.access
     monkeypatch.setattr(
-        data.store.os, "access", lambda p, mode: False if str(p) == str(tmp_path) else real_access(p, mode)
+        data.store.connection.os, "access", lambda p, mode: False if str(p) == str(tmp_path) else real_access(p, mode)
     )
     with pytest.raises(StoreLocationError, match=f"the directory {tmp_path} is not writable"):
         StudyStore.create(tmp_path / "study.sqlite", default_config())
@@ -205,13 +206,13 @@ def wait_for(condition, seconds=3.0):
 def fsyncs(monkeypatch):
     """Every fsync of the store's WAL: (thread name, monotonic time)."""
     calls = []
-    real = data.store._fsync
+    real = data.store.durability._fsync
 
     def fsync(fd):
         calls.append((threading.current_thread().name, time.monotonic()))
         real(fd)
 
-    monkeypatch.setattr(data.store, "_fsync", fsync)
+    monkeypatch.setattr(data.store.durability, "_fsync", fsync)
     return calls
 
 
@@ -248,7 +249,7 @@ def test_a_failed_background_fsync_stops_the_writing_in_one_line_and_what_was_st
     def failing(fd):
         raise OSError(errno.EIO, "Input/output error")
 
-    monkeypatch.setattr(data.store, "_fsync", failing)
+    monkeypatch.setattr(data.store.durability, "_fsync", failing)
     store.append_step(make_step(session_id, 0))
     wait_for(lambda: store.fault is not None)
     assert isinstance(store.fault, StoreIOError) and "while syncing the records to the disk" in str(store.fault)
@@ -260,7 +261,7 @@ def test_a_failed_background_fsync_stops_the_writing_in_one_line_and_what_was_st
 
 
 def test_the_caller_never_waits_for_a_slow_disk(store_path, make_step, monkeypatch):
-    real = data.store._fsync
+    real = data.store.durability._fsync
 
     def slow(fd):  # a busy disk: one fsync took 261 ms on a loaded machine
         time.sleep(0.3)
@@ -269,7 +270,7 @@ def test_the_caller_never_waits_for_a_slow_disk(store_path, make_step, monkeypat
     store = StudyStore.create(store_path, sync_interval_s=0.05)
     StudyLedger(store).add_simulated_participant("sim")
     session_id = store.start_session(SessionRecord("sim", "simulated", "skiing", 0.0, condition="EAQ"))
-    monkeypatch.setattr(data.store, "_fsync", slow)
+    monkeypatch.setattr(data.store.durability, "_fsync", slow)
     longest = 0.0
     for index in range(40):
         start = time.perf_counter()
