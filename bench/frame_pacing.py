@@ -17,7 +17,7 @@ the budget (25 ms at 60 fps). Reported: both miss rates per block and pooled,
 the app's excess over the bare loop in percentage points (target: at most 0.5)
 for all frames and for frames while training runs, the frames' own work, the
 decision latency, and what the store's WAL fsync costs: every ``fsync`` the store
-makes (``data.store``: from a worker thread, steps every 0.5 s, other records at
+makes (``data.store.durability``: from a worker thread, steps every 0.5 s, other records at
 once) is timed, and the frames during which one ran are compared with the
 others (with the fsync in the frame loop, as before, such frames missed 4.6% of
 their deadlines against 0.6% for the others).
@@ -57,7 +57,7 @@ os.environ["SDL_AUDIODRIVER"] = "dummy"
 
 import numpy as np  # noqa: E402
 
-import data.store  # noqa: E402
+import data.store.durability  # noqa: E402
 from app.clock import RealTimeClock  # noqa: E402
 from app.loop import FrameInfo  # noqa: E402
 from app.play import PlayRequest  # noqa: E402
@@ -98,11 +98,11 @@ def rate_interval(misses: int, frames: int) -> tuple[float, float]:
 def timed_fsyncs() -> Iterator[list[tuple[float, float, bool]]]:
     """Record ``(perf_counter at start, seconds, in the main thread)`` of every fsync the study store makes inside.
 
-    The store's worker thread makes them (``data.store``); one in the main thread
+    The store's worker thread makes them (``data.store.durability``); one in the main thread
     would be one the frame loop waited for (``flush`` and ``close`` only).
     """
     calls: list[tuple[float, float, bool]] = []
-    real = data.store._fsync
+    real = data.store.durability._fsync
 
     def fsync(fd: int) -> None:
         start = time.perf_counter()
@@ -111,11 +111,11 @@ def timed_fsyncs() -> Iterator[list[tuple[float, float, bool]]]:
         finally:
             calls.append((start, time.perf_counter() - start, threading.current_thread() is threading.main_thread()))
 
-    data.store._fsync = fsync
+    data.store.durability._fsync = fsync
     try:
         yield calls
     finally:
-        data.store._fsync = real
+        data.store.durability._fsync = real
 
 
 def frames_with_fsync(starts: np.ndarray, syncs: list[tuple[float, float, bool]]) -> np.ndarray:
