@@ -358,15 +358,13 @@ class StudyLedger:
         """Start the session of the participant's current practice or teaching phase (begun already); its id.
 
         Condition, position, order id, seed, task and attempt come from the
-        recorded schedule and the stored configuration.
+        recorded schedule and the stored configuration; ``settings`` are stored as
+        given (the session's plan, ``record()``, with its decision rate).
         """
         participant, state = self._to_write(participant_id)
         pid = participant.participant_id
         phase = require_session_phase(state, phase_id, who=_who(pid))
         config = self.config
-        extra = dict(settings or {})
-        if config.decision_rate_hz is not None:
-            extra.setdefault("decision_rate_hz", config.decision_rate_hz)
         return self.store.start_session(
             SessionRecord(
                 participant_id=pid,
@@ -379,7 +377,7 @@ class StudyLedger:
                 order_id=participant.order_id,
                 phase_id=phase_id,
                 attempt=state.attempts,
-                settings=extra,
+                settings=dict(settings or {}),
             )
         )
 

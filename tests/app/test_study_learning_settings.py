@@ -40,8 +40,10 @@ def test_each_session_stores_the_studys_rate_interval_and_learner_settings(
     assert main(argv) == 0
     with StudyStore.open(store, read_only=True) as reader:
         (start,) = reader.events("P001", kind="session_start")
+        (session,) = (s for s in reader.sessions("P001") if s.kind == "teaching")
     plan = start.payload
     assert plan["decision_rate_hz"] == (rate or get_task("cartpole").decision_rate_hz)
+    assert session.settings["decision_rate_hz"] == plan["decision_rate_hz"]  # the plan's, its one writer
     assert plan["update_interval_s"] == interval
     assert plan["learner_settings"] == learner | {"episode_update_steps": 20}
 
