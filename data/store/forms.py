@@ -54,8 +54,13 @@ class FormRecords(StoreCore):
     """Questionnaire forms, their instruments and their answers."""
 
     def _store_instrument(self, instrument: Instrument) -> None:
+        """Save the form with its first answers; a later form of the same id and version must ask the same.
+
+        "The same" is the form's content (items, anchors, texts, scoring), not its file's text: a data
+        file whose comments were reworded administers the same form, and the store keeps the text it
+        first saved."""
         row = self._connection.execute(
-            "SELECT source_text FROM instruments WHERE instrument = ? AND version = ?",
+            "SELECT source_text, source_format FROM instruments WHERE instrument = ? AND version = ?",
             (instrument.id, instrument.version),
         ).fetchone()
         if row is None:
@@ -67,7 +72,7 @@ class FormRecords(StoreCore):
                 "INSERT INTO instruments (instrument, version, source_format, source_text) VALUES (?, ?, ?, ?)",
                 (instrument.id, instrument.version, instrument.source_format, instrument.source_text),
             )
-        elif row[0] != instrument.source_text:
+        elif row[0] != instrument.source_text and parse_instrument(row[0], instrument.key, row[1]) != instrument:
             raise errors.RecordError(
                 f"{instrument.key}: this store administered a different form under the same id and version; "
                 "a changed form needs a new version"

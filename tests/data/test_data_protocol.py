@@ -1,12 +1,10 @@
 """A participant through the ledger and its store: phases in order, questionnaires, resuming, withdrawing."""
 
-from dataclasses import replace
-
 import pytest
 
 import data.ledger
 from data import RecordError, StudyLedger, StudyStore
-from questionnaires import AnswerError, builtin_instrument, check_answers
+from questionnaires import AnswerError, builtin_instrument, check_answers, parse_instrument
 from study_protocol import PhaseError, PhaseKind
 
 
@@ -133,11 +131,27 @@ def test_a_changed_form_under_the_same_version_is_refused(store, ledger, walk_pl
     phase = walk_plan(ledger, "P001", until="questionnaire-1-PL-sus")
     ledger.begin_phase("P001", phase.id)
     sus = builtin_instrument("sus")
-    edited = replace(sus, source_text=sus.source_text.replace("frequently", "often"))
+    edited = parse_instrument(sus.source_text.replace("frequently", "often"), "sus-1.toml")
+    assert edited.items != sus.items
     ledger.record_questionnaire("P001", sus, forms["sus"], phase_id=phase.id)
     with pytest.raises(RecordError, match="a changed form needs a new version"):
         ledger.record_questionnaire("P001", edited, forms["sus"], phase_id=phase.id)
     assert store.stored_instruments().get("sus").source_text == sus.source_text
+
+
+def test_a_form_whose_file_only_rewords_its_comments_is_the_same_form(store, ledger, walk_plan, forms):
+    """A store that administered sus-1 goes on taking sus-1 after the file's comment lines change;
+    it keeps the text it saved first."""
+    ledger.add_participant("P001")
+    phase = walk_plan(ledger, "P001", until="questionnaire-1-PL-sus")
+    ledger.begin_phase("P001", phase.id)
+    sus = builtin_instrument("sus")
+    recommented = parse_instrument("# an older comment line\n" + sus.source_text, "sus-1.toml")
+    assert recommented.source_text != sus.source_text and recommented == sus
+    ledger.record_questionnaire("P001", recommented, forms["sus"], phase_id=phase.id)
+    ledger.record_questionnaire("P001", sus, forms["sus"], condition="PL")
+    assert store.stored_instruments().get("sus").source_text == recommented.source_text
+    assert len(store.answers("P001")) == 2 * len(forms["sus"])
 
 
 def test_phase_kinds_decide_what_a_session_is(ledger, walk_plan):
