@@ -10,7 +10,7 @@ The public surface that other packages use::
     summary = agent.end_episode()                         # lines 36-37
 """
 
-from learner.agent import Agent, EpisodeSummary, Prediction, StepResult
+from learner.agent import Agent
 from learner.conditions import CONDITIONS, Condition, ModelKind, get_condition
 from learner.errors import (
     AgentStateError,
@@ -35,6 +35,7 @@ from learner.feedback import (
 )
 from learner.grace import ResponseTimeModel, grace_period
 from learner.queries import QueryThresholds
+from learner.records import EpisodeSummary, Prediction, StepResult
 from learner.settings import LEARNER_PROFILES, Architecture, LearnerSettings, profile_settings
 from learner.training import UpdateReport
 

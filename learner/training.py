@@ -115,6 +115,19 @@ StopCheck = Callable[[], bool]
 """True when an update under way must stop (``Agent.cancel_update``); asked before every gradient step."""
 
 
+@dataclass(frozen=True)
+class UpdatePlan:
+    """What every gradient step of one update of pi or of A shares."""
+
+    batch_size: int
+    """Triples per minibatch (per head for pi)."""
+    model: ModelKind
+    """pi's kind: a policy (Eq. 2 on the Eq. 1 labels) or Deep TAMER's H(s, a)."""
+    device: str = "cpu"
+    stop: StopCheck | None = None
+    """Asked before every step; when it says True the update raises ``UpdateCancelled``."""
+
+
 def _check_stop(stop: StopCheck | None, done: int, steps: int) -> None:
     if stop is not None and stop():
         raise UpdateCancelled(f"the update was cancelled after {done} of {steps} gradient steps")
@@ -181,15 +194,10 @@ def policy_update(
     rng: np.random.Generator,
     *,
     steps: int,
-    batch_size: int,
-    model: ModelKind,
-    device: str = "cpu",
-    stop: StopCheck | None = None,
+    plan: UpdatePlan,
 ) -> float:
-    """``steps`` gradient steps of every head on its own bootstrap batch; returns the last step's loss per head.
-
-    ``stop`` is asked before every step; when it says True the update raises ``UpdateCancelled``.
-    """
+    """``steps`` gradient steps of every head on its own bootstrap batch; returns the last step's loss per head."""
+    batch_size, model, device = plan.batch_size, plan.model, plan.device
     n_heads, n_actions = net.n_heads, net.n_actions
     loss_value = float("nan")
     done = 0
@@ -204,7 +212,7 @@ def policy_update(
         else:
             targets = torch.from_numpy(data.h[flat].astype(np.float32)).to(device).view(n, n_heads, batch_size)
         for i in range(n):
-            _check_stop(stop, done, steps)
+            _check_stop(plan.stop, done, steps)
             outputs = policy_step(net, optimizer, inputs[i], actions[i], targets[i], model)
             done += 1
         loss_value = float(ensemble_loss(outputs, actions[-1], targets[-1], model)) / n_heads
@@ -218,20 +226,18 @@ def mistake_update(
     rng: np.random.Generator,
     *,
     steps: int,
-    batch_size: int,
-    model: ModelKind,
+    plan: UpdatePlan,
     weights: torch.Tensor,
-    device: str = "cpu",
-    stop: StopCheck | None = None,
     out_of_bag: bool = False,
     from_passive: bool = True,
 ) -> float:
     """``steps`` gradient steps of A on Eq. (6) targets with the BCE of Eq. (7); returns the last step's loss
     (NaN, and nothing trained, when no triple qualifies).
 
-    ``out_of_bag``: each triple's Eq. (6) target uses the weighted mean of its out-of-bag heads only (module
-    docstring); ``from_passive`` False leaves passive labels out. ``stop`` as in ``policy_update``.
+    ``weights``: the head weights of Eq. (3). ``out_of_bag``: each triple's Eq. (6) target uses the weighted
+    mean of its out-of-bag heads only (module docstring); ``from_passive`` False leaves passive labels out.
     """
+    batch_size, model, device = plan.batch_size, plan.model, plan.device
     candidates = mistake_candidates(data, out_of_bag=out_of_bag, from_passive=from_passive)
     if candidates.size == 0:
         return float("nan")
@@ -251,7 +257,7 @@ def mistake_update(
         features = features.view(n, batch_size, -1)
         targets = targets.view(n, batch_size)
         for i in range(n):
-            _check_stop(stop, done, steps)
+            _check_stop(plan.stop, done, steps)
             logits = mistake_step(net, optimizer, features[i], targets[i])
             done += 1
         loss_value = float(binary_cross_entropy(logits, targets[-1]))

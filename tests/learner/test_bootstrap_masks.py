@@ -5,11 +5,11 @@ import pytest
 import torch
 
 from learner import Agent, Correction, SettingsError
-from learner.agent import STATE_KEYS
 from learner.conditions import ModelKind
 from learner.dataset import DatasetView, FeedbackDataset, SampleSource, draw_mask, head_bags
 from learner.errors import AgentStateError
 from learner.labels import mistake_targets
+from learner.persistence import STATE_KEYS
 from learner.settings import make_settings
 from learner.training import bootstrap_indices, mistake_candidates, policy_actions
 
