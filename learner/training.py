@@ -237,25 +237,24 @@ def mistake_update(
     ``weights``: the head weights of Eq. (3). ``out_of_bag``: each triple's Eq. (6) target uses the weighted
     mean of its out-of-bag heads only (module docstring); ``from_passive`` False leaves passive labels out.
     """
-    batch_size, model, device = plan.batch_size, plan.model, plan.device
     candidates = mistake_candidates(data, out_of_bag=out_of_bag, from_passive=from_passive)
     if candidates.size == 0:
         return float("nan")
     loss_value = float("nan")
     done = 0
     for n in _chunks(steps):
-        index = candidates[rng.integers(0, candidates.size, size=n * batch_size)]
+        index = candidates[rng.integers(0, candidates.size, size=n * plan.batch_size)]
         with torch.no_grad():
-            inputs = as_input(data.observations[index], device)
+            inputs = as_input(data.observations[index], plan.device)
             features = net.features(inputs)
             head_weights = weights
             if out_of_bag:
                 head_weights = weights[None, :] * torch.from_numpy(~data.masks[index]).to(weights)
-            chosen = policy_actions(net.head_outputs(inputs, features), head_weights, model).cpu().numpy()
+            chosen = policy_actions(net.head_outputs(inputs, features), head_weights, plan.model).cpu().numpy()
             features = net.mistake_inputs_of(inputs, features)
-        targets = torch.from_numpy(mistake_targets(data.actions[index], data.h[index], chosen)).to(device)
-        features = features.view(n, batch_size, -1)
-        targets = targets.view(n, batch_size)
+        targets = torch.from_numpy(mistake_targets(data.actions[index], data.h[index], chosen)).to(plan.device)
+        features = features.view(n, plan.batch_size, -1)
+        targets = targets.view(n, plan.batch_size)
         for i in range(n):
             _check_stop(plan.stop, done, steps)
             logits = mistake_step(net, optimizer, features[i], targets[i])

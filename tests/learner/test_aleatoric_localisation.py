@@ -6,32 +6,15 @@ episode-end updates, the mistake predictor should say "mistake likely" on the co
 (about 0.5 is the truth there) and "unlikely" on the consistent one, for both learner profiles.
 """
 
-import numpy as np
 import pytest
 
-from learner import LEARNER_PROFILES, Agent, Correction, SettingsError, profile_settings
-
-
-def _mean_aleatoric(profile: str, seed: int) -> tuple[float, float]:
-    agent = Agent((2,), 2, "ICREATe V.1", seed=seed, **profile_settings(profile))
-    rng = np.random.default_rng(seed)
-    try:
-        for _ in range(10):
-            for _ in range(100):
-                s = rng.uniform(-1.0, 1.0, 2).astype(np.float32)
-                label = int(s[1] > 0) if s[0] < 0 else int(rng.random() < 0.5)
-                agent.step(s, [Correction(label)])
-            agent.end_episode()
-        probe = np.random.default_rng(1000 + seed).uniform(-1.0, 1.0, (300, 2)).astype(np.float32)
-        a = np.array([agent.predict(x).aleatoric_uncertainty for x in probe])
-    finally:
-        agent.close()
-    return float(a[probe[:, 0] >= 0].mean()), float(a[probe[:, 0] < 0].mean())
+from learner import LEARNER_PROFILES, Agent, SettingsError, profile_settings
 
 
 @pytest.mark.parametrize("profile", sorted(LEARNER_PROFILES))
-def test_mistake_prediction_is_high_only_where_labels_contradict(profile):
-    contradictory, consistent = _mean_aleatoric(profile, seed=0)
+def test_mistake_prediction_is_high_only_where_labels_contradict(profile, contradicting_halves):
+    agent = Agent((2,), 2, "ICREATe V.1", seed=0, **profile_settings(profile))
+    contradictory, consistent = contradicting_halves(agent, seed=0)
     assert contradictory > 0.3, (profile, contradictory)
     assert consistent < 0.15, (profile, consistent)
 

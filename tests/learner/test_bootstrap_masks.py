@@ -105,21 +105,9 @@ def test_out_of_bag_targets_see_the_errors_that_in_sample_targets_hide():
     assert out_of_bag > 0.3, out_of_bag  # measured 0.42
 
 
-def test_out_of_bag_mistake_prediction_is_high_only_where_labels_contradict():
+def test_out_of_bag_mistake_prediction_is_high_only_where_labels_contradict(contradicting_halves):
     agent = Agent((2,), 2, "ICREATe V.1", seed=0, **MASKED)
-    rng = np.random.default_rng(0)
-    try:
-        for _ in range(10):
-            for _ in range(100):
-                s = rng.uniform(-1.0, 1.0, 2).astype(np.float32)
-                label = int(s[1] > 0) if s[0] < 0 else int(rng.random() < 0.5)
-                agent.step(s, [Correction(label)])
-            agent.end_episode()
-        probe = np.random.default_rng(1000).uniform(-1.0, 1.0, (300, 2)).astype(np.float32)
-        a = np.array([agent.predict(x).aleatoric_uncertainty for x in probe])
-    finally:
-        agent.close()
-    contradictory, consistent = a[probe[:, 0] >= 0].mean(), a[probe[:, 0] < 0].mean()
+    contradictory, consistent = contradicting_halves(agent, seed=0)
     assert contradictory > 0.35, contradictory
     assert consistent < 0.2, consistent
     assert contradictory > 2 * consistent
