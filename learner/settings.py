@@ -1,5 +1,5 @@
 """Learner settings: one frozen dataclass, every field documented, defaults from the authors'
-published settings where they exist (see ``reference-facts.md``) and from measurements here."""
+published settings where they exist (the paper and the authors' code) and from measurements here."""
 
 from __future__ import annotations
 
