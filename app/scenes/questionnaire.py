@@ -16,13 +16,13 @@ checkbox after the field); a ranking is a list whose highlighted entry Enter pic
 up, Up / Down move and Enter puts down (or a digit moves it to that rank), and
 which the mouse drags.
 
-The logic of answering lives in ``app.forms.FormState``; this module lays the
-items out and draws them.
+The logic of answering lives in ``app.forms.FormState``; each item kind's layout,
+drawing, keys and clicks live in its view (``app.scenes.items``); this module
+holds the page flow: the header, pagination, focus between items and buttons,
+the messages, the review and submit.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import pygame
 
@@ -31,7 +31,6 @@ from app.forms import FormState, paginate
 from app.intents import (
     Choose,
     Confirm,
-    Erase,
     FocusNext,
     InputContext,
     Intent,
@@ -39,92 +38,16 @@ from app.intents import (
     PointerMoved,
     PointerPressed,
     PointerReleased,
-    TextTyped,
 )
 from app.scenes.base import ButtonScene, Outcome, SceneContext
-from app.theme import Colour, FontBook
+from app.scenes.items import Frame, Interaction, ItemView, Reply, draw_review_header, view_for
 from app.widgets.button import Button, button_row
-from app.widgets.form_fields import (
-    CHIP_GAP,
-    CHIP_HEIGHT,
-    ROW_HEIGHT,
-    Checkbox,
-    ChoiceRow,
-    RankingList,
-    TextBox,
-    chip_rows,
-)
-from app.widgets.scales import BoxScale, TickScale
-from app.widgets.text import draw_line, draw_paragraph, fit, paragraph_height
-from questionnaires import (
-    BipolarResponse,
-    FreeTextResponse,
-    Instrument,
-    Item,
-    RankingResponse,
-    SingleChoiceResponse,
-    TickScaleResponse,
-)
+from app.widgets.text import draw_line, draw_paragraph, paragraph_height
+from questionnaires import Instrument, Item
 
 MARGIN = 80
 TOP = 160
 FOOTER = 100
-MATRIX_WIDTH = 400
-"""Width of the box column of a matrix (SUS) row."""
-MATRIX_HEADER = 44
-"""The column labels above a matrix page: the two anchors and the box numbers."""
-NUMBER_WIDTH = 160
-REVIEW_LINE = 26
-"""The height of each further entry of a ranking on the review."""
-TYPED_KINDS = ("number", "text")
-"""Items read as typed text while focused."""
-_WIDGET_KINDS = {"single_choice": "choice", "number": "number", "free_text": "text", "ranking": "ranking"}
-
-Widget = BoxScale | TickScale | ChoiceRow | TextBox | RankingList
-
-
-@dataclass(frozen=True)
-class ItemLayout:
-    """Where an item is drawn on its page."""
-
-    item: Item
-    rect: pygame.Rect
-    """The whole item (its focus highlight)."""
-    scale: Widget
-    decline: Checkbox | None = None
-    """The "prefer not to say" box of a free-text item that offers it."""
-
-
-def _kind(item: Item) -> str:
-    """'tick' (TLX), 'matrix' (a statement with boxes: SUS), 'bipolar' (two adjectives: acceptance),
-    or the other forms' 'choice', 'number', 'text' and 'ranking'."""
-    if item.kind in _WIDGET_KINDS:
-        return _WIDGET_KINDS[item.kind]
-    if isinstance(item.response, TickScaleResponse):
-        return "tick"
-    return "matrix" if item.text else "bipolar"
-
-
-def _text_lines(response: FreeTextResponse) -> int:
-    """Lines of a free-text box: one for a short answer, more for a comment."""
-    return 1 if response.max_length <= 80 else 3 if response.max_length <= 800 else 4
-
-
-def _draw_anchors(
-    surface: pygame.Surface,
-    fonts: FontBook,
-    item: Item,
-    scale: pygame.Rect,
-    *,
-    gap: int,
-    size: int,
-    colour: Colour = theme.TEXT,
-    right: bool = True,
-) -> None:
-    """The item's left anchor ``gap`` pixels left of ``scale`` and (with ``right``) its right anchor right of it."""
-    draw_line(surface, fonts, item.left_anchor, (scale.left - gap, scale.centery), size, colour, anchor="midright")
-    if right:
-        draw_line(surface, fonts, item.right_anchor, (scale.right + gap, scale.centery), size, colour, anchor="midleft")
 
 
 class QuestionnaireScene(ButtonScene):
@@ -151,30 +74,42 @@ class QuestionnaireScene(ButtonScene):
         """The small line above the title ("Questionnaire 2 of 3 - about the system you just taught")."""
         width, height = ctx.size
         self.content_width = width - 2 * MARGIN
-        self.matrix = any(_kind(item) == "matrix" for item in instrument.items)
-        self.items_top = TOP + self._header_extra() + (MATRIX_HEADER if self.matrix else 0)
+        frame = Frame(ctx.fonts, MARGIN, self.content_width, numbered=len(instrument.items) != 1)
+        self.views: dict[str, ItemView] = {item.id: view_for(item, frame) for item in instrument.items}
+        """Each item's view (laid out from the top of the screen; ``page_layout`` places them)."""
+        self.header_height = max((view.header_height for view in self.views.values()), default=0)
+        """The column labels above the items (a matrix form's anchors and box numbers)."""
+        self.items_top = TOP + self._header_extra() + self.header_height
         available = height - FOOTER - self.items_top
-        heights = [self._item_height(item) + self._gap(item) for item in instrument.items]
+        heights = [view.height + view.gap for view in self.views.values()]
         self.form = FormState(instrument, paginate(instrument.items, heights, available))
         self.item_focus: int | None = 0 if self.form.page_items else None
         """Index of the focused item on the page, or None (a button or nothing is focused); the first at the start."""
-        self.decline_focus = False
-        """The focused item's "prefer not to say" box has the focus (not its text field)."""
-        self.rank_cursor: dict[str, int] = {}
-        """The highlighted entry of each ranking item."""
-        self.grabbed: str | None = None
-        """The ranking item whose highlighted entry is picked up (moved by Up / Down)."""
-        self._drag: tuple[str, int] | None = None
-        """A ranking entry held by the mouse: (item, its index now)."""
+        self.interaction = Interaction()
+        """The keyboard and mouse inside the items: the decline box's focus, the ranking's highlight and drag."""
         self.message = ""
         self._warned: tuple[str, ...] = ()
         """The items the message asks for; it goes once they are answered."""
 
     @property
+    def decline_focus(self) -> bool:
+        """The focused item's "prefer not to say" box has the focus (not its text field)."""
+        return self.interaction.decline_focus
+
+    @property
+    def grabbed(self) -> str | None:
+        """The ranking item whose highlighted entry is picked up (moved by Up / Down)."""
+        return self.interaction.grabbed
+
+    def ranking_cursor(self, item_id: str) -> int:
+        """The highlighted entry of a ranking item (0 = rank 1)."""
+        return self.interaction.ranking_cursor(item_id)
+
+    @property
     def context(self) -> InputContext:  # type: ignore[override]
         """Keys are read as text while a number or free-text field has the focus."""
-        item = self.focused_layout_item()
-        if item is not None and _kind(item) in TYPED_KINDS and not self.decline_focus:
+        view = self.focused_view()
+        if view is not None and view.reads_text(self.interaction):
             return InputContext.TEXT
         return InputContext.FORM
 
@@ -184,6 +119,11 @@ class QuestionnaireScene(ButtonScene):
             return None
         return self.form.page_items[self.item_focus]
 
+    def focused_view(self) -> ItemView | None:
+        """The view of the item with the focus on the page shown (None on the review or when a button has it)."""
+        item = self.focused_layout_item()
+        return None if item is None else self.views[item.id]
+
     # ------------------------------------------------------------------ layout
     def _header_extra(self) -> int:
         text = self.instrument.instructions
@@ -192,96 +132,15 @@ class QuestionnaireScene(ButtonScene):
             extra += 34
         return max(0, extra)
 
-    def _text_width(self, item: Item) -> int:
-        return self.content_width - MATRIX_WIDTH - 40 if _kind(item) == "matrix" else self.content_width
-
-    def _item_text(self, item: Item) -> str:
-        """The question as drawn: numbered, unless it is a scale's own heading or the form's only item."""
-        if _kind(item) == "tick" or len(self.instrument.items) == 1:
-            return item.text
-        return f"{item.number}. {item.text}"
-
-    def _text_height(self, item: Item) -> int:
-        if not item.text:
-            return 0
-        return paragraph_height(self.ctx.fonts, self._item_text(item), self._text_width(item), theme.BODY, spacing=1.0)
-
-    @staticmethod
-    def _gap(item: Item) -> int:
-        return {"tick": 14, "matrix": 12, "bipolar": 6, "choice": 18, "number": 18, "text": 18, "ranking": 14}[
-            _kind(item)
-        ]
-
-    def _widget_height(self, item: Item) -> int:
-        """Height of the widget under a new-kind item's question."""
-        response = item.response
-        if isinstance(response, SingleChoiceResponse):
-            rows = chip_rows(self.ctx.fonts, response.options, self.content_width)
-            return rows * (CHIP_HEIGHT + CHIP_GAP) - CHIP_GAP
-        if isinstance(response, FreeTextResponse):
-            return _text_lines(response) * self.ctx.fonts.line_height(theme.BODY) + 20 + 18
-        if isinstance(response, RankingResponse):
-            return max(len(response.options), 1) * ROW_HEIGHT
-        return 46  # a number
-
-    def _item_height(self, item: Item) -> int:
-        kind = _kind(item)
-        if kind == "tick":
-            return 34 + self._text_height(item) + 46
-        if kind == "matrix":
-            return max(self._text_height(item), 40) + 8
-        if kind == "bipolar":
-            return 40
-        return self._text_height(item) + 10 + self._widget_height(item)
-
-    def page_layout(self) -> list[ItemLayout]:
-        """The items of the page shown, with their rectangles and widgets."""
+    def page_layout(self) -> list[ItemView]:
+        """The views of the page shown, placed one below the other."""
         layouts = []
         y = self.items_top
         for item in self.form.page_items:
-            height = self._item_height(item)
-            rect = pygame.Rect(MARGIN - 16, y - 4, self.content_width + 32, height + 4)
-            response = item.response
-            kind = _kind(item)
-            if kind == "tick":
-                line_y = y + 34 + self._text_height(item) + 22
-                scale: BoxScale | TickScale = TickScale(
-                    tuple(response.values), pygame.Rect(MARGIN + 130, line_y - 14, self.content_width - 260, 28)
-                )
-            elif kind == "matrix":
-                left = MARGIN + self.content_width - MATRIX_WIDTH
-                scale = BoxScale(tuple(response.values), pygame.Rect(left, y, MATRIX_WIDTH, height - 4), box=38)
-            elif kind == "bipolar":
-                centre = MARGIN + self.content_width // 2
-                scale = BoxScale(tuple(response.values), pygame.Rect(centre - 170, y, 340, 36), box=36)
-            else:
-                layouts.append(self._widget_layout(item, rect, y + self._text_height(item) + 10))
-                y += height + self._gap(item)
-                continue
-            layouts.append(ItemLayout(item, rect, scale))
-            y += height + self._gap(item)
+            view = self.views[item.id].placed(y)
+            layouts.append(view)
+            y += view.height + view.gap
         return layouts
-
-    def _widget_layout(self, item: Item, rect: pygame.Rect, top: int) -> ItemLayout:
-        response = item.response
-        width = self.content_width
-        if isinstance(response, SingleChoiceResponse):
-            return ItemLayout(
-                item, rect, ChoiceRow(response.options, pygame.Rect(MARGIN, top, width, 0), self.ctx.fonts)
-            )
-        if isinstance(response, RankingResponse):
-            box = pygame.Rect(MARGIN, top, min(width, 720), len(response.options) * ROW_HEIGHT)
-            return ItemLayout(item, rect, RankingList(len(response.options), box))
-        if isinstance(response, FreeTextResponse):
-            lines = _text_lines(response)
-            box_width = width - 260 if response.decline_label else width
-            box = pygame.Rect(MARGIN, top, box_width, lines * self.ctx.fonts.line_height(theme.BODY) + 20)
-            decline = None
-            if response.decline_label:
-                decline = Checkbox(pygame.Rect(box.right + 30, box.top, 230, box.height), response.decline_label)
-            return ItemLayout(item, rect, TextBox(box, response.max_length, lines), decline)
-        box = pygame.Rect(MARGIN, top, NUMBER_WIDTH, 44)  # a number
-        return ItemLayout(item, rect, TextBox(box, 12, 1))
 
     def review_rows(self) -> list[tuple[Item, pygame.Rect]]:
         """The review's rows, one per item, each clickable to change it."""
@@ -290,7 +149,7 @@ class QuestionnaireScene(ButtonScene):
         available = self.ctx.size[1] - FOOTER - top
         height = min(44, available // max(len(self.instrument.items), 1))
         for item in self.instrument.items:
-            extra = REVIEW_LINE * (len(item.response.options) - 1) if isinstance(item.response, RankingResponse) else 0
+            extra = self.views[item.id].review_extra
             rows.append((item, pygame.Rect(MARGIN - 16, top, self.content_width + 32, height - 4 + extra)))
             top += height + extra
         return rows
@@ -381,7 +240,7 @@ class QuestionnaireScene(ButtonScene):
         return None
 
     def _move_focus(self, step: int) -> None:
-        self.decline_focus, self.grabbed = False, None
+        self.interaction.leave_item()
         targets = self._targets()
         current = self._current_target()
         index = targets.index(current) + step if current in targets else (0 if step > 0 else len(targets) - 1)
@@ -397,136 +256,43 @@ class QuestionnaireScene(ButtonScene):
 
     def _on_intent(self, intent: Intent) -> None:
         now = self.ctx.wall_time
-        form = self.form
-        if self._drag is not None and isinstance(intent, PointerMoved | PointerReleased):
-            self._drag_to(intent)
+        form, ui = self.form, self.interaction
+        if ui.drag is not None and isinstance(intent, PointerMoved | PointerReleased):
+            held = next(view for view in self.page_layout() if view.item.id == ui.drag[0])
+            held.drag_to(intent, form, ui, now)
             return
         if isinstance(intent, PointerPressed | PointerReleased) and self._pointer(intent):
             return
-        focused = self.focused_layout_item()
-        kind = _kind(focused) if focused is not None else None
-        if isinstance(intent, TextTyped | Erase) and kind in TYPED_KINDS and not self.decline_focus:
-            self._typed(focused, intent, now())
-            return
-        if kind == "ranking" and self._ranking_key(focused, intent, now()):
-            return
-        if kind == "text" and focused.response.decline_label and self._decline_key(focused, intent, now()):
-            return
-        if isinstance(intent, Confirm) and kind in TYPED_KINDS:
-            self._move_focus(1)
-            return
+        view = self.focused_view()
+        if view is not None:
+            reply = view.on_intent(intent, form, ui, now)
+            if reply is Reply.TYPED:
+                self.message = view.problem(form)
+            if reply is Reply.NEXT:
+                self._move_focus(1)
+            if reply is not Reply.PASS:
+                return
         if isinstance(intent, FocusNext):
             self._move_focus(-1 if intent.backward else 1)
             return
         if isinstance(intent, Navigate):
             if intent.dy:
                 self._move_focus(intent.dy)
-            elif self.item_focus is not None and not form.on_review:
-                item = form.page_items[self.item_focus]
-                if item.response.values:  # a text, number or ranking has no cursor to move sideways
-                    form.move_cursor(item.id, intent.dx, now())
+            elif view is not None:
+                view.step(intent.dx, form, now)
             elif self.focus is not None:
                 self._move_focus(intent.dx)
             return
-        if isinstance(intent, Choose) and self.item_focus is not None and not form.on_review:
-            form.choose_number(form.page_items[self.item_focus].id, intent.number, now())
+        if isinstance(intent, Choose) and view is not None:
+            view.choose(intent.number, form, now)
             return
         if isinstance(intent, Confirm) and self.item_focus is not None:
             if form.on_review:
                 self._change(self.instrument.items[self.item_focus])
             else:
-                form.commit_cursor(form.page_items[self.item_focus].id, now())
+                view.commit(form, now)
             return
         self.handle_buttons(intent)
-
-    # ------------------------------------------------------------------ the other forms' widgets
-    def _typed(self, item: Item, intent: TextTyped | Erase, when: float) -> None:
-        if isinstance(intent, Erase):
-            self.form.erase(item.id, when)
-        elif item.kind == "number":
-            self.form.type_number(item.id, intent.text, when)
-        else:
-            self.form.type_text(item.id, intent.text, when)
-        problem = self.form.number_problem(item.id) if item.kind == "number" else ""
-        self.message = texts.item_problem(item.number, problem) if problem else ""
-
-    def _decline_key(self, item: Item, intent: Intent, when: float) -> bool:
-        """Tab moves between a free-text field and its "prefer not to say" box; Enter / Space toggles the box."""
-        if isinstance(intent, FocusNext) and intent.backward == self.decline_focus:
-            self.decline_focus = not self.decline_focus
-            return True
-        if isinstance(intent, Confirm) and self.decline_focus:
-            self.form.toggle_decline(item.id, when)
-            return True
-        if isinstance(intent, Navigate | FocusNext):
-            self.decline_focus = False
-        return False
-
-    def ranking_cursor(self, item_id: str) -> int:
-        """The highlighted entry of a ranking item (0 = rank 1)."""
-        return self.rank_cursor.get(item_id, 0)
-
-    def _ranking_key(self, item: Item, intent: Intent, when: float) -> bool:
-        """Up / Down move the highlight (or the picked-up entry), Enter picks up and puts down, digits move to a rank."""
-        n = len(self.form.order(item.id))
-        cursor = self.ranking_cursor(item.id)
-        if isinstance(intent, Confirm):
-            if self.grabbed == item.id:
-                self.grabbed = None
-                self.form.confirm_ranking(item.id, when)
-            else:
-                self.grabbed = item.id
-            return True
-        if isinstance(intent, Choose) and 1 <= intent.number <= n:
-            self.rank_cursor[item.id] = self.form.move_entry(item.id, cursor, intent.number - 1 - cursor, when)
-            return True
-        if isinstance(intent, Navigate) and intent.dy:
-            if self.grabbed == item.id:
-                self.rank_cursor[item.id] = self.form.move_entry(item.id, cursor, intent.dy, when)
-                return True
-            if 0 <= cursor + intent.dy < n:
-                self.rank_cursor[item.id] = cursor + intent.dy
-                return True
-        if isinstance(intent, FocusNext | Navigate):
-            self.grabbed = None
-        return False
-
-    def _drag_to(self, intent: PointerMoved | PointerReleased) -> None:
-        """The held ranking entry follows the pointer from row to row; released, it stays there."""
-        item_id, index = self._drag
-        layout = next(layout for layout in self.page_layout() if layout.item.id == item_id)
-        assert isinstance(layout.scale, RankingList)
-        target = layout.scale.slot_at(intent.pos[1])
-        if target != index:
-            self.form.place(item_id, index, target, self.ctx.wall_time())
-        self.rank_cursor[item_id] = target
-        self._drag = None if isinstance(intent, PointerReleased) else (item_id, target)
-        if isinstance(intent, PointerReleased):
-            self.form.confirm_ranking(item_id, self.ctx.wall_time())
-
-    def _widget_pointer(self, index: int, layout: ItemLayout, intent: PointerPressed | PointerReleased) -> bool:
-        """Clicks on a text field (focus it), a "prefer not to say" box (toggle it) or a ranking entry (drag it)."""
-        widget = layout.scale
-        pressed = isinstance(intent, PointerPressed)
-        if layout.decline is not None and layout.decline.contains(intent.pos):
-            if pressed:
-                self.form.toggle_decline(layout.item.id, self.ctx.wall_time())
-                self.item_focus, self.focus, self.decline_focus = index, None, True
-            return True
-        if isinstance(widget, TextBox) and widget.rect.collidepoint(intent.pos):
-            if pressed:
-                self.item_focus, self.focus, self.decline_focus = index, None, False
-            return True
-        if isinstance(widget, RankingList):
-            row = widget.index_at(intent.pos)
-            if row is None:
-                return False
-            if pressed:
-                self.item_focus, self.focus, self.grabbed = index, None, None
-                self.rank_cursor[layout.item.id] = row
-                self._drag = (layout.item.id, row)
-            return True
-        return False
 
     def _pointer(self, intent: PointerPressed | PointerReleased) -> bool:
         """Clicks on items (answer them) and review rows (change them); True if used."""
@@ -537,16 +303,11 @@ class QuestionnaireScene(ButtonScene):
                         self._change(item)
                         return True
             return False
-        for index, layout in enumerate(self.page_layout()):
-            if isinstance(layout.scale, TextBox | RankingList):
-                if self._widget_pointer(index, layout, intent):
-                    return True
-                continue
-            value = layout.scale.value_at(intent.pos)
-            if value is not None:
-                if isinstance(intent, PointerPressed):
-                    self.form.select(layout.item.id, value, self.ctx.wall_time())
-                    self.item_focus, self.focus = index, None
+        for index, view in enumerate(self.page_layout()):
+            reply = view.on_pointer(intent, self.form, self.interaction, self.ctx.wall_time)
+            if reply is Reply.FOCUS:
+                self.item_focus, self.focus = index, None
+            if reply is not Reply.PASS:
                 return True
         return False
 
@@ -562,18 +323,7 @@ class QuestionnaireScene(ButtonScene):
         A free-text or number field maps 0 to its box (and 1 to its "prefer not to
         say" box); a ranking maps each row index to the middle of its row.
         """
-        targets: dict[str, dict[int, tuple[int, int]]] = {}
-        for layout in self.page_layout():
-            widget = layout.scale
-            if isinstance(widget, TextBox):
-                targets[layout.item.id] = {0: widget.rect.center}
-                if layout.decline is not None:
-                    targets[layout.item.id][1] = (layout.decline.rect.left + 13, layout.decline.rect.centery)
-            elif isinstance(widget, RankingList):
-                targets[layout.item.id] = {i: widget.centre(i) for i in range(widget.n)}
-            else:
-                targets[layout.item.id] = {v: widget.centre(v) for v in widget.values}
-        return targets
+        return {view.item.id: view.targets() for view in self.page_layout()}
 
     def review_targets(self) -> dict[str, tuple[int, int]]:
         """Screen point of each review row: item id -> (x, y)."""
@@ -608,9 +358,14 @@ class QuestionnaireScene(ButtonScene):
         if form.on_review:
             self._draw_review(surface)
         else:
-            self._draw_matrix_header(surface)
-            for index, layout in enumerate(self.page_layout()):
-                self._draw_item(surface, layout, focused=index == self.item_focus)
+            views = self.page_layout()
+            if views:
+                views[0].draw_header(surface, self.items_top - self.header_height)
+            for index, view in enumerate(views):
+                focused = index == self.item_focus
+                if focused:
+                    _draw_focus_band(surface, view.rect)
+                view.draw(surface, form, self.interaction, focused=focused)
         if self.message:
             draw_line(surface, fonts, self.message, (MARGIN, height - 58), theme.BODY, theme.WARNING, anchor="midleft")
         else:
@@ -626,205 +381,21 @@ class QuestionnaireScene(ButtonScene):
             )
         self.draw_buttons(surface)
 
-    def _draw_matrix_header(self, surface: pygame.Surface) -> None:
-        """Anchors and box numbers above a matrix page (SUS labels only its two ends)."""
-        items = self.form.page_items
-        if not items or _kind(items[0]) != "matrix":
-            return
-        fonts = self.ctx.fonts
-        item = items[0]
-        left = MARGIN + self.content_width - MATRIX_WIDTH
-        scale = BoxScale(tuple(item.response.values), pygame.Rect(left, 0, MATRIX_WIDTH, 40), box=38)
-        y = self.items_top - MATRIX_HEADER
-        first, last = item.response.values[0], item.response.values[-1]
-        draw_line(surface, fonts, item.left_anchor, (scale.option_rect(first).left, y), theme.SMALL, theme.MUTED)
-        draw_line(
-            surface,
-            fonts,
-            item.right_anchor,
-            (scale.option_rect(last).right, y),
-            theme.SMALL,
-            theme.MUTED,
-            anchor="topright",
-        )
-        for value in item.response.values:
-            draw_line(
-                surface, fonts, str(value), (scale.centre(value)[0], y + 22), theme.TINY, theme.MUTED, anchor="midtop"
-            )
-
-    def _draw_item(self, surface: pygame.Surface, layout: ItemLayout, *, focused: bool) -> None:
-        fonts = self.ctx.fonts
-        item = layout.item
-        if focused:
-            pygame.draw.rect(surface, theme.PANEL, layout.rect, border_radius=10)
-            pygame.draw.rect(
-                surface,
-                theme.FOCUS,
-                pygame.Rect(layout.rect.left, layout.rect.top, 5, layout.rect.height),
-                border_radius=3,
-            )
-        kind = _kind(item)
-        if kind in _WIDGET_KINDS.values():
-            self._draw_widget_item(surface, layout, focused=focused)
-            return
-        answer = self.form.answers.get(item.id)
-        cursor = self.form.cursor(item.id)
-        top = layout.rect.top + 4
-        if kind == "tick":
-            heading = item.label or texts.item_name(item.number)
-            draw_line(surface, fonts, heading, (MARGIN, top), theme.HEADING, bold=True)
-            draw_paragraph(
-                surface,
-                fonts,
-                item.text,
-                pygame.Rect(MARGIN, top + 34, self.content_width, 60),
-                theme.BODY,
-                spacing=1.0,
-            )
-            layout.scale.draw(surface, selected=answer, cursor=cursor, focused=focused)
-            _draw_anchors(surface, fonts, item, layout.scale.rect, gap=20, size=theme.SMALL, colour=theme.MUTED)
-            return
-        scale = layout.scale
-        if kind == "matrix":
-            text_height = self._text_height(item)
-            text_top = layout.rect.top + 4 + (layout.rect.height - 4 - text_height) // 2
-            draw_paragraph(
-                surface,
-                fonts,
-                f"{item.number}. {item.text}",
-                pygame.Rect(MARGIN, text_top, self._text_width(item), 80),
-                theme.BODY,
-                spacing=1.0,
-            )
-            scale.draw(surface, fonts, selected=answer, cursor=cursor, focused=focused)
-            return
-        scale.draw(surface, fonts, selected=answer, cursor=cursor, focused=focused)
-        _draw_anchors(surface, fonts, item, scale.rect, gap=24, size=theme.BODY)
-
-    def _draw_widget_item(self, surface: pygame.Surface, layout: ItemLayout, *, focused: bool) -> None:
-        """A choice, number, free-text or ranking item: its question, then its widget."""
-        fonts = self.ctx.fonts
-        item = layout.item
-        width = self.content_width
-        draw_paragraph(
-            surface,
-            fonts,
-            self._item_text(item),
-            pygame.Rect(MARGIN, layout.rect.top + 4, width, 80),
-            theme.BODY,
-            spacing=1.0,
-        )
-        widget, form = layout.scale, self.form
-        if isinstance(widget, ChoiceRow):
-            widget.draw(surface, selected=form.answers.get(item.id), cursor=form.cursor(item.id), focused=focused)  # type: ignore[arg-type]
-        elif isinstance(widget, RankingList):
-            response = item.response
-            labels = [response.label(option) for option in form.order(item.id)]  # type: ignore[union-attr]
-            cursor = self.ranking_cursor(item.id)
-            widget.draw(
-                surface,
-                fonts,
-                labels,
-                cursor=cursor,
-                grabbed=self.grabbed == item.id or bool(self._drag),
-                focused=focused,
-            )
-            if item.id not in form.answers:
-                hint = texts.RANKING_NOT_ANSWERED
-                draw_line(
-                    surface, fonts, hint, (widget.rect.right + 24, widget.rect.top + 10), theme.SMALL, theme.MUTED
-                )
-        elif isinstance(widget, TextBox):
-            declined = form.declined(item.id)
-            placeholder = texts.NUMBER_PLACEHOLDER if item.kind == "number" else texts.TEXT_PLACEHOLDER
-            widget.draw(
-                surface,
-                fonts,
-                form.text(item.id),
-                focused=focused and not self.decline_focus and not declined,
-                placeholder=placeholder,
-                disabled=declined,
-            )
-            if item.kind == "number":
-                response = item.response
-                hint = texts.number_hint(response.minimum, response.maximum)  # type: ignore[union-attr]
-                draw_line(
-                    surface,
-                    fonts,
-                    hint,
-                    (widget.rect.right + 16, widget.rect.centery),
-                    theme.SMALL,
-                    theme.MUTED,
-                    anchor="midleft",
-                )
-            if layout.decline is not None:
-                layout.decline.draw(surface, fonts, checked=declined, focused=focused and self.decline_focus)
-
     def review_answer(self, item: Item) -> str:
-        """An answer of the other kinds in words, for the review."""
-        form = self.form
-        if item.id not in form.answers:
-            return texts.UNANSWERED
-        value = form.answers[item.id]
-        response = item.response
-        if isinstance(response, SingleChoiceResponse):
-            return response.label(value)  # type: ignore[arg-type]
-        if isinstance(response, RankingResponse):
-            return "   ".join(f"{rank}. {response.label(o)}" for rank, o in enumerate(value, start=1))  # type: ignore[arg-type]
-        if isinstance(response, FreeTextResponse):
-            if value is None:
-                return response.decline_label
-            return " ".join(str(value).split()) or texts.LEFT_EMPTY
-        return str(value)
+        """An answer in words, for the review."""
+        return self.views[item.id].review_answer(self.form)
 
     def _draw_review(self, surface: pygame.Surface) -> None:
         fonts = self.ctx.fonts
         rows = self.review_rows()
-        if self.matrix and rows:
-            item, rect = rows[0]
-            mini = pygame.Rect(rect.right - 420, 0, 300, 24)
-            y = rect.top - 16
-            draw_line(surface, fonts, item.left_anchor, (mini.left, y), theme.TINY, theme.MUTED, anchor="midleft")
-            draw_line(surface, fonts, item.right_anchor, (mini.right, y), theme.TINY, theme.MUTED, anchor="midright")
+        if self.header_height and rows:
+            draw_review_header(surface, fonts, *rows[0])
         for index, (item, rect) in enumerate(rows):
-            focused = index == self.item_focus
-            if focused:
+            if index == self.item_focus:
                 pygame.draw.rect(surface, theme.PANEL, rect, border_radius=8)
                 pygame.draw.rect(surface, theme.FOCUS, rect, width=2, border_radius=8)
             label = item.label or item.text or f"{item.left_anchor} - {item.right_anchor}"
-            text = f"{item.number}. {label}"
-            answer = self.form.answers.get(item.id)
-            mini = pygame.Rect(rect.right - 420, rect.centery - 12, 300, 24)
-            response = item.response
-            if isinstance(response, RankingResponse):  # the ranking one entry a line, beside the question
-                first = rect.top + 20
-                question = fit(fonts, text, theme.SMALL, 440)
-                draw_line(surface, fonts, question, (MARGIN, first), theme.SMALL, anchor="midleft")
-                order = self.form.order(item.id)
-                entries = [f"{rank}. {response.label(o)}" for rank, o in enumerate(order, start=1)]
-                answered = item.id in self.form.answers
-                shown_entries = entries if answered else [texts.UNANSWERED]
-                for line, entry in enumerate(shown_entries):
-                    where = (MARGIN + 460, first + line * REVIEW_LINE)
-                    draw_line(surface, fonts, entry, where, theme.SMALL, theme.ACCENT, anchor="midleft")
-            elif _kind(item) in _WIDGET_KINDS.values():  # the answer in words beside a shorter question
-                question = fit(fonts, text, theme.SMALL, 440)
-                draw_line(surface, fonts, question, (MARGIN, rect.centery), theme.SMALL, anchor="midleft")
-                shown = fit(fonts, self.review_answer(item), theme.SMALL, rect.right - 100 - (MARGIN + 460))
-                draw_line(
-                    surface, fonts, shown, (MARGIN + 460, rect.centery), theme.SMALL, theme.ACCENT, anchor="midleft"
-                )
-            else:
-                shown = fit(fonts, text, theme.SMALL, 620)
-                draw_line(surface, fonts, shown, (MARGIN, rect.centery), theme.SMALL, anchor="midleft")
-            if isinstance(response, TickScaleResponse):
-                TickScale(tuple(response.values), mini).draw(surface, selected=answer, cursor=None, focused=False)
-            elif _kind(item) not in _WIDGET_KINDS.values():
-                BoxScale(tuple(response.values), mini, box=24).draw(
-                    surface, fonts, selected=answer, cursor=None, focused=False
-                )
-            if isinstance(response, BipolarResponse):
-                _draw_anchors(surface, fonts, item, mini, gap=10, size=theme.TINY, colour=theme.MUTED, right=False)
+            self.views[item.id].draw_review(surface, rect, f"{item.number}. {label}", self.form)
             draw_line(
                 surface,
                 fonts,
@@ -841,3 +412,9 @@ class QuestionnaireScene(ButtonScene):
         if any(self.form.texts.get(i) for i in self.instrument.item_ids):
             tags.append(f"questionnaire-{self.instrument.id}-{page}-typed")  # a free text with something typed in it
         return tuple(tags)
+
+
+def _draw_focus_band(surface: pygame.Surface, rect: pygame.Rect) -> None:
+    """The focused item's highlight: a panel behind it with a bar at its left edge."""
+    pygame.draw.rect(surface, theme.PANEL, rect, border_radius=10)
+    pygame.draw.rect(surface, theme.FOCUS, pygame.Rect(rect.left, rect.top, 5, rect.height), border_radius=3)
