@@ -15,7 +15,7 @@ from __future__ import annotations
 from app.scenes.items.base import Frame, Interaction, ItemView, Reply
 from app.scenes.items.fields import ChoiceView, FreeTextView, NumberView
 from app.scenes.items.ranking import RankingView
-from app.scenes.items.scales import MATRIX_HEADER, BipolarView, MatrixRowView, TickView, draw_review_header
+from app.scenes.items.scales import BipolarView, MatrixRowView, TickView, draw_review_header
 from questionnaires import Item
 
 VIEWS: dict[str, type[ItemView]] = {
@@ -36,7 +36,6 @@ def view_for(item: Item, frame: Frame, top: int = 0) -> ItemView:
 
 
 __all__ = [
-    "MATRIX_HEADER",
     "VIEWS",
     "Frame",
     "Interaction",

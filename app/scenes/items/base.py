@@ -164,15 +164,6 @@ class ItemView:
         """The item's review row in ``rect``: ``text`` (its number and label) and its answer."""
         raise NotImplementedError
 
-    def draw_review_answer(self, surface: pygame.Surface, rect: pygame.Rect, text: str, form: FormState) -> None:
-        """A review row with the answer in words beside a shorter question."""
-        fonts = self.frame.fonts
-        left = self.frame.left
-        question = fit(fonts, text, theme.SMALL, 440)
-        draw_line(surface, fonts, question, (left, rect.centery), theme.SMALL, anchor="midleft")
-        shown = fit(fonts, self.review_answer(form), theme.SMALL, rect.right - 100 - (left + 460))
-        draw_line(surface, fonts, shown, (left + 460, rect.centery), theme.SMALL, theme.ACCENT, anchor="midleft")
-
     def review_answer(self, form: FormState) -> str:
         """The answer in words, for the review."""
         if self.item.id not in form.answers:
@@ -268,4 +259,10 @@ class QuestionView(ItemView):
         draw_paragraph(surface, frame.fonts, self.question, rect, theme.BODY, spacing=1.0)
 
     def draw_review(self, surface: pygame.Surface, rect: pygame.Rect, text: str, form: FormState) -> None:
-        self.draw_review_answer(surface, rect, text, form)
+        """The answer in words beside a shorter question."""
+        fonts = self.frame.fonts
+        left = self.frame.left
+        question = fit(fonts, text, theme.SMALL, 440)
+        draw_line(surface, fonts, question, (left, rect.centery), theme.SMALL, anchor="midleft")
+        shown = fit(fonts, self.review_answer(form), theme.SMALL, rect.right - 100 - (left + 460))
+        draw_line(surface, fonts, shown, (left + 460, rect.centery), theme.SMALL, theme.ACCENT, anchor="midleft")
