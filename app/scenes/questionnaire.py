@@ -204,12 +204,9 @@ class QuestionnaireScene(ButtonScene):
         self._warned = missing
         page_ids = self.form.pages[self.form.page] if not self.form.on_review else ()
         if missing and missing[0] in page_ids:
-            self.item_focus = page_ids.index(missing[0])
-            self.focus = None
+            self.item_focus, self.focus = page_ids.index(missing[0]), None
         else:
-            self.form.go_to_item(missing[0])
-            self.item_focus = self.form.pages[self.form.page].index(missing[0])
-            self.focus = None
+            self._go_to(missing[0])
 
     def _focus_first(self) -> None:
         """The page's first item, or on the review its main button (Submit)."""
@@ -244,11 +241,11 @@ class QuestionnaireScene(ButtonScene):
         targets = self._targets()
         current = self._current_target()
         index = targets.index(current) + step if current in targets else (0 if step > 0 else len(targets) - 1)
-        kind, position = targets[index % len(targets)]
-        if kind in ("item", "row"):
+        target, position = targets[index % len(targets)]
+        if target in ("item", "row"):
             self.item_focus, self.focus = position, None
         else:
-            self.item_focus, self.focus = None, kind
+            self.item_focus, self.focus = None, target
 
     def on_intent(self, intent: Intent) -> None:
         self._on_intent(intent)
@@ -288,7 +285,7 @@ class QuestionnaireScene(ButtonScene):
             return
         if isinstance(intent, Confirm) and self.item_focus is not None:
             if form.on_review:
-                self._change(self.instrument.items[self.item_focus])
+                self._go_to(self.instrument.items[self.item_focus].id)
             else:
                 view.commit(form, now)
             return
@@ -300,7 +297,7 @@ class QuestionnaireScene(ButtonScene):
             if isinstance(intent, PointerReleased):
                 for item, rect in self.review_rows():
                     if rect.collidepoint(intent.pos):
-                        self._change(item)
+                        self._go_to(item.id)
                         return True
             return False
         for index, view in enumerate(self.page_layout()):
@@ -311,10 +308,10 @@ class QuestionnaireScene(ButtonScene):
                 return True
         return False
 
-    def _change(self, item: Item) -> None:
-        self.form.go_to_item(item.id)
-        self.item_focus = self.form.pages[self.form.page].index(item.id)
-        self.focus = None
+    def _go_to(self, item_id: str) -> None:
+        """Show the page of ``item_id`` with the focus on it (to change it, or to answer it)."""
+        self.form.go_to_item(item_id)
+        self.item_focus, self.focus = self.form.pages[self.form.page].index(item_id), None
 
     # ------------------------------------------------------------------ the scripted participant's view
     def item_targets(self) -> dict[str, dict[int, tuple[int, int]]]:
