@@ -23,6 +23,8 @@ from app.clock import WallTime
 from app.forms import FormState
 from app.intents import Intent, PointerMoved, PointerPressed, PointerReleased
 from app.theme import Colour, FontBook
+from app.widgets.form_fields import ChoiceRow
+from app.widgets.scales import BoxScale, TickScale
 from app.widgets.text import draw_line, draw_paragraph, fit, paragraph_height
 from questionnaires import Item
 
@@ -215,8 +217,8 @@ class PickView(ItemView):
     """An item answered by picking a value on its widget (boxes, ticks, chips): a press there selects it."""
 
     @property
-    def widget(self):  # a BoxScale, TickScale or ChoiceRow: values, centre(value), value_at(pos)
-        """The widget the values are picked on."""
+    def widget(self) -> BoxScale | TickScale | ChoiceRow:
+        """The widget the values are picked on (its ``values``, ``centre(value)`` and ``value_at(pos)``)."""
         raise NotImplementedError
 
     def on_pointer(
