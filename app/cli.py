@@ -6,7 +6,7 @@ fix (an unknown task, method or table, a bad number) are printed as one clear
 message with exit status 2, never as a traceback; so are faults of the
 study store (``data.StoreFaultError``: a read-only or full disk...) and files
 the system refuses (an ``OSError``). ``--teacher`` and ``--learner``
-take ``NAME=VALUE`` with the one value grammar of ``app.overrides`` (the teacher's
+take ``NAME=VALUE`` with the one value grammar of ``common.overrides`` (the teacher's
 ``model`` and ``inconsistency`` take their words bare: ``--teacher inconsistency=regional``).
 """
 
@@ -20,8 +20,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from app.overrides import EXPECTED, parse_setting
 from common.arguments import number_type, positive_int
+from common.overrides import EXPECTED, parse_setting
 
 
 @dataclass(frozen=True)
@@ -40,7 +40,7 @@ _interval = number_type(float, "a finite number of seconds > 0", lambda value: m
 
 
 def _learner_setting(text: str) -> tuple[str, object]:
-    """``--learner NAME=VALUE`` (the grammar of ``app.overrides``); the names are checked by ``make_settings``."""
+    """``--learner NAME=VALUE`` (the grammar of ``common.overrides``); the names are checked by ``make_settings``."""
     try:
         return parse_setting(text)
     except ValueError as error:
@@ -249,7 +249,7 @@ def _add_reproduce(parser: argparse.ArgumentParser) -> None:
 def _overrides(
     pairs: Sequence[str], settings_type: type, flag: str, choices: dict[str, Sequence[str]] | None = None
 ) -> dict[str, object]:
-    """NAME=VALUE pairs (the grammar of ``app.overrides``) as overrides of the fields of a settings dataclass;
+    """NAME=VALUE pairs (the grammar of ``common.overrides``) as overrides of the fields of a settings dataclass;
     ``choices``: the words of fields with named choices."""
     from dataclasses import fields
 
@@ -482,7 +482,7 @@ def _add_study(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=FILE",
         help="replace a participant-facing text with this file, a template like the built-in one (NAME: consent, "
         "practice_instructions, teaching_instructions, end, withdrawn; placeholders such as {sessions} and "
-        "{session_minutes}: see app/texts.py); repeatable",
+        "{session_minutes}: see study_protocol/texts.py); repeatable",
     )
     _add_app_options(parser)
 
@@ -503,7 +503,7 @@ def _read_text(path: Path, flag: str) -> str:
 
 def _study_texts(args: argparse.Namespace):
     """The study's texts: the built-in templates, with the files of ``--consent-text`` and ``--text`` in place."""
-    from app.texts import TEMPLATE_NAMES, StudyTexts
+    from study_protocol.texts import TEMPLATE_NAMES, StudyTexts
 
     files: dict[str, tuple[Path, str]] = {}
     if args.consent_text:

@@ -1,7 +1,8 @@
 """What the study flow and the free-play flow share: the store, the scene context, and how a teaching screen is built.
 
 Both flows turn the app's settings into a ``session.TeachingPlan`` the same way
-(the decision rate, the catch-up, the evaluation, the learner settings: a learner
+(``session.live.plan.live_teaching_plan`` of ``AppSettings.teaching_settings``: the
+decision rate, the catch-up, the evaluation, the learner settings: a learner
 profile's with the ``--learner`` overrides on top, the interval of updates within
 an episode, stepped clocks waiting for background work) and a teaching screen around a
 ``LiveSession`` whose steps go to the store through a ``session.StoreRecorder``;
@@ -22,51 +23,16 @@ import sys
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from app.live.teaching import LiveSession
 from app.scenes.base import SceneContext
 from app.scenes.teaching import TeachingScene
 from app.settings import AppSettings
 from data import EventRecord, StudyStore
-from learner import profile_settings
 from session import StoreRecorder, TeachingPlan, WallTime
 from session.background import BackgroundEvaluation, record_abandoned_evaluations
+from session.live.plan import live_teaching_plan
+from session.live.teaching import LiveSession
 from tasks import Task
 
-
-def live_teaching_plan(
-    task: Task,
-    settings: AppSettings,
-    condition: str,
-    seed: int,
-    minutes: float | None,
-    decision_rate_hz: float,
-    *,
-    update_interval_s: float | None = None,
-    learner_profile: str,
-    background_evaluation: bool = False,
-) -> TeachingPlan:
-    """The plan of a teaching session under the app's ``settings`` (the study's, ``icreate play``'s, a benchmark's).
-
-    Its learner settings are ``learner_profile``'s (``learner.LEARNER_PROFILES``) with the app's
-    ``--learner`` overrides on top; ``update_interval_s`` is ``TeachingPlan.update_interval_s``; a
-    stepped clock waits for background work in place (``TeachingPlan.blocking_waits``).
-    """
-    live, run = settings.live, settings.run
-    return TeachingPlan(
-        task=task,
-        condition=condition,
-        seed=seed,
-        decision_rate_hz=decision_rate_hz,
-        minutes=minutes,
-        evaluation_episodes=live.evaluation_episodes,
-        evaluation_max_steps=live.evaluation_max_steps,
-        episode_pause_s=live.episode_pause_s,
-        max_catch_up=live.catch_up(decision_rate_hz, settings.display.fps, run.time_scale),
-        learner_settings=profile_settings(learner_profile, **live.learner_settings),
-        blocking_waits=run.clock == "stepped",
-        background_evaluation=background_evaluation,
-        update_interval_s=update_interval_s,
-    )
 
 class SessionFlow:
     """The part of a flow that stores sessions and builds teaching screens."""
@@ -118,8 +84,7 @@ class SessionFlow:
 
     def catch_up(self, decision_rate_hz: float) -> int:
         """Decisions a frame may run at ``decision_rate_hz`` (``LiveSettings.catch_up``)."""
-        run = self.settings.run
-        return self.settings.live.catch_up(decision_rate_hz, self.settings.display.fps, run.time_scale)
+        return self.settings.teaching_settings().catch_up(decision_rate_hz)
 
     def teaching_plan(
         self,
@@ -131,10 +96,10 @@ class SessionFlow:
         update_interval_s: float | None = None,
         learner_profile: str,
     ) -> TeachingPlan:
-        """The plan of a teaching session under the app's settings (``live_teaching_plan``)."""
+        """The plan of a teaching session under the app's settings (``session.live.plan.live_teaching_plan``)."""
         return live_teaching_plan(
             self.task,
-            self.settings,
+            self.settings.teaching_settings(),
             condition,
             seed,
             minutes,

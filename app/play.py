@@ -14,13 +14,13 @@ from pathlib import Path
 from typing import Any
 
 from app.flow import SessionFlow
-from app.live.teaching import LiveSession
 from app.locations import PLAY_STORE, check_store_folder, known_names
 from app.scenes.base import Scene
 from app.scenes.pages import MessageScene
 from app.scenes.teaching import TeachingScene
 from common.vocabulary import SessionKind
 from data import SessionRecord, StudyLedger, StudyStore, UnknownRecordError
+from session.live.teaching import LiveSession
 from study_protocol import check_config, default_config
 from tasks import Task
 

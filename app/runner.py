@@ -3,7 +3,7 @@
 ``run_study`` and ``run_play`` are what ``icreate study`` and ``icreate play``
 call; tests and the frame-pacing benchmark call them too, so all run the real
 application code. With ``RunSettings.headless`` SDL's dummy video and audio
-drivers are selected before pygame starts (no window, same code).
+drivers are selected before pygame starts (no window, same code; ``app.display``).
 
 Both note SIGTERM and SIGINT from their start to their end (``app.signals``): the
 loop then ends at once, the session is closed as interrupted, the store is closed
@@ -14,7 +14,6 @@ checked before the store is opened for writing.
 
 from __future__ import annotations
 
-import os
 import sys
 import time
 from collections.abc import Callable
@@ -24,12 +23,6 @@ from pathlib import Path
 from app.errors import SetupError
 from app.settings import AppSettings
 from app.signals import StopRequest, exit_status
-
-
-def use_dummy_drivers() -> None:
-    """Select SDL's dummy video and audio drivers (call before pygame opens the display)."""
-    os.environ["SDL_VIDEODRIVER"] = "dummy"
-    os.environ["SDL_AUDIODRIVER"] = "dummy"
 
 
 @dataclass(frozen=True)
@@ -59,11 +52,10 @@ def _app_metadata(command: str) -> dict[str, str]:
 
 
 def _run(settings: AppSettings, task, make_flow: Callable, observer, stop: StopRequest) -> tuple:
-    if settings.run.headless:
-        use_dummy_drivers()
     import pygame
 
     from app.clock import make_clock
+    from app.display import pygame_started
     from app.input import InputLayer
     from app.loop import AppLoop
     from app.priority import favour_frame_loop
@@ -73,10 +65,7 @@ def _run(settings: AppSettings, task, make_flow: Callable, observer, stop: StopR
 
     settings.keys.check_against(task.name, task.key_map)
     settings.gamepad.check_against(task.name, task.gamepad_map)
-    pygame.display.init()
-    pygame.font.init()
-    pygame.joystick.init()
-    try:
+    with pygame_started(headless=settings.run.headless, joysticks=True):
         display = settings.display
         flags = (pygame.SCALED | pygame.FULLSCREEN) if display.fullscreen else 0
         surface = pygame.display.set_mode(display.size, flags)
@@ -105,8 +94,6 @@ def _run(settings: AppSettings, task, make_flow: Callable, observer, stop: StopR
         with favour_frame_loop():
             result = loop.run()
         return result, flow, script
-    finally:
-        pygame.quit()
 
 
 def _run_and_close(settings: AppSettings, task, store, make_flow: Callable, observer, stop: StopRequest) -> AppRun:

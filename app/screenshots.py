@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pygame
 
+from app.display import pygame_started
 from app.errors import AppError
 
 
@@ -64,13 +65,12 @@ def form_scenes(config, size: tuple[int, int] = (1280, 720)) -> dict[str, object
 
     The states are reached with intents, as a participant's keys and clicks would.
     """
-    from app import texts
     from app.intents import Choose, Confirm, FocusNext, Navigate, PointerPressed
     from app.scenes.consent import ConsentScene
     from app.scenes.questionnaire import QuestionnaireScene
     from app.study import ranking_options
     from questionnaires import builtin_instrument, with_ranking_options
-    from study_protocol import participant_schedule, phase_plan
+    from study_protocol import participant_schedule, phase_plan, texts
 
     ctx = _context(size)
     values = texts.study_values(
@@ -138,12 +138,7 @@ def form_scenes(config, size: tuple[int, int] = (1280, 720)) -> dict[str, object
 
 def render_form_screens(directory: str | Path, config, size: tuple[int, int] = (1280, 720)) -> dict[str, Path]:
     """Draw ``form_scenes`` headless and save each as ``<directory>/<name>.png`` (files of those names replaced)."""
-    from app.runner import use_dummy_drivers
-
-    use_dummy_drivers()
-    pygame.display.init()
-    pygame.font.init()
-    try:
+    with pygame_started(headless=True):
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
         surface = pygame.Surface(size)
@@ -153,5 +148,3 @@ def render_form_screens(directory: str | Path, config, size: tuple[int, int] = (
             saved[name] = directory / f"{name}.png"
             pygame.image.save(surface, str(saved[name]))
         return saved
-    finally:
-        pygame.quit()

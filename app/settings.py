@@ -9,14 +9,12 @@ headless runs, the scripted participant (``ScriptSettings``).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, get_args
 
 from app.errors import AppError, BindingError
-from app.texts import StudyTexts
 from common.checks import (
     require_at_least,
     require_fractions,
@@ -26,6 +24,9 @@ from common.checks import (
     require_positive,
 )
 from session.humanlike import HumanLikeSettings
+from session.live.plan import LiveTeachingSettings
+from session.scripted import TappingSettings
+from study_protocol.texts import StudyTexts
 
 ClockKind = Literal["wall", "stepped"]
 ScriptStyle = Literal["human_like", "tapping", "closed_loop"]
@@ -166,20 +167,25 @@ class RunSettings:
         require_optional_int(self.frame_limit, "frame_limit", minimum=1, error=AppError)
 
 
+_TEACHING = LiveTeachingSettings()
+"""The live session's own defaults, which the app's take."""
+
+
 @dataclass(frozen=True)
 class LiveSettings:
-    """The live teaching loop."""
+    """The live teaching loop (``AppSettings.teaching_settings`` hands a session what it needs of it)."""
 
     decision_rate_hz: float | None = None
     """Decisions per second; None takes the study's setting, else the task's rate for people."""
-    evaluation_episodes: int = 3
+    evaluation_episodes: int = _TEACHING.evaluation_episodes
     """Episodes of the final policy without feedback after each teaching session, off screen."""
-    evaluation_max_steps: int | None = None
+    evaluation_max_steps: int | None = _TEACHING.evaluation_max_steps
     """Cap of an evaluation episode in decisions; None keeps the task's episode cap."""
-    episode_pause_s: float = 0.6
+    episode_pause_s: float = _TEACHING.episode_pause_s
     """Pause between episodes (session time), so that a new run does not surprise the teacher."""
     max_catch_up: int | None = None
-    """Most decisions run in one frame after a stall; None derives it from the rates (see ``catch_up``)."""
+    """Most decisions run in one frame after a stall; None derives it from the rates
+    (``session.live.plan.catch_up_decisions``)."""
     store_observations: bool = True
     """Keep every decision's observation in the store (zlib-compressed when large)."""
     learner_overrides: tuple[tuple[str, Any], ...] = ()
@@ -195,16 +201,9 @@ class LiveSettings:
         require_at_least(self.episode_pause_s, "episode_pause_s", 0.0, error=AppError)
         require_optional_int(self.max_catch_up, "max_catch_up", minimum=1, error=AppError)
 
-    @property
-    def learner_settings(self) -> dict[str, Any]:
-        """The overrides as keyword arguments of ``learner.Agent``."""
-        return dict(self.learner_overrides)
 
-    def catch_up(self, decision_rate_hz: float, fps: float, time_scale: float) -> int:
-        """Decisions allowed in one frame: what the rates need (time-scaled runs) plus two after a stall."""
-        if self.max_catch_up is not None:
-            return self.max_catch_up
-        return math.ceil(decision_rate_hz * time_scale / fps) + 2
+_TAPPING = TappingSettings()
+"""The scripted participant's own defaults (``session.scripted``), which the app's take."""
 
 
 @dataclass(frozen=True)
@@ -224,25 +223,25 @@ class ScriptSettings:
     """How it teaches: ``human_like`` (held corrections, tapped evaluations), ``tapping`` (one tap per look) or
     ``closed_loop`` (``session.ClosedLoopParticipant``, a style drawn from ``session.participant.POPULATION`` with
     the script's seed: it watches the game while it holds a key and lets go when the turn is done)."""
-    mistake_rate: float = 0.2
+    mistake_rate: float = _TAPPING.mistake_rate
     """Share of the feedback that is wrong (a wrong correction, or a flipped evaluation), in either style."""
     human_like: HumanLikeSettings | None = None
     """The human-like style's chances and times (None: the defaults, with ``mistake_rate``); see ``human_like_settings``."""
-    feedback_probability: float = 0.4
+    feedback_probability: float = _TAPPING.feedback_probability
     """Chance of giving feedback at a look at the game when the agent does not ask; tapping style."""
-    query_feedback_probability: float = 0.6
+    query_feedback_probability: float = _TAPPING.query_feedback_probability
     """Chance of giving feedback at a look at the game while the smiley is shown; tapping style."""
-    correction_share: float = 0.6
+    correction_share: float = _TAPPING.correction_share
     """Share of corrections (the rest are rewards and punishments); tapping style."""
-    reaction_shape: float = 2.0
+    reaction_shape: float = _TAPPING.reaction_shape
     """Gamma shape of the reaction time (TAMER's Gamma(2, 0.28) s model), outside the human-like teaching."""
-    reaction_scale: float = 0.28
+    reaction_scale: float = _TAPPING.reaction_scale
     """Gamma scale of the reaction time in seconds."""
-    minimum_reaction_s: float = 0.25
+    minimum_reaction_s: float = _TAPPING.minimum_reaction_s
     """No person reacts faster than this (the human-like teaching has its own reaction times)."""
-    hold_probability: float = 0.02
+    hold_probability: float = _TAPPING.hold_probability
     """Chance per look of putting the interaction on hold for a few seconds; tapping style."""
-    unsure_probability: float = 0.03
+    unsure_probability: float = _TAPPING.unsure_probability
     """Chance per look of pressing "I don't know"; tapping style."""
     mouse_share: float = 0.6
     """Share of form answers given with the mouse (the rest with the keyboard)."""
@@ -302,4 +301,18 @@ class AppSettings:
     screenshot_after_frames: int = 1
     """Take a screen's picture once it has been shown for this many frames."""
     texts: StudyTexts = field(default_factory=StudyTexts)
-    """The participant-facing templates: the built-in ones, or the study's own files (``app.texts``)."""
+    """The participant-facing templates: the built-in ones, or the study's own files (``study_protocol.texts``)."""
+
+    def teaching_settings(self) -> LiveTeachingSettings:
+        """What a live teaching session takes of these settings (``session.live.plan.live_teaching_plan``)."""
+        live = self.live
+        return LiveTeachingSettings(
+            fps=self.display.fps,
+            time_scale=self.run.time_scale,
+            stepped_clock=self.run.clock == "stepped",
+            evaluation_episodes=live.evaluation_episodes,
+            evaluation_max_steps=live.evaluation_max_steps,
+            episode_pause_s=live.episode_pause_s,
+            max_catch_up=live.max_catch_up,
+            learner_overrides=live.learner_overrides,
+        )

@@ -31,10 +31,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from app import texts
 from app.errors import SetupError
 from app.flow import SessionFlow
-from app.live.practice import PracticePlan, PracticeSession
 from app.scenes.base import Outcome, Scene
 from app.scenes.breaks import BreakScene
 from app.scenes.consent import ConsentScene
@@ -50,6 +48,7 @@ from data import ParticipantRecord, StudyLedger
 from data.ledger import STUDY_KINDS
 from questionnaires import Instrument, RankOption, builtin_instrument, with_ranking_options
 from session.background import BackgroundEvaluation
+from session.live.practice import PracticePlan, PracticeSession
 from study_protocol import (
     DuplicateParticipantError,
     Phase,
@@ -58,6 +57,7 @@ from study_protocol import (
     StudyConfig,
     check_new_participant_id,
     phase_plan,
+    texts,
 )
 
 
@@ -294,7 +294,7 @@ class StudyFlow(SessionFlow):
             task=self.task.name,
             keys={role: key_label(name) for role, name in self.settings.keys.feedback_keys().items()},
         )
-        """The value of every placeholder of the study's texts (``app.texts.PLACEHOLDERS``)."""
+        """The value of every placeholder of the study's texts (``study_protocol.texts.PLACEHOLDERS``)."""
 
     # ------------------------------------------------------------------ the loop's interface
     def first_scene(self) -> Scene:

@@ -3,7 +3,7 @@
 The protocol is ``docs/results/study-learning/protocol.md`` (fixed before the
 runs). For each scripted participant i (1..N) this runs the teaching sessions of
 the study's person number i (the same condition order and session seeds,
-``study_protocol.participant_schedule``), each a real ``app.live.LiveSession``
+``study_protocol.participant_schedule``), each a real ``session.live.LiveSession``
 (the study's teaching screen without the pygame drawing: the same plan, feedback
 gate, background updates, store and final evaluation) driven at 60 frames per
 second of session time on a stepped clock, with ``session.HumanLikeParticipant``
@@ -41,15 +41,9 @@ from pathlib import Path
 from typing import Any
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ["SDL_VIDEODRIVER"] = "dummy"
-os.environ["SDL_AUDIODRIVER"] = "dummy"
-os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 import numpy as np  # noqa: E402
 
-from app.flow import live_teaching_plan  # noqa: E402
-from app.live.teaching import LiveSession  # noqa: E402
-from app.settings import AppSettings, DisplaySettings, RunSettings, ScriptSettings  # noqa: E402
 from data import SessionRecord, StudyLedger, StudyStore  # noqa: E402
 from experiments import study_medians  # noqa: E402
 from experiments.study_learning import csv_rows, markdown  # noqa: E402
@@ -64,10 +58,13 @@ from session import (  # noqa: E402
     ScriptedTeacher,
     StoreRecorder,
     Tap,
+    TappingSettings,
     TeachingPlan,
     apply_key_actions,
 )
 from session.gate import feedback_kind  # noqa: E402
+from session.live.plan import LiveTeachingSettings, live_teaching_plan  # noqa: E402
+from session.live.teaching import LiveSession  # noqa: E402
 from session.oracle import EpisodeOracle  # noqa: E402
 from session.participant import (  # noqa: E402
     EXPERT_STYLE,
@@ -101,11 +98,10 @@ def session_key(participant: int, condition: str) -> str:
 
 
 def _plan(config: StudyConfig, job: dict[str, Any]) -> TeachingPlan:
-    """The session's plan as the study app builds it (``app.flow.live_teaching_plan``), on a stepped clock."""
-    settings = AppSettings(display=DisplaySettings(fps=FPS), run=RunSettings(clock="stepped", headless=True))
+    """The session's plan as the study app builds it (``session.live.plan.live_teaching_plan``), on a stepped clock."""
     return live_teaching_plan(
         get_task(config.task),
-        settings,
+        LiveTeachingSettings(fps=FPS, stepped_clock=True),
         job["condition"],
         job["seed"],
         job["minutes"],
@@ -141,7 +137,7 @@ def run_session(job: dict[str, Any]) -> dict[str, Any]:
     elif style_name == "tapping":
         if inconsistency != "uniform":
             raise ValueError(f"the tapping participant has no regional inconsistency, got {inconsistency!r}")
-        participant = TappingParticipant(ScriptSettings(), task.make_oracle(), actions, rng)
+        participant = TappingParticipant(TappingSettings(), task.make_oracle(), actions, rng)
     elif inconsistency == "regional":
         region = task.inconsistency_region
         if region is None:
@@ -232,15 +228,15 @@ def _inconsistency_record(inconsistency: str, rate: float | None, region) -> dic
 
 
 class TappingParticipant:
-    """The app's tapping script (``ScriptSettings``, style "tapping") on a live session without pygame.
+    """The app's tapping script (``session.TappingSettings``, style "tapping") on a live session without pygame.
 
-    As ``app.scripted.ScriptedParticipant`` does with the tapping style: while a decision runs it
-    looks once per reaction time (minimum + Gamma(shape, scale) s of ``ScriptSettings``), asks its
+    As the app's scripted participant does with the tapping style: while a decision runs it
+    looks once per reaction time (minimum + Gamma(shape, scale) s of ``TappingSettings``), asks its
     rules (``session.ScriptedTeacher``) what to give and taps that one key at once; while no
     decision runs it looks again 0.2 s later. Its draws come from one generator in that order.
     """
 
-    def __init__(self, settings: ScriptSettings, oracle, actions, rng: np.random.Generator) -> None:
+    def __init__(self, settings: TappingSettings, oracle, actions, rng: np.random.Generator) -> None:
         self.settings = settings
         self.rng = rng
         self.teacher = ScriptedTeacher(settings, oracle, actions, rng)

@@ -3,7 +3,8 @@
 - ``session.teacher``: the ``Teacher`` protocol and the ``TeachingView`` a teacher decides on.
 - ``session.gate``: a person's key presses as a ``Teacher`` (``FeedbackGate``).
 - ``session.simulated``: the oracle teacher with mistakes of Sect. 4.1.1 (``SimulatedTeacher``).
-- ``session.scripted``: the scripted participant's tapping rules of headless study runs (``ScriptedTeacher``).
+- ``session.scripted``: the scripted participant's tapping rules of headless study runs (``ScriptedTeacher``,
+  ``TappingSettings``).
 - ``session.humanlike``: a scripted participant that holds corrections and taps evaluations as people do
   (``HumanLikeParticipant``, its key actions, ``apply_key_actions``).
 - ``session.oracle``: a task's oracle consulted at looks, reset once per episode (``EpisodeOracle``).
@@ -14,6 +15,7 @@
 - ``session.audit``: the labels of a simulated run against the oracle (``LabelAudit``); ``session.informativeness``:
   whether the agent's queries fall where it is wrong (``InformativenessAudit``, ``InformativenessReport``).
 - ``session.plan``: a teaching session's plan; ``session.clock``: simulated time and decision ticks.
+- ``session.live``: the sessions behind the app's game screens, paced by its frame loop (``LiveSession``).
 """
 
 from session.audit import LabelAudit, LabelTally
@@ -38,7 +40,7 @@ from session.loop import SessionCounts, TeachingSession
 from session.oracle import EpisodeOracle
 from session.plan import TeachingPlan
 from session.recorders import EPISODE_LOG_COLUMNS, EpisodeLog, Recorder, StoreRecorder, WallTime
-from session.scripted import ScriptedTeacher
+from session.scripted import ScriptedTeacher, TappingSettings
 from session.simulated import TEACHER_MODELS, SimulatedTeacher, TeacherConfig, TeacherObservation, TeacherTally
 from session.teacher import Teacher, TeachingView
 
@@ -68,6 +70,7 @@ __all__ = [
     "Recorder",
     "ReleaseCorrection",
     "ScriptedTeacher",
+    "TappingSettings",
     "SessionCounts",
     "SessionError",
     "SessionLength",

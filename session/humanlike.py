@@ -35,7 +35,7 @@ smiley more often. ``HumanLikeParticipant`` is that person, as key actions:
 means no decision is running (between episodes): held keys are released. All draws
 come from the one generator it is given, in a fixed order: the same seed gives the
 same key actions. ``apply_key_actions`` plays them on anything with the press methods
-of ``app.live.teaching.LiveSession``, so a benchmark can drive a live session without
+of ``session.live.teaching.LiveSession``, so a benchmark can drive a live session without
 pygame; the app's scripted participant turns them into key events instead.
 """
 
@@ -165,7 +165,7 @@ KeyAction = PressCorrection | ReleaseCorrection | Tap
 
 
 class KeyTarget(Protocol):
-    """What key actions are played on: the press methods of ``app.live.teaching.LiveSession``."""
+    """What key actions are played on: the press methods of ``session.live.teaching.LiveSession``."""
 
     def press_action(self, action: int) -> None: ...
 

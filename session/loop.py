@@ -13,7 +13,7 @@ time step of DESIGN.md:
 At an episode's end ``close_episode`` records the episode and ``update`` runs the
 agent's episodic update (lines 36-37; in the background for the app) and tells the
 teacher. The app drives these calls from its frame loop at the decision rate
-(``app.live.teaching``); the simulated runs call ``run_episode`` with a simulated
+(``session.live.teaching``); the simulated runs call ``run_episode`` with a simulated
 clock and ``evaluate`` for the final greedy episodes (``experiments.run``). Neither
 has a step loop of its own.
 """
@@ -178,7 +178,7 @@ class TeachingSession:
 
         ``update_interval_s``: also run the agent's bounded update within the episode once that much clock
         time has passed since the last update started (at an episode's end or within one), as the live
-        study does (``app.live.teaching``), waited for in place. ``until``: the episode is cut when the clock
+        study does (``session.live.teaching``), waited for in place. ``until``: the episode is cut when the clock
         reaches this time (a study session's end); its update still runs, as the study's last one does.
         """
         self.begin_episode()

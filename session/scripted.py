@@ -22,6 +22,7 @@ All draws come from the one generator it is given (the script's), in a fixed ord
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
+from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
@@ -33,7 +34,7 @@ from tasks import Oracle
 
 
 class ScriptedTeachingSettings(Protocol):
-    """The chances the rules use (``app.settings.ScriptSettings`` has them)."""
+    """The chances the rules use (``TappingSettings`` and the app's ``ScriptSettings`` have them)."""
 
     mistake_rate: float
     feedback_probability: float
@@ -41,6 +42,34 @@ class ScriptedTeachingSettings(Protocol):
     correction_share: float
     hold_probability: float
     unsure_probability: float
+
+
+@dataclass(frozen=True)
+class TappingSettings:
+    """The tapping participant's chances and reaction times, the defaults of the app's scripted participant.
+
+    A look at the game comes a reaction time after the one before: ``minimum_reaction_s`` plus
+    Gamma(``reaction_shape``, ``reaction_scale``) seconds (TAMER's Gamma(2, 0.28) s model).
+    """
+
+    mistake_rate: float = 0.2
+    """Share of the feedback that is wrong (a wrong correction, or a flipped evaluation)."""
+    feedback_probability: float = 0.4
+    """Chance of giving feedback at a look at the game when the agent does not ask."""
+    query_feedback_probability: float = 0.6
+    """Chance of giving feedback at a look at the game while the smiley is shown."""
+    correction_share: float = 0.6
+    """Share of corrections (the rest are rewards and punishments)."""
+    hold_probability: float = 0.02
+    """Chance per look of putting the interaction on hold for a few seconds."""
+    unsure_probability: float = 0.03
+    """Chance per look of pressing "I don't know"."""
+    reaction_shape: float = 2.0
+    """Gamma shape of the reaction time."""
+    reaction_scale: float = 0.28
+    """Gamma scale of the reaction time in seconds."""
+    minimum_reaction_s: float = 0.25
+    """No person reacts faster than this."""
 
 
 class ScriptedTeacher:

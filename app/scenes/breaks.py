@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.scenes.base import Outcome, SceneContext
 from app.scenes.pages import PageScene
 from app.widgets.text import draw_line, draw_paragraph
+from study_protocol import texts
 
 
 def clock_text(seconds: float) -> str:

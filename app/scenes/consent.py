@@ -9,11 +9,11 @@ SHA-256 of the text that was shown.
 
 from __future__ import annotations
 
-from app import texts
 from app.intents import Cancel, Intent
 from app.scenes.base import Outcome, SceneContext
 from app.scenes.pages import PageScene
-from app.texts import text_sha256
+from study_protocol import texts
+from study_protocol.texts import text_sha256
 
 
 class ConsentScene(PageScene):

@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.scenes.base import Outcome, SceneContext
 from app.scenes.pages import PageScene
-from app.texts import DEFAULT_TEMPLATES
 from app.widgets.keycaps import action_rows, draw_legend, feedback_rows, key_label
 from app.widgets.smiley import draw_smiley
 from app.widgets.text import draw_line, draw_paragraph, paragraph_height
+from study_protocol import texts
+from study_protocol.texts import DEFAULT_TEMPLATES
 from tasks import Task
 
 
@@ -29,7 +30,7 @@ class InstructionsScene(PageScene):
         self.task = task
         keys = {f"{role}_key": key_label(name) for role, name in ctx.keys.feedback_keys().items()}
         self.teaching = teaching or DEFAULT_TEMPLATES["teaching_instructions"].format(**keys)
-        """The teaching instructions, filled in from the study (``app.texts``)."""
+        """The teaching instructions, filled in from the study (``study_protocol.texts``)."""
 
     def on_button(self, key: str) -> None:
         self.finish(Outcome.DONE)

@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.intents import Cancel, Intent
 from app.scenes.base import ButtonScene, Outcome, SceneContext
 from app.widgets.button import Button, button_row
 from app.widgets.text import draw_line, draw_paragraph
+from study_protocol import texts
 
 MARGIN = 80
 

@@ -4,17 +4,18 @@ from __future__ import annotations
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.intents import InputContext, Intent
-from app.live.practice import PracticeSession, PracticeState
 from app.scenes.base import SceneContext
 from app.scenes.breaks import clock_text
 from app.scenes.game_layout import draw_banner, draw_card, draw_game, draw_header
 from app.scenes.game_scene import GameScene
-from app.texts import DEFAULT_TEMPLATES
 from app.widgets.button import Button
 from app.widgets.keycaps import action_rows, draw_legend
 from app.widgets.text import draw_line, draw_paragraph
+from session.live.practice import PracticeSession, PracticeState
+from study_protocol import texts
+from study_protocol.texts import DEFAULT_TEMPLATES
 
 
 class PracticeScene(GameScene):
@@ -28,7 +29,7 @@ class PracticeScene(GameScene):
         self.session: PracticeSession = session
         minutes = texts.minutes(session.plan.minutes)
         self.instructions = instructions or DEFAULT_TEMPLATES["practice_instructions"].format(practice_minutes=minutes)
-        """The practice instructions, filled in from the study (``app.texts``)."""
+        """The practice instructions, filled in from the study (``study_protocol.texts``)."""
         # self.view: 'intro', 'running' or 'complete'
 
     def suspend(self) -> None:

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.forms import FormState, paginate
 from app.intents import (
     Choose,
@@ -65,6 +65,7 @@ from questionnaires import (
     SingleChoiceResponse,
     TickScaleResponse,
 )
+from study_protocol import texts
 
 MARGIN = 80
 TOP = 160

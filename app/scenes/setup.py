@@ -13,7 +13,7 @@ from typing import Protocol
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.intents import (
     Cancel,
     Confirm,
@@ -31,6 +31,7 @@ from app.scenes.game_layout import draw_card
 from app.widgets.button import Button
 from app.widgets.text import draw_line, fit
 from app.widgets.text_field import TextField
+from study_protocol import texts
 
 MARGIN = 60
 

@@ -12,10 +12,11 @@ from dataclasses import dataclass
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.scenes.base import Outcome, SceneContext
 from app.scenes.pages import PageScene
 from app.widgets.text import draw_line
+from study_protocol import texts
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,7 @@
 The game is on the left, the dark query window on the right shows a smiley
 whenever the condition's queries fire (PL never), with a discreet confirmation
 of each feedback under it and the key legend below. The session
-(``app.live.teaching.LiveSession``) starts when the participant presses
+(``session.live.teaching.LiveSession``) starts when the participant presses
 Start and runs for the planned minutes; then the final policy is evaluated off
 screen while the screen says the session is complete, and Continue leads on.
 
@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.intents import (
     ActionPressed,
     Cancel,
@@ -26,7 +26,6 @@ from app.intents import (
     UnsurePressed,
     UnsureReleased,
 )
-from app.live.teaching import LiveSession, SessionState
 from app.scenes.base import SceneContext
 from app.scenes.breaks import clock_text
 from app.scenes.game_layout import draw_banner, draw_card, draw_game, draw_header
@@ -37,6 +36,8 @@ from app.widgets.smiley import draw_smiley
 from app.widgets.text import draw_line
 from common.vocabulary import FeedbackKind
 from session import Given, feedback_kind
+from session.live.teaching import LiveSession, SessionState
+from study_protocol import texts
 
 _FEEDBACK_INTENTS = (ActionPressed, RewardPressed, PunishPressed, HoldToggled, UnsurePressed)
 
@@ -67,7 +68,7 @@ class TeachingScene(GameScene):
 
     def suspend(self) -> None:
         """The keyboard goes elsewhere (pause, confirmation): forget held keys."""
-        self.session.gate.release_all()
+        self.session.release_all()
         self.held_keys.clear()
 
     @property
@@ -142,8 +143,7 @@ class TeachingScene(GameScene):
                     self.focus = "continue"
             return
         self.session.advance(dt)
-        if self.session.query_visible:
-            self.session.counts.query_frames += 1
+        self.session.count_frame()
         self._refresh_image()
         if self.session.state in (SessionState.EVALUATING, SessionState.FINISHED):
             self.view = "complete"
@@ -207,7 +207,7 @@ class TeachingScene(GameScene):
     def lit_keys(self) -> frozenset[str]:
         """Keys lit in the legend: those held (game keys, "I don't know") and the hold key while on hold."""
         lit = set(self.held_keys)
-        if self.session.gate.on_hold:
+        if self.session.on_hold:
             lit.add(self.ctx.keys.hold)
         return frozenset(lit)
 
@@ -219,7 +219,7 @@ class TeachingScene(GameScene):
     def _draw_confirmation(self, surface: pygame.Surface) -> None:
         rect = self.layout.confirmation
         session = self.session
-        if session.gate.on_hold:
+        if session.on_hold:
             draw_line(
                 surface,
                 self.ctx.fonts,

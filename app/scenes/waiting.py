@@ -15,12 +15,13 @@ from collections.abc import Callable, Sequence
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.scenes.base import Outcome, SceneContext
 from app.scenes.breaks import clock_text
 from app.scenes.pages import PageScene
 from app.widgets.text import draw_line, draw_paragraph
 from session.background import BackgroundEvaluation
+from study_protocol import texts
 
 
 def progress_line(evaluation: BackgroundEvaluation) -> str:

@@ -19,9 +19,10 @@ from dataclasses import dataclass
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.theme import FontBook
 from app.widgets.text import draw_line, fit, wrap
+from study_protocol import texts
 
 CHIP_HEIGHT = 40
 CHIP_GAP = 12

@@ -11,10 +11,11 @@ from collections.abc import Mapping, Sequence
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.settings import KeyBindings
 from app.theme import FontBook
 from app.widgets.text import draw_line
+from study_protocol import texts
 
 
 def key_label(name: str) -> str:

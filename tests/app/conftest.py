@@ -180,9 +180,9 @@ def line_store(tmp_path):
 @pytest.fixture
 def make_session(line_store, wall_clock, fast_learner):
     """Build a teaching session on the line task, recorded in ``line_store``."""
-    from app.live.teaching import LiveSession
     from data import SessionRecord
     from session import StoreRecorder, TeachingPlan
+    from session.live.teaching import LiveSession
 
     StudyLedger(line_store).add_participant("T1")
 

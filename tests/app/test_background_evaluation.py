@@ -5,7 +5,6 @@ import time
 
 import pytest
 
-from app.live.teaching import SessionState
 from data import EpisodeRecord, EventRecord, RecordError, StoreStateError
 from session.background import (
     ABANDONED,
@@ -14,6 +13,7 @@ from session.background import (
     record_abandoned_evaluations,
     unfinished_evaluations,
 )
+from session.live.teaching import SessionState
 
 RIGHT = 1
 

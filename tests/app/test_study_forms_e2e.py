@@ -14,9 +14,9 @@ import json
 import pytest
 
 from app.cli import main
-from app.texts import text_sha256
 from data import StudyLedger, StudyStore
 from data.form_answers import ranking_table, text_answers_table
+from study_protocol.texts import text_sha256
 
 CONFIG = """
 [study]

@@ -5,7 +5,7 @@ from collections import Counter
 
 import pytest
 
-from app.live.teaching import SessionState
+from session.live.teaching import SessionState
 
 RIGHT, LEFT = 1, 2
 LEAVING_AT_ONCE_S = 10.0
@@ -150,9 +150,9 @@ def test_a_one_minute_session_at_10_hz_stores_600_decisions(make_session, line_s
 def test_practice_ends_with_the_decisions_before_its_end(line_store, line_task, wall_clock):
     from dataclasses import replace
 
-    from app.live.practice import PracticePlan, PracticeSession
     from data import SessionRecord, StudyLedger
     from session import StoreRecorder
+    from session.live.practice import PracticePlan, PracticeSession
 
     StudyLedger(line_store).add_participant("P1")
     task = replace(line_task, max_episode_steps=1000, env_kwargs={"episode_steps": 1000})

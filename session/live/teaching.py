@@ -42,7 +42,7 @@ background update is waited for right after it starts (at an episode's end or
 within one; the final one is waited for by the evaluator), so its weights are in
 before the next decision and a stepped run is deterministic: the same plan and
 the same presses store the same steps. Those waits poll ``stop_requested`` (a
-signal, ``app.signals``) and give up when it says so. An ``interrupt`` after a
+signal to the app) and give up when it says so. An ``interrupt`` after a
 stop request leaves at once: the background update and the final evaluation are
 abandoned instead of waited for.
 
@@ -59,7 +59,6 @@ from typing import Any
 
 import numpy as np
 
-from app.live.paced import PacedSession
 from common.vocabulary import SessionStatus
 from learner import Agent, EpisodeSummary, StepResult
 from session import (
@@ -75,6 +74,7 @@ from session import (
 )
 from session.background import STARTED, BackgroundEvaluation, started_payload
 from session.clock import TIME_TOLERANCE_S
+from session.live.paced import PacedSession
 
 WAIT_POLL_S = 0.02
 """How often a blocking wait for background work looks at the stop request."""
@@ -313,6 +313,20 @@ class LiveSession(PacedSession):
     def release_unsure(self) -> None:
         """ "I don't know" went up."""
         self.gate.release_unsure()
+
+    def release_all(self) -> None:
+        """The keyboard went elsewhere (a pause, a confirmation): every held key counts as let go."""
+        self.gate.release_all()
+
+    @property
+    def on_hold(self) -> bool:
+        """The teacher put the interaction on hold (the hold key): no passive rewarding."""
+        return self.gate.on_hold
+
+    def count_frame(self) -> None:
+        """A frame of the running screen was shown: counted in ``query_frames`` while the smiley is up."""
+        if self.query_visible:
+            self.counts.query_frames += 1
 
     # ------------------------------------------------------------------ the loop
     def _is_time_up(self) -> bool:

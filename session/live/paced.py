@@ -1,7 +1,7 @@
 """What every session driven by the frame loop has: its game, decision ticks, a length, a start.
 
 ``PacedSession`` is the common part of the participant's practice
-(``app.live.practice``) and of a teaching session (``app.live.teaching``): the game
+(``session.live.practice``) and of a teaching session (``session.live.teaching``): the game
 environment seeded from the plan, the ``DecisionTicker`` that turns the frame
 loop's ``dt`` into decisions up to (not at) the session's end, the ``SessionLength``
 that says how much is left, and ``start``, which begins the first episode and stores the plan.
@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from typing import Any, Protocol
 
-from app.live.game import GameEnvironment
 from session import DecisionTicker, SessionLength, StoreRecorder
+from session.live.game import GameEnvironment
 from tasks import Task
 
 

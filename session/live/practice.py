@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from app.live.paced import PacedSession
 from common.vocabulary import SessionStatus
 from session import StoreRecorder
+from session.live.paced import PacedSession
 from tasks import Task
 
 

@@ -1,8 +1,8 @@
-"""The pieces of the live loop: the feedback gate, decision ticks, the clocks."""
+"""The pieces of the live loop: the feedback gate and decision ticks (paced by the app's stepped clock)."""
 
 import pytest
 
-from app.clock import RealTimeClock, SteppedClock
+from app.clock import SteppedClock
 from learner import HOLD_OFF, HOLD_ON, PUNISHMENT, REWARD, UNSURE, Correction
 from session import DecisionTicker, FeedbackGate, SessionError, feedback_kind
 
@@ -105,31 +105,3 @@ def test_due_times_are_counted_not_summed_and_an_end_is_exclusive():
     assert len(ticker.advance(60.0)) == 601  # without an end the ticker runs on: 60.0 is due
     ticker = DecisionTicker(10.0, max_catch_up=1000, end_s=60.0)
     assert len(ticker.advance(59.999_999_9)) == 600  # within a microsecond of the end is the end
-
-
-def test_a_stepped_clock_advances_time_scale_over_fps_per_frame():
-    clock = SteppedClock(60.0, time_scale=6.0)
-    times = [clock.begin_frame() for _ in range(4)]
-    assert times == pytest.approx([0.0, 0.1, 0.2, 0.3])
-
-
-def test_the_real_time_clock_paces_frames_and_does_not_burst_after_a_stall():
-    now = [100.0]
-    sleeps = []
-
-    def sleep(seconds):
-        sleeps.append(seconds)
-        now[0] += seconds
-
-    clock = RealTimeClock(50.0, time_scale=2.0, monotonic=lambda: now[0], sleep=sleep)
-    assert clock.begin_frame() == 0.0
-    now[0] += 0.005
-    clock.end_frame()
-    assert sleeps == [pytest.approx(0.015)]
-    assert clock.begin_frame() == pytest.approx(0.04)  # 20 ms of real time, scaled by 2
-    now[0] += 0.5  # a stall of many frames
-    clock.end_frame()
-    assert len(sleeps) == 1  # no sleep, and the deadline restarts from now
-    clock.begin_frame()
-    clock.end_frame()
-    assert sleeps[-1] == pytest.approx(0.02)

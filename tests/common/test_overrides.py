@@ -1,11 +1,11 @@
-"""The one ``NAME=VALUE`` grammar of ``--learner`` and ``--teacher`` (``app.overrides``): known answers."""
+"""The one ``NAME=VALUE`` grammar of ``--learner`` and ``--teacher`` (``common.overrides``): known answers."""
 
 import math
 import re
 
 import pytest
 
-from app.overrides import parse_setting, parse_value
+from common.overrides import parse_setting, parse_value
 
 
 @pytest.mark.parametrize(

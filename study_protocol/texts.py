@@ -15,7 +15,7 @@ the consent text agreed to (``text_sha256``).
 
 The short strings (buttons, hints, headings, cards, legends, messages) are the
 constants and small functions below, grouped by screen; the scenes, widgets and
-the study flow take every one from here (``tests/app/test_texts_in_one_place.py``
+the study flow take every one from here (``tests/study_protocol/test_texts_in_one_place.py``
 checks that none is left in ``app/scenes`` or ``app/widgets``). The
 experimenter's setup and summary screens have theirs here too, at the end. Two
 pieces come from elsewhere: the task's own description and instructions
@@ -31,7 +31,7 @@ import string
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from app.errors import AppError
+from study_protocol.errors import ProtocolError
 
 TEMPLATE_NAMES = ("consent", "practice_instructions", "teaching_instructions", "end", "withdrawn")
 """The texts a study can override with its own file."""
@@ -395,7 +395,7 @@ def text_sha256(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-class TextTemplateError(AppError, ValueError):
+class TextTemplateError(ProtocolError):
     """A text template with an unknown placeholder or broken braces; the message names the text."""
 
 

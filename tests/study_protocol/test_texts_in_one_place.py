@@ -1,4 +1,4 @@
-"""Every participant-facing string is in ``app.texts`` (issue 12): none is left in the scenes or widgets.
+"""Every participant-facing string is in ``study_protocol.texts`` (issue 12): none is left in the scenes or widgets.
 
 The guard reads the source of ``app/scenes/*.py`` and ``app/widgets/*.py`` with
 ``ast`` and looks for string literals (and f-strings) that read as text for a
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from app import texts
+from study_protocol import texts
 
 ROOT = Path(__file__).resolve().parents[2]
 SOURCES = sorted((ROOT / "app" / "scenes").glob("*.py")) + sorted((ROOT / "app" / "widgets").glob("*.py"))
@@ -92,7 +92,7 @@ def test_no_participant_facing_string_is_left_in_the_scenes_or_widgets():
         for path in SOURCES
         for line, text in participant_strings(path.read_text(encoding="utf-8"))
     ]
-    assert not left, "move these into app/texts.py:\n" + "\n".join(left)
+    assert not left, "move these into study_protocol/texts.py:\n" + "\n".join(left)
 
 
 @pytest.mark.parametrize(

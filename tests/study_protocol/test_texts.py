@@ -5,7 +5,8 @@ from dataclasses import replace
 import pytest
 
 from app.cli import main
-from app.texts import (
+from study_protocol import NO_FORMS, default_config
+from study_protocol.texts import (
     DEFAULT_TEMPLATES,
     PLACEHOLDERS,
     TEMPLATE_NAMES,
@@ -18,7 +19,6 @@ from app.texts import (
     template_fields,
     text_sha256,
 )
-from study_protocol import NO_FORMS, default_config
 
 KEYS = {"reward": "R", "punish": "F", "hold": "H", "unsure": "U"}
 
