@@ -3,7 +3,8 @@
 The machine's scheduler alone misses deadlines (on a shared, loaded virtual
 machine a sleeping loop is woken late now and then), so the app's miss rate
 means little on its own. This script measures both in the same run, in
-alternating blocks of ``--seconds`` each (bare, app, bare, app, ...):
+alternating blocks of ``--seconds`` each (bare, app, bare, app, ...), each
+measured by the app in a process of its own (``python -m app.pacing``):
 
 * **bare**: the app's pacing (``app.clock.RealTimeClock``: the same frame
   budget, sleeping to the next deadline) doing no work at all;
@@ -42,27 +43,19 @@ Skiing is the study's task.
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
 import os
+import subprocess
+import sys
 import tempfile
-import threading
-import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ["SDL_VIDEODRIVER"] = "dummy"
-os.environ["SDL_AUDIODRIVER"] = "dummy"
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-import data.store  # noqa: E402
-from app.clock import RealTimeClock  # noqa: E402
-from app.loop import FrameInfo  # noqa: E402
-from app.play import PlayRequest  # noqa: E402
-from app.runner import run_play  # noqa: E402
-from app.settings import AppSettings, DisplaySettings, LiveSettings, RunSettings, ScriptSettings  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+"""The repository: ``app.pacing`` is run from here."""
+_BLOCKS = itertools.count()
 
 MISS_FACTOR = 1.5
 """A frame misses when its interval is over this many frame budgets."""
@@ -94,38 +87,17 @@ def rate_interval(misses: int, frames: int) -> tuple[float, float]:
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
-@contextmanager
-def timed_fsyncs() -> Iterator[list[tuple[float, float, bool]]]:
-    """Record ``(perf_counter at start, seconds, in the main thread)`` of every fsync the study store makes inside.
-
-    The store's worker thread makes them (``data.store``); one in the main thread
-    would be one the frame loop waited for (``flush`` and ``close`` only).
-    """
-    calls: list[tuple[float, float, bool]] = []
-    real = data.store._fsync
-
-    def fsync(fd: int) -> None:
-        start = time.perf_counter()
-        try:
-            real(fd)
-        finally:
-            calls.append((start, time.perf_counter() - start, threading.current_thread() is threading.main_thread()))
-
-    data.store._fsync = fsync
-    try:
-        yield calls
-    finally:
-        data.store._fsync = real
-
-
-def frames_with_fsync(starts: np.ndarray, syncs: list[tuple[float, float, bool]]) -> np.ndarray:
-    """Which frame intervals (one start to the next) overlap an fsync, in whichever thread it ran."""
-    marked = np.zeros(max(0, starts.size - 1), dtype=bool)
-    for begin, seconds, _ in syncs:
-        first = max(0, int(np.searchsorted(starts, begin, side="right")) - 1)
-        last = min(marked.size - 1, int(np.searchsorted(starts, begin + seconds, side="right")) - 1)
-        marked[first : last + 1] = True
-    return marked
+def _block(kind: str, seconds: float, fps: float, scratch: Path, *options: str) -> dict:
+    """One block measured by the app in a process of its own (``python -m app.pacing``): its figures."""
+    out = scratch / f"block-{next(_BLOCKS)}.npz"
+    env = dict(os.environ)
+    env.setdefault("OMP_NUM_THREADS", "1")
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, (str(ROOT), env.get("PYTHONPATH"))))
+    command = [sys.executable, "-m", "app.pacing", kind, "--seconds", str(seconds), "--fps", str(fps)]
+    subprocess.run([*command, *options, "--out", str(out)], check=True, env=env, cwd=ROOT)
+    with np.load(out) as saved:
+        figures = {name: saved[name] for name in saved.files}
+    return {name: value.item() if value.ndim == 0 else value for name, value in figures.items()}
 
 
 def measure(
@@ -139,53 +111,17 @@ def measure(
     update_interval_s: float | None = None,
 ) -> dict[str, np.ndarray | int | str]:
     """One real-time teaching session of ``task``: per-frame figures of its teaching screen, decisions, fsyncs."""
-    frames: list[FrameInfo] = []
-    settings = AppSettings(
-        display=DisplaySettings(fps=fps),
-        run=RunSettings(clock="wall", time_scale=1.0, headless=True, frame_limit=int((seconds + 8) * fps)),
-        live=LiveSettings(evaluation_episodes=1, decision_rate_hz=decision_rate_hz),
-        script=ScriptSettings(seed=1, reading_s=0.5),
-    )
-    request = PlayRequest(
-        "EAQPR",
-        seed=block,
-        minutes=seconds / 60.0,
-        participant_id="bench",
-        store_path=directory / f"{task}-{block}.sqlite",
-        update_interval_s=update_interval_s,
-    )
-    with timed_fsyncs() as syncs:
-        run = run_play(settings, request, task, observer=frames.append)
-    session = run.flow.session
-    teaching = [f for f in frames if f.scene == "teaching"]
-    starts = np.array([f.real_start for f in teaching])
-    first, last = starts[0], starts[-1]
-    syncs = [s for s in syncs if first <= s[0] < last]
-    return {
-        "task": task,
-        "intervals": np.diff(starts),
-        "training": np.array([f.training_active for f in teaching[:-1]], dtype=bool),
-        "work": np.array([f.work_s for f in teaching[:-1]]),
-        "fsync_frames": frames_with_fsync(starts, syncs),
-        "fsync_s": np.array([seconds for _, seconds, _ in syncs]),
-        "main_thread_fsyncs": sum(main for _, _, main in syncs),
-        "decisions_s": np.asarray(session.decision_seconds),
-        "delays_s": np.asarray(session.feedback_delays),
-        "episodes": len(session.returns),
-        "updates": len(session.summaries),
-        "update_waits_s": np.asarray(session.update_waits),
-    }
+    options = ["--task", task, "--dir", str(directory), "--block", str(block)]
+    if decision_rate_hz is not None:
+        options += ["--decision-rate", str(decision_rate_hz)]
+    if update_interval_s is not None:
+        options += ["--update-interval", str(update_interval_s)]
+    return _block("app", seconds, fps, directory, *options)
 
 
-def bare_loop(seconds: float, fps: float) -> np.ndarray:
+def bare_loop(seconds: float, fps: float, directory: Path) -> np.ndarray:
     """Frame intervals (s) of the app's pacing loop doing nothing: how precisely this machine wakes it."""
-    clock = RealTimeClock(fps)
-    starts = []
-    for _ in range(int(seconds * fps)):
-        clock.begin_frame()
-        starts.append(time.perf_counter())
-        clock.end_frame()
-    return np.diff(starts)
+    return _block("bare", seconds, fps, directory)["intervals"]
 
 
 def _pct(x: float) -> str:
@@ -239,7 +175,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(dir=args.dir) as scratch:
         for round_index in range(args.rounds):
             for task in tasks:
-                bare = frame_stats(bare_loop(args.seconds, args.fps), budget)
+                bare = frame_stats(bare_loop(args.seconds, args.fps, Path(scratch)), budget)
                 app = measure(
                     task,
                     args.seconds,

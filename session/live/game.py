@@ -10,6 +10,7 @@ frame renders once per frame.
 from __future__ import annotations
 
 import contextlib
+import sys
 from collections.abc import Iterator
 
 import numpy as np
@@ -24,10 +25,14 @@ def display_kept() -> Iterator[None]:
 
     Gymnasium's classic-control environments (CartPole...) call ``pygame.quit()``
     in ``close()`` once they have rendered; the app owns pygame, so those calls
-    are made no-ops while the environment closes.
+    are made no-ops while the environment closes. The session never imports pygame
+    itself: when nothing has loaded it (no window, no rendering with it) there is
+    nothing to keep.
     """
-    import pygame
-
+    pygame = sys.modules.get("pygame")
+    if pygame is None:
+        yield
+        return
     quit_all, quit_display = pygame.quit, pygame.display.quit
     pygame.quit = pygame.display.quit = lambda: None
     try:

@@ -12,8 +12,9 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from app.cli import _app_settings, build_parser
+from app.cli import build_parser
 from app.clock import SteppedClock
+from app.commands import app_settings as _app_settings
 from app.errors import AppError
 from app.input import InputLayer
 from app.loop import AppLoop
