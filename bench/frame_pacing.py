@@ -92,6 +92,7 @@ def _block(kind: str, seconds: float, fps: float, scratch: Path, *options: str) 
     out = scratch / f"block-{next(_BLOCKS)}.npz"
     env = dict(os.environ)
     env.setdefault("OMP_NUM_THREADS", "1")
+    env.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     env["PYTHONPATH"] = os.pathsep.join(filter(None, (str(ROOT), env.get("PYTHONPATH"))))
     command = [sys.executable, "-m", "app.pacing", kind, "--seconds", str(seconds), "--fps", str(fps)]
     subprocess.run([*command, *options, "--out", str(out)], check=True, env=env, cwd=ROOT)
