@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.forms import FormState, paginate
 from app.intents import (
     Choose,
@@ -44,6 +44,7 @@ from app.scenes.items import Frame, Interaction, ItemView, Reply, draw_review_he
 from app.widgets.button import Button, button_row
 from app.widgets.text import draw_line, draw_paragraph, paragraph_height
 from questionnaires import Instrument, Item
+from study_protocol import texts
 
 MARGIN = 80
 TOP = 160

@@ -18,7 +18,7 @@ from typing import ClassVar
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.clock import WallTime
 from app.forms import FormState
 from app.intents import Intent, PointerMoved, PointerPressed, PointerReleased
@@ -27,6 +27,7 @@ from app.widgets.form_fields import ChoiceRow
 from app.widgets.scales import BoxScale, TickScale
 from app.widgets.text import draw_line, draw_paragraph, fit, paragraph_height
 from questionnaires import Item
+from study_protocol import texts
 
 Point = tuple[int, int]
 

@@ -15,7 +15,7 @@ from functools import cached_property
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.clock import WallTime
 from app.forms import FormState
 from app.intents import Confirm, Erase, FocusNext, Intent, Navigate, PointerPressed, PointerReleased, TextTyped
@@ -23,6 +23,7 @@ from app.scenes.items.base import Interaction, PickView, Point, QuestionView, Re
 from app.widgets.form_fields import CHIP_GAP, CHIP_HEIGHT, Checkbox, ChoiceRow, TextBox, chip_rows
 from app.widgets.text import draw_line
 from questionnaires import FreeTextResponse
+from study_protocol import texts
 
 NUMBER_WIDTH = 160
 """Width of a number's field."""

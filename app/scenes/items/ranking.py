@@ -12,13 +12,14 @@ from functools import cached_property
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.clock import WallTime
 from app.forms import FormState
 from app.intents import Choose, Confirm, FocusNext, Intent, Navigate, PointerMoved, PointerPressed, PointerReleased
 from app.scenes.items.base import Interaction, Point, QuestionView, Reply
 from app.widgets.form_fields import ROW_HEIGHT, RankingList
 from app.widgets.text import draw_line, fit
+from study_protocol import texts
 
 REVIEW_LINE = 26
 """The height of each further entry of a ranking on the review."""

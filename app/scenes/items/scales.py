@@ -17,13 +17,14 @@ from functools import cached_property
 
 import pygame
 
-from app import texts, theme
+from app import theme
 from app.forms import FormState
 from app.scenes.items.base import Interaction, PickView, draw_anchors
 from app.theme import FontBook
 from app.widgets.scales import BoxScale, TickScale
 from app.widgets.text import draw_line, draw_paragraph, fit
 from questionnaires import Item
+from study_protocol import texts
 
 MATRIX_WIDTH = 400
 """Width of the box column of a matrix (SUS) row."""
