@@ -1,6 +1,6 @@
 """A questionnaire being filled in, without pygame: pages, answers, the keyboard cursor, the review.
 
-Rules (instruments.md): every item is required and nothing is pre-selected.
+Rules (docs/instruments.md): every item is required and nothing is pre-selected.
 An unanswered item has only a keyboard cursor (starting in the middle of the
 scale); the cursor is not an answer until the participant commits it. Each page
 must be complete before the next one; after the last page a review lists every

@@ -3,7 +3,7 @@
 ``TeachingSession`` holds an agent, a teacher (a person's feedback gate, the
 simulated oracle teacher or the scripted participant: ``session.teacher``), a
 recorder (``session.recorders``) and the environment. One ``decide(now)`` is one
-time step of DESIGN.md:
+time step (docs/architecture.md, "The one loop"):
 
 1. the teacher sees the state (``TeachingView``) and gives the step's feedback;
 2. ``agent.step(s_t, feedback, now)`` runs one pass of Algorithm 3;

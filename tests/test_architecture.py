@@ -61,10 +61,33 @@ def project_modules() -> dict[str, Path]:
     return {module_name(path): path for top in ALLOWED for path in sorted((ROOT / top).rglob("*.py"))}
 
 
+def _type_checking_block(node: ast.AST) -> bool:
+    """``if TYPE_CHECKING:`` (or ``typing.TYPE_CHECKING``): imports for annotations only, never run."""
+    if not isinstance(node, ast.If):
+        return False
+    test = node.test
+    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING"
+    )
+
+
+def runtime_nodes(tree: ast.AST) -> Iterator[ast.AST]:
+    """Every node of a module that can run: ``ast.walk`` without the bodies of ``if TYPE_CHECKING:``."""
+    pending = [tree]
+    while pending:
+        node = pending.pop()
+        yield node
+        children = list(ast.iter_child_nodes(node))
+        if _type_checking_block(node):
+            children = [child for child in children if child not in node.body]
+        pending.extend(children)
+
+
 def imported_names(path: Path, name: str) -> Iterator[str]:
-    """The dotted names a module imports (``from a import b`` gives ``a`` and ``a.b``), relative ones resolved."""
+    """The dotted names a module imports when it runs (``from a import b`` gives ``a`` and ``a.b``), relative
+    ones resolved; imports made for type annotations only (``if TYPE_CHECKING:``) are no arrow."""
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    for node in runtime_nodes(ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.Import):
             yield from (alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom):
@@ -153,6 +176,15 @@ def test_relative_imports_resolve_to_the_package(tmp_path):
     (package / "inner.py").write_text("from . import other\nfrom ..elsewhere import x\n")
     assert set(imported_names(package / "__init__.py", "pkg")) == {"pkg.inner", "pkg.inner.thing"}
     assert set(imported_names(package / "inner.py", "pkg.inner")) == {"pkg", "pkg.other", "elsewhere", "elsewhere.x"}
+
+
+def test_imports_for_annotations_only_are_no_arrow(tmp_path):
+    module = tmp_path / "m.py"
+    module.write_text(
+        "from typing import TYPE_CHECKING\nimport typing\nif TYPE_CHECKING:\n    from a import A\n"
+        "if typing.TYPE_CHECKING:\n    import b\nelse:\n    import c\ndef f():\n    import d\n"
+    )
+    assert set(imported_names(module, "m")) == {"typing", "typing.TYPE_CHECKING", "c", "d"}
 
 
 def test_packages_import_only_the_floors_below_them():

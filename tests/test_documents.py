@@ -44,7 +44,8 @@ def test_the_readme_is_a_front_door_with_the_two_commands_on_its_first_screen():
 
 def test_no_file_of_the_project_cites_a_document_outside_the_repository():
     """Code, tests, data files and pages cite only what a user of the repository has."""
-    outside = re.compile(r"\.\./shared|/work/shared|DESIGN\.md|reference-facts\.md|oracles\.md|(?<![/\w])instruments\.md")
+    outside = re.compile(r"\.\./shared|/work/shared|DESIGN\.md|reference-facts\.md|oracles\.md")
+    bare_instruments = re.compile(r"(?<![/\w])instruments\.md")  # outside docs/, the page is docs/instruments.md
     suffixes = {".py", ".toml", ".md", ".cfg", ".txt", ".json"}
     skip = {".git", ".venv", "build", "icreate.egg-info"}
     found = []
@@ -54,6 +55,7 @@ def test_no_file_of_the_project_cites_a_document_outside_the_repository():
         if path == Path(__file__).resolve():
             continue
         for number, line in enumerate(path.read_text(encoding="utf-8", errors="replace").splitlines(), 1):
-            if outside.search(line):
+            in_docs = path.parent == ROOT / "docs"
+            if outside.search(line) or (not in_docs and bare_instruments.search(line)):
                 found.append(f"{path.relative_to(ROOT)}:{number}")
     assert found == []
