@@ -2,10 +2,10 @@
 
 For each row: both means and standard deviations over seeds, the difference, and
 Welch's t-test of the difference (two-sided p). A row differs when p < 0.05 after
-Holm's correction over the rows; rows whose runs all reached the same value in both
-(std 0 and equal means) are equal. Used to check that a change meant to make the
-learner faster (not different) left the results of ``icreate reproduce table1`` as
-they were.
+Holm's correction over the rows (``data.analysis.stats.holm``); rows whose runs all
+reached the same value in both (std 0 and equal means) are equal. Used to check that a
+change meant to make the learner faster (not different) left the results of
+``icreate reproduce table1`` as they were.
 
 Run: ``python bench/table_equivalence.py docs/results/table1.csv runs/reproduce/table1.csv``
 """
@@ -18,6 +18,8 @@ import math
 import pandas as pd
 from scipy import stats
 
+from data.analysis.stats import holm
+
 
 def welch_p(mean_a: float, std_a: float, n_a: int, mean_b: float, std_b: float, n_b: int) -> float:
     """Two-sided p of Welch's t-test from summary statistics (1.0 when both samples are constant and equal)."""
@@ -27,17 +29,6 @@ def welch_p(mean_a: float, std_a: float, n_a: int, mean_b: float, std_b: float, 
     t = (mean_a - mean_b) / math.sqrt(se2)
     dof = se2**2 / ((std_a**2 / n_a) ** 2 / max(n_a - 1, 1) + (std_b**2 / n_b) ** 2 / max(n_b - 1, 1))
     return float(2 * stats.t.sf(abs(t), dof))
-
-
-def holm(p_values: list[float]) -> list[float]:
-    """Holm-adjusted p values, in the input order."""
-    order = sorted(range(len(p_values)), key=p_values.__getitem__)
-    adjusted = [0.0] * len(p_values)
-    running = 0.0
-    for rank, i in enumerate(order):
-        running = max(running, min(1.0, (len(p_values) - rank) * p_values[i]))
-        adjusted[i] = running
-    return adjusted
 
 
 def main() -> None:

@@ -11,9 +11,10 @@ Each claim is a set of row comparisons "row A returns more than row B" (Sect. 4.
 
 Two rows are compared on the Returns of runs with the same seed (the same environment, agent and
 teacher seeds), by the Wilcoxon signed-rank test, two-sided, with its exact null distribution (every
-sign assignment of the non-zero differences, ties by mid-ranks; zero differences dropped). The
-effect size is the matched-pairs rank-biserial correlation r = (W+ - W-) / (W+ + W-), in [-1, 1],
-positive when A is better. p-values are Holm-adjusted over every comparison of one table file.
+sign assignment of the non-zero differences, ties by mid-ranks; zero differences dropped;
+``data.analysis.stats.wilcoxon_signed_rank`` with ``exact=True``). The effect size is the matched-pairs
+rank-biserial correlation r = (W+ - W-) / (W+ + W-), in [-1, 1], positive when A is better. p-values
+are Holm-adjusted over every comparison of one table file (``data.analysis.stats.holm``).
 A comparison "holds" when A is better with adjusted p < 0.05, is "reversed" when B is better with
 adjusted p < 0.05, and shows "no difference" otherwise. A claim is "reproduced" when all its
 comparisons hold, "not reproduced" when none does, "partly" otherwise.
@@ -26,11 +27,12 @@ means that the test could not decide at that number of seeds.
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
+from data.analysis.stats import holm, wilcoxon_signed_rank
 
 ALPHA = 0.05
 
@@ -93,68 +95,30 @@ CLAIMS: Mapping[str, tuple[tuple[str, int, int], ...]] = {
 }
 
 
-def _ranks(values: np.ndarray) -> np.ndarray:
-    """Ranks from 1, ties given their mid-rank."""
-    order = np.argsort(values, kind="stable")
-    ranks = np.empty(len(values), dtype=float)
-    sorted_values = values[order]
-    start = 0
-    for end in range(1, len(values) + 1):
-        if end == len(values) or sorted_values[end] != sorted_values[start]:
-            ranks[order[start:end]] = (start + end + 1) / 2.0
-            start = end
-    return ranks
-
-
 @dataclass(frozen=True)
 class PairedTest:
-    """A two-sided exact Wilcoxon signed-rank test of paired differences a - b."""
+    """Row A against row B on the same seeds: the two-sided exact Wilcoxon signed-rank test of A - B."""
 
     pairs: int
     nonzero: int
+    """Pairs with A != B (zero differences are dropped)."""
     mean_difference: float
     w_plus: float
+    """Sum of the ranks of |A - B| where A is better."""
     w_minus: float
     p_value: float
-
-    @property
-    def rank_biserial(self) -> float:
-        total = self.w_plus + self.w_minus
-        return (self.w_plus - self.w_minus) / total if total else 0.0
+    rank_biserial: float
+    """(W+ - W-) / (W+ + W-); 0 without differences."""
 
 
-def wilcoxon_signed_rank(a: Sequence[float], b: Sequence[float]) -> PairedTest:
-    """The exact two-sided test (module docstring); all-zero differences give p = 1."""
+def paired_test(a: Sequence[float], b: Sequence[float]) -> PairedTest:
+    """The exact two-sided test of A - B (module docstring); all-zero differences give p = 1."""
     a_values, b_values = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if a_values.shape != b_values.shape or a_values.ndim != 1 or not len(a_values):
         raise ValueError(f"paired samples need the same non-zero length, got {len(a_values)} and {len(b_values)}")
-    if len(a_values) > 20:
-        raise ValueError(f"the exact test enumerates 2^n sign assignments; at most 20 pairs, got {len(a_values)}")
-    differences = a_values - b_values
-    nonzero = differences[differences != 0]
-    mean_difference = float(differences.mean())
-    if not len(nonzero):
-        return PairedTest(len(differences), 0, mean_difference, 0.0, 0.0, 1.0)
-    ranks = _ranks(np.abs(nonzero))
-    w_plus = float(ranks[nonzero > 0].sum())
-    total = float(ranks.sum())
-    observed = abs(w_plus - total / 2.0)
-    signs = np.array(list(itertools.product((0.0, 1.0), repeat=len(ranks))))
-    null = signs @ ranks
-    p_value = float(np.mean(np.abs(null - total / 2.0) >= observed - 1e-9))
-    return PairedTest(len(differences), len(nonzero), mean_difference, w_plus, total - w_plus, p_value)
-
-
-def holm(p_values: Sequence[float]) -> list[float]:
-    """Holm's step-down adjustment, monotone and capped at 1, in the order given."""
-    p = np.asarray(p_values, dtype=float)
-    order = np.argsort(p, kind="stable")
-    adjusted = np.empty(len(p))
-    running = 0.0
-    for position, index in enumerate(order):
-        running = max(running, min(1.0, (len(p) - position) * p[index]))
-        adjusted[index] = running
-    return adjusted.tolist()
+    test = wilcoxon_signed_rank(b_values, a_values, exact=True)
+    mean_difference = float((a_values - b_values).mean())
+    return PairedTest(test.n, test.n_nonzero, mean_difference, test.w_plus, test.w_minus, test.p_value, test.rank_biserial)
 
 
 def smallest_p(pairs: int) -> float:
@@ -199,8 +163,8 @@ def evaluate_claims(
     tests = []
     for _, a, b in chosen:
         n = min(len(returns[a]), len(returns[b]))
-        tests.append(wilcoxon_signed_rank(returns[a][:n], returns[b][:n]))
-    adjusted = holm([t.p_value for t in tests]) if tests else []
+        tests.append(paired_test(returns[a][:n], returns[b][:n]))
+    adjusted = holm([t.p_value for t in tests])
     rows = []
     for (claim, a, b), t, p_holm in zip(chosen, tests, adjusted, strict=True):
         rows.append(

@@ -11,7 +11,7 @@ Per condition the table gives the median [first quartile, third quartile] over p
 paired differences give, per condition other than the baseline (PL), the median over participants of
 the condition's measure minus the baseline's, a 95% percentile bootstrap interval of that median
 (10,000 resamples, seed 0) and the exact two-sided Wilcoxon signed-rank test
-(``experiments.claims.wilcoxon_signed_rank``). The participants' styles are listed, and a capacity
+(``data.analysis.stats.wilcoxon_signed_rank``, ``exact=True``). The participants' styles are listed, and a capacity
 check (the expert style) is reported on its own. Pure functions of the stored outcomes.
 """
 
@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from experiments.claims import wilcoxon_signed_rank
+from data.analysis.stats import wilcoxon_signed_rank
 from experiments.evidence import bootstrap_interval, mean_ignoring_nan
 from experiments.study_learning import TABLE5_FEEDBACK, TABLE5_PERFORMANCE, feedback_instances
 
@@ -132,7 +132,7 @@ def paired_difference(
     b = [by[p, baseline] for p in people]
     differences = np.subtract(a, b)
     low, high = median_interval(differences)
-    test = wilcoxon_signed_rank(a, b)
+    test = wilcoxon_signed_rank(b, a, exact=True)  # condition minus baseline
     return PairedDifference(
         condition, measure, len(people), float(np.median(differences)), low, high, test.p_value,
         int((differences > 0).sum()),

@@ -1,4 +1,4 @@
-"""Within-subject statistics of the user study (instruments.md, "Analysis conventions"), through scipy.stats.
+"""Within-subject statistics of the user study and of the paper's claims over seeds, through scipy.stats.
 
 - ``describe``: n, mean and sample standard deviation (ddof 1) of the values present, and
   their median and quartiles (linear interpolation between order statistics, Hyndman & Fan
@@ -9,9 +9,12 @@
   (zeros dropped, Wilcoxon's rule); the method is chosen explicitly and recorded:
   the exact null distribution without ties or zeros (n <= 50), an exhaustive
   permutation test with ties or zeros (n <= 13), else the tie-corrected normal
-  approximation without continuity correction. Its effect size r = Z / sqrt(N) (Rosenthal
+  approximation without continuity correction; with ``exact=True`` (the paper's claims
+  over seeds) never the approximation. Its effect size r = Z / sqrt(N) (Rosenthal
   1991) takes Z from the tie-corrected normal approximation of W+ over the non-zero
   differences, whatever method gave p, and N = the number of pairs.
+- ``exact_signed_rank_p``: the exact and the permutation p: every one of the 2^m equally likely
+  sign assignments of the m non-zero differences' ranks (ties by mid-ranks), counted exactly.
 - ``holm``: Holm's step-down adjustment of a family of p-values.
 - ``pairwise_wilcoxon``: every pair of conditions, Holm-adjusted within the family.
 
@@ -183,8 +186,34 @@ def _paired(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray) ->
     return a, b
 
 
-def wilcoxon_signed_rank(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray) -> WilcoxonResult:
-    """Two-sided Wilcoxon signed-rank test of y against x (see the module docstring for the method)."""
+def exact_signed_rank_p(nonzero_differences: Sequence[float] | np.ndarray) -> float:
+    """Two-sided p of W+ over every sign assignment of the ranks of the non-zero differences d.
+
+    The ranks of |d| (ties by mid-ranks) are given signs in all 2^m equally likely ways; p is the share of
+    assignments whose W+ lies at least as far from its centre sum(ranks) / 2 as the observed W+. The null
+    distribution is counted exactly (doubled mid-ranks are integers), so p is a multiple of 1 / 2^m: the
+    exact test without ties, the exhaustive permutation test with them.
+    """
+    d = np.asarray(nonzero_differences, dtype=float).ravel()
+    if d.size == 0 or (d == 0).any() or not np.isfinite(d).all():
+        raise AnalysisError("exact Wilcoxon p: expected at least one finite non-zero difference (zeros are dropped first)")
+    doubled = [int(r) for r in np.rint(2 * stats.rankdata(np.abs(d)))]
+    total = sum(doubled)
+    counts = [1] + [0] * total  # counts[w]: sign assignments whose doubled W+ is w
+    for rank in doubled:
+        counts = [c + (counts[w - rank] if w >= rank else 0) for w, c in enumerate(counts)]
+    observed = abs(2 * sum(r for r, v in zip(doubled, d, strict=True) if v > 0) - total)
+    return sum(c for w, c in enumerate(counts) if abs(2 * w - total) >= observed) / 2**d.size
+
+
+def wilcoxon_signed_rank(
+    x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray, *, exact: bool = False
+) -> WilcoxonResult:
+    """Two-sided Wilcoxon signed-rank test of y against x (see the module docstring for the method).
+
+    ``exact``: the exact (or with ties or zeros the exhaustive permutation) p at any number of pairs, never
+    the normal approximation.
+    """
     a, b = _paired(x, y)
     d = b - a
     nonzero = d[d != 0]
@@ -196,14 +225,13 @@ def wilcoxon_signed_rank(x: Sequence[float] | np.ndarray, y: Sequence[float] | n
     w_plus, w_minus = float(ranks[nonzero > 0].sum()), float(ranks[nonzero < 0].sum())
     ties = len(np.unique(np.abs(nonzero))) < m
     zeros = m < d.size
-    if not ties and not zeros and d.size <= EXACT_LIMIT:
-        method, scipy_method = "exact", "exact"
-    elif d.size <= PERMUTATION_LIMIT:
-        method, scipy_method = "permutation", stats.PermutationMethod()
+    if not ties and not zeros and (exact or d.size <= EXACT_LIMIT):
+        method, p = "exact", exact_signed_rank_p(nonzero)
+    elif exact or d.size <= PERMUTATION_LIMIT:
+        method, p = "permutation", exact_signed_rank_p(nonzero)
     else:
-        method, scipy_method = "normal", "asymptotic"
-    result = stats.wilcoxon(b, a, zero_method="wilcox", correction=False, alternative="two-sided", method=scipy_method)
-    p = min(1.0, float(result.pvalue))
+        result = stats.wilcoxon(b, a, zero_method="wilcox", correction=False, alternative="two-sided", method="asymptotic")
+        method, p = "normal", min(1.0, float(result.pvalue))
     effect = (w_plus - w_minus) / (w_plus + w_minus)
     return WilcoxonResult(int(d.size), m, w_plus, w_minus, p, method, effect, median, wilcoxon_z(nonzero))
 

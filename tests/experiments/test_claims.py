@@ -6,17 +6,17 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from data.analysis.stats import holm
 from experiments.claims import (
     ATARI_CLAIMS,
     TABLE1_CLAIMS,
     evaluate_claims,
     fig6_shape,
-    holm,
     mixed_episode_share,
     outcome,
     verdict,
-    wilcoxon_signed_rank,
 )
+from experiments.claims import paired_test as wilcoxon_signed_rank
 from experiments.evidence import bootstrap_interval, row_evidence
 from experiments.run import RunResult, RunSpec, task_teacher
 from experiments.tables import TABLE1, TABLE2
