@@ -118,7 +118,9 @@ def paired_test(a: Sequence[float], b: Sequence[float]) -> PairedTest:
         raise ValueError(f"paired samples need the same non-zero length, got {len(a_values)} and {len(b_values)}")
     test = wilcoxon_signed_rank(b_values, a_values, exact=True)
     mean_difference = float((a_values - b_values).mean())
-    return PairedTest(test.n, test.n_nonzero, mean_difference, test.w_plus, test.w_minus, test.p_value, test.rank_biserial)
+    return PairedTest(
+        test.n, test.n_nonzero, mean_difference, test.w_plus, test.w_minus, test.p_value, test.rank_biserial
+    )
 
 
 def smallest_p(pairs: int) -> float:

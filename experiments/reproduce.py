@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from data.analysis import markdown
 from experiments.claims import (
     ALPHA,
     CLAIMS,
@@ -158,24 +159,25 @@ def markdown_table(
             + (f", settings {dict(setting.learner_settings)}" if setting.learner_settings else "")
             + "."
         )
-    lines = [
-        f"{table.name} ({table.task}): {seeds} seed(s), {episodes} teaching episodes per run.{how}",
-        "",
-        "| # | Method | Feedback | No mistakes in AQ | Return (ours) | 95% CI | Episodes (ours) | Return (paper) "
-        "| Episodes (paper) | feedback / step | queries / step | teacher labels right | passive labels (right) "
-        "| AUROC u_e | lift e | EQ share 1st tenth -> last quarter |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
+    headers = [
+        "#", "Method", "Feedback", "No mistakes in AQ", "Return (ours)", "95% CI", "Episodes (ours)", "Return (paper)",
+        "Episodes (paper)", "feedback / step", "queries / step", "teacher labels right", "passive labels (right)",
+        "AUROC u_e", "lift e", "EQ share 1st tenth -> last quarter",
+    ]  # fmt: skip
+    rows = []
     for s in summaries:
         r, e = s.row, s.evidence
-        lines.append(
-            f"| {r.number} | {r.name} | {r.feedback} | {'x' if r.no_mistakes_in_aq else ''} | "
-            f"{s.return_mean:.1f} ± {s.return_std:.1f} | {e['return_ci_low']:.1f} to {e['return_ci_high']:.1f} | "
-            f"{s.episodes_mean:.0f} | {r.paper_return:g} | {r.paper_episodes:g} | "
-            f"{e['feedback_share']:.3f} | {e['query_share']:.2f} | {_percent(e['teacher_label_accuracy'])} | "
-            f"{_passive(s)} | {_measure(e['auroc_epistemic_agent_wrong'])} | {_measure(e['lift_epistemic'])} | "
-            f"{_query_shift(e)} |"
+        rows.append(
+            [
+                r.number, r.name, r.feedback, "x" if r.no_mistakes_in_aq else "",
+                f"{s.return_mean:.1f} ± {s.return_std:.1f}", f"{e['return_ci_low']:.1f} to {e['return_ci_high']:.1f}",
+                f"{s.episodes_mean:.0f}", f"{r.paper_return:g}", f"{r.paper_episodes:g}",
+                f"{e['feedback_share']:.3f}", f"{e['query_share']:.2f}", _percent(e["teacher_label_accuracy"]),
+                _passive(s), _measure(e["auroc_epistemic_agent_wrong"]), _measure(e["lift_epistemic"]), _query_shift(e),
+            ]  # fmt: skip
         )
+    lines = [f"{table.name} ({table.task}): {seeds} seed(s), {episodes} teaching episodes per run.{how}", ""]
+    lines += markdown.markdown_table(headers, rows)
     lines += [
         "",
         "Return: mean over seeds (± std) of the mean return of 5 episodes of the greedy policy after teaching, "

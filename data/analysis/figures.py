@@ -11,6 +11,7 @@
 
 Each function draws exactly the frame it is given (the same frame is written as
 the figure's CSV) and returns the path written, or None when there is nothing to draw.
+``draw_figures`` draws every figure of the report (``FIGURES``) from an ``Analysis``.
 """
 
 from __future__ import annotations
@@ -24,8 +25,19 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from data.analysis.measures import Measure
+from data.analysis.results import Analysis
+from data.analysis.timeseries import FEEDBACK_SERIES
 
 DPI = 110
+FIGURES = ("uncertain_ratio", "feedback_rate", "learning_curves", "questionnaires", "objective_measures")
+UNCERTAINTY_TITLES = {"epistemic": "epistemic (u_e > th_e)", "aleatoric": "aleatoric (u_a > th_a)", "any": "either"}
+FEEDBACK_TITLES = {
+    "corrections": "corrections",
+    "rewards": "rewards",
+    "punishments": "punishments",
+    "passive_rewards": "passive rewards",
+    "queries": "queries",
+}
 
 
 def condition_colors(conditions: Sequence[str]) -> dict[str, str]:
@@ -165,3 +177,43 @@ def plot_distributions(
         ax.set_title(measure.label)
         ax.grid(alpha=0.3, axis="y")
     return _finish(figure, axes, len(panels), title, path)
+
+
+def draw_figures(analysis: Analysis, directory: Path) -> dict[str, Path | None]:
+    """Every figure of ``FIGURES`` into ``directory`` (None for those without data)."""
+    conditions = analysis.data.conditions
+    return {
+        "uncertain_ratio": plot_curves(
+            analysis.uncertain_curves,
+            conditions,
+            UNCERTAINTY_TITLES,
+            ylabel="uncertain-state ratio",
+            title="Uncertain-state ratio over session time",
+            path=directory / "uncertain_ratio.png",
+        ),
+        "feedback_rate": plot_curves(
+            analysis.feedback_curves,
+            conditions,
+            {s: FEEDBACK_TITLES[s] for s in FEEDBACK_SERIES},
+            ylabel="per minute",
+            title="Feedback per minute by kind",
+            path=directory / "feedback_rate.png",
+        ),
+        "learning_curves": plot_learning_curves(
+            analysis.episode_times, analysis.learning_curves, conditions, path=directory / "learning_curves.png"
+        ),
+        "questionnaires": _distributions(
+            analysis, "subjective", "Questionnaire scores per condition", directory / "questionnaires.png"
+        ),
+        "objective_measures": _distributions(
+            analysis, "objective", "Objective measures per condition", directory / "objective_measures.png"
+        ),
+    }
+
+
+def _distributions(analysis: Analysis, group: str, title: str, path: Path) -> Path | None:
+    """The distributions of the measures of ``group`` per condition (None without measures or conditions)."""
+    rows = [m for m in analysis.measure_rows if m.group == group]
+    if not (rows and analysis.data.conditions):
+        return None
+    return plot_distributions(analysis.data.measures, analysis.data.conditions, rows, title=title, path=path)

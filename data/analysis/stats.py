@@ -196,7 +196,9 @@ def exact_signed_rank_p(nonzero_differences: Sequence[float] | np.ndarray) -> fl
     """
     d = np.asarray(nonzero_differences, dtype=float).ravel()
     if d.size == 0 or (d == 0).any() or not np.isfinite(d).all():
-        raise AnalysisError("exact Wilcoxon p: expected at least one finite non-zero difference (zeros are dropped first)")
+        raise AnalysisError(
+            "exact Wilcoxon p: expected at least one finite non-zero difference (zeros are dropped first)"
+        )
     doubled = [int(r) for r in np.rint(2 * stats.rankdata(np.abs(d)))]
     total = sum(doubled)
     counts = [1] + [0] * total  # counts[w]: sign assignments whose doubled W+ is w
@@ -230,7 +232,9 @@ def wilcoxon_signed_rank(
     elif exact or d.size <= PERMUTATION_LIMIT:
         method, p = "permutation", exact_signed_rank_p(nonzero)
     else:
-        result = stats.wilcoxon(b, a, zero_method="wilcox", correction=False, alternative="two-sided", method="asymptotic")
+        result = stats.wilcoxon(
+            b, a, zero_method="wilcox", correction=False, alternative="two-sided", method="asymptotic"
+        )
         method, p = "normal", min(1.0, float(result.pvalue))
     effect = (w_plus - w_minus) / (w_plus + w_minus)
     return WilcoxonResult(int(d.size), m, w_plus, w_minus, p, method, effect, median, wilcoxon_z(nonzero))

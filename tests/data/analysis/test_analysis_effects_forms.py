@@ -16,7 +16,9 @@ from scipy import stats
 from data.analysis.demographics import demographics_summary
 from data.analysis.errors import AnalysisError
 from data.analysis.rankings import ranking_frame, ranking_result
-from data.analysis.report import analyze, render_markdown, write_report
+from data.analysis.report import write_report
+from data.analysis.results import analyze
+from data.analysis.sections import render_markdown
 from data.analysis.stats import describe, wilcoxon_signed_rank, wilcoxon_z
 from data.analysis.study import form_answers, load_study, rankings_from_orders
 from data.store import StudyStore

@@ -9,7 +9,10 @@ from app.cli import main
 from data import NotAStoreError, StoreNotFoundError, StudyLedger, StudyStore
 from data.analysis.command import default_out
 from data.analysis.errors import AnalysisError
-from data.analysis.report import FIGURES, TABLES, analyze, render_markdown, run_analysis
+from data.analysis.figures import FIGURES
+from data.analysis.report import run_analysis
+from data.analysis.results import TABLES, analyze
+from data.analysis.sections import render_markdown
 from data.analysis.study import load_study
 from study_protocol import default_config
 
