@@ -13,8 +13,10 @@ positions, means by position), the figures, the list of files and the method.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+
+import pandas as pd
 
 from data.analysis.formatting import duration, fmt, fmt_mean_sd, fmt_median_iqr, fmt_p
 from data.analysis.markdown import markdown_table
@@ -256,27 +258,14 @@ def _tests(analysis: Analysis) -> list[str]:
         lines.append("_No pairwise tests (too few complete participants)._")
     else:
         names = list(dict.fromkeys(f"{a}–{b}" for a, b in zip(pairs["first"], pairs["second"], strict=True)))
-        matrix = []
-        for _, group in pairs.groupby("measure", sort=False):
-            by_pair = {f"{a}–{b}": p for a, b, p in zip(group["first"], group["second"], group["p_holm"], strict=True)}
-            cells = [fmt_p(by_pair.get(n, math.nan)) + (" *" if by_pair.get(n, 1.0) < 0.05 else "") for n in names]
-            matrix.append([group["label"].iloc[0], group["n"].iloc[0], *cells])
-        lines += markdown_table(["Measure", "N", *names], matrix)
+        lines += markdown_table(["Measure", "N", *names], _pair_matrix(pairs, names, "p_holm", _starred_p))
         lines += [
             "",
             "\\* p < 0.05 after Holm's correction. W+, W−, Z, unadjusted p, the method and the rank-biserial "
             "correlation of every pair: [tables/wilcoxon.csv](tables/wilcoxon.csv).",
         ]
         lines += ["", "### Effect sizes of the pairwise tests (r = Z / √N)", ""]
-        effects = []
-        for _, group in pairs.groupby("measure", sort=False):
-            by_pair = {
-                f"{a}–{b}": r for a, b, r in zip(group["first"], group["second"], group["effect_r"], strict=True)
-            }
-            effects.append(
-                [group["label"].iloc[0], group["n"].iloc[0], *[fmt(by_pair.get(n, math.nan)) for n in names]]
-            )
-        lines += markdown_table(["Measure", "N", *names], effects)
+        lines += markdown_table(["Measure", "N", *names], _pair_matrix(pairs, names, "effect_r", fmt))
         lines += [
             "",
             "Z of W+ from the tie-corrected normal approximation (zero differences dropped), N = pairs; positive "
@@ -284,6 +273,20 @@ def _tests(analysis: Analysis) -> list[str]:
             "(Cohen's benchmarks as usually applied to r).",
         ]
     return lines + _ranking(analysis)
+
+
+def _starred_p(p: float) -> str:
+    """A Holm-adjusted p, starred below 0.05."""
+    return fmt_p(p) + (" *" if p < 0.05 else "")
+
+
+def _pair_matrix(pairs: pd.DataFrame, names: Sequence[str], column: str, cell: Callable[[float], str]) -> list[list]:
+    """One row per measure (label, N, then ``cell`` of ``column`` for each pair of ``names``, NaN where missing)."""
+    rows = []
+    for _, group in pairs.groupby("measure", sort=False):
+        by_pair = {f"{a}–{b}": v for a, b, v in zip(group["first"], group["second"], group[column], strict=True)}
+        rows.append([group["label"].iloc[0], group["n"].iloc[0], *[cell(by_pair.get(n, math.nan)) for n in names]])
+    return rows
 
 
 def _ranking(analysis: Analysis) -> list[str]:
