@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from data.analysis.markdown import markdown_table
 from experiments.claims import ALPHA, CLAIM_TEXTS, smallest_holm_p, verdict
 
 
@@ -84,11 +85,12 @@ def claims_summary(root: Path | str) -> Path:
         "the first tenth of teaching -> its last quarter, and the AUROC of u_a for \"the teacher's label is wrong\" "
         "(`session.informativeness`; means over seeds; \"-\" for runs stored before these measures existed).",
         "",
-        "| claim | setting | table | seeds | verdict | A's mean ahead | smallest Holm p possible | "
-        "comparisons (mean A vs mean B, Holm p) | queries |",
-        "|---|---|---|---|---|---|---|---|---|",
     ]
-    shapes = []
+    headers = [
+        "claim", "setting", "table", "seeds", "verdict", "A's mean ahead", "smallest Holm p possible",
+        "comparisons (mean A vs mean B, Holm p)", "queries",
+    ]  # fmt: skip
+    rows, shapes = [], []
     for folder in settings:
         for name, table, comparisons in _setting_tables(folder):
             low, high = int(table["seeds"].min()), int(table["seeds"].max())
@@ -105,19 +107,28 @@ def claims_summary(root: Path | str) -> Path:
                 )
                 ahead = f"{int((chosen['mean_difference'] > 0).sum())} of {len(chosen)}"
                 involved = sorted({int(n) for n in (*chosen["better_row"], *chosen["worse_row"])})
-                lines.append(
-                    f"| ({claim}) {text} | {folder.name} | {name} | {seeds} | {verdict(list(chosen['outcome']))} | "
-                    f"{ahead} | {possible} | {detail} | {informativeness(table, involved)} |"
+                rows.append(
+                    [
+                        f"({claim}) {text}", folder.name, name, seeds, verdict(list(chosen["outcome"])), ahead, possible,
+                        detail, informativeness(table, involved),
+                    ]  # fmt: skip
                 )
         shape_file = folder / "fig6-shape.csv"
         if shape_file.exists():
             for r in pd.read_csv(shape_file).itertuples():
                 shapes.append(
-                    f"| {folder.name} | {r.row} ({'no ' if r.no_mistakes_in_aq else ''}mistakes in AQ) | "
-                    f"{r.epistemic_first5:.2f} -> {r.epistemic_last10:.2f} ({'falls' if r.epistemic_falls else 'does not fall'}) | "
-                    f"{r.aleatoric_first:.2f} -> peak {r.aleatoric_peak:.2f} at episode {r.aleatoric_peak_episode} -> "
-                    f"{r.aleatoric_last10:.2f} | {r.aleatoric_shape} | {_share(r, 'aleatoric_mixed_share')} |"
+                    [
+                        folder.name,
+                        f"{r.row} ({'no ' if r.no_mistakes_in_aq else ''}mistakes in AQ)",
+                        f"{r.epistemic_first5:.2f} -> {r.epistemic_last10:.2f} "
+                        f"({'falls' if r.epistemic_falls else 'does not fall'})",
+                        f"{r.aleatoric_first:.2f} -> peak {r.aleatoric_peak:.2f} at episode {r.aleatoric_peak_episode} "
+                        f"-> {r.aleatoric_last10:.2f}",
+                        r.aleatoric_shape,
+                        _share(r, "aleatoric_mixed_share"),
+                    ]
                 )
+    lines += markdown_table(headers, rows)
     if shapes:
         lines += [
             "",
@@ -125,9 +136,13 @@ def claims_summary(root: Path | str) -> Path:
             "the last column: the share of teaching episodes whose aleatoric ratio is strictly between 0 and 1, "
             "`experiments.claims.mixed_episode_share`):",
             "",
-            "| setting | panel | epistemic ratio | aleatoric ratio | aleatoric shape | episodes where A(s) tells states apart |",
-            "|---|---|---|---|---|---|",
-            *shapes,
+            *markdown_table(
+                [
+                    "setting", "panel", "epistemic ratio", "aleatoric ratio", "aleatoric shape",
+                    "episodes where A(s) tells states apart",
+                ],  # fmt: skip
+                shapes,
+            ),
         ]
     path = root / "claims.md"
     root.mkdir(parents=True, exist_ok=True)
