@@ -7,8 +7,10 @@ import numpy as np
 import pytest
 
 from data.analysis.errors import AnalysisError
+from data.analysis.markdown import markdown_table
 from data.analysis.stats import (
     describe,
+    exact_signed_rank_p,
     friedman,
     holm,
     kendalls_w,
@@ -115,6 +117,35 @@ def test_wilcoxon_on_large_samples_with_ties_uses_the_tie_corrected_normal_appro
     assert result.method == "normal"
     assert result.w_plus == pytest.approx(w_plus)
     assert result.p_value == pytest.approx(math.erfc(abs(z) / math.sqrt(2)))
+
+
+def test_exact_signed_rank_p_known_answers():
+    assert exact_signed_rank_p([1.0, 2.0, 3.0, 4.0, 5.0]) == 2 / 32  # all one sign: the two extreme patterns
+    assert exact_signed_rank_p([-1.0, 2.0, 3.0, 4.0, 5.0]) == 4 / 32  # W+ = 14: W+ in {0, 1, 14, 15}
+    assert exact_signed_rank_p([1.0, 1.0, 2.0]) == 2 / 8  # mid-ranks 1.5, 1.5, 3: W+ = 6 or 0 of 8 patterns
+    assert exact_signed_rank_p([2.0, -2.0]) == 1.0  # W+ at its centre
+    with pytest.raises(AnalysisError, match="non-zero difference"):
+        exact_signed_rank_p([1.0, 0.0])
+
+
+def test_wilcoxon_exact_keeps_the_exhaustive_test_past_the_permutation_limit(textbook):
+    x = [0.0] * 15
+    y = [1.0, 2.0, -1.0, 3.0, 1.0, 2.0, 2.0, -2.0, 4.0, 1.0, 3.0, -1.0, 2.0, 0.0, 1.0]  # ties and a zero, 15 pairs
+    p, w_plus, w_minus = textbook.wilcoxon(x, y)
+    default, exact = wilcoxon_signed_rank(x, y), wilcoxon_signed_rank(x, y, exact=True)
+    assert default.method == "normal" and exact.method == "permutation"
+    assert (exact.w_plus, exact.w_minus) == (w_plus, w_minus) == (default.w_plus, default.w_minus)
+    assert exact.p_value == pytest.approx(p)
+    assert exact.z == default.z and exact.effect_r == default.effect_r
+
+
+def test_markdown_table_escapes_pipes_and_newlines():
+    assert markdown_table(["a", "b|c"], [[1, "x\ny"], ["", 2.5]]) == [
+        "| a | b\\|c |",
+        "|---|---|",
+        "| 1 | x y |",
+        "|  | 2.5 |",
+    ]
 
 
 def test_wilcoxon_without_any_difference_gives_p_one():
