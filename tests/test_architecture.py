@@ -44,10 +44,6 @@ THIRD_PARTY_ONLY_IN = {"pygame": "app"}
 """A library only one package may import."""
 
 MAX_LINES = 600
-LONG_FILES_BEING_SPLIT = {
-    # being split in parallel work of the same restructuring; remove it once it is split
-    "data/analysis/report.py",
-}
 
 
 def module_name(path: Path) -> str:
@@ -222,6 +218,5 @@ def test_no_source_file_is_over_the_line_limit(package):
         f"{path.relative_to(ROOT).as_posix()}: {lines} lines"
         for path in (ROOT / package).rglob("*.py")
         if (lines := len(path.read_text(encoding="utf-8").splitlines())) > MAX_LINES
-        and path.relative_to(ROOT).as_posix() not in LONG_FILES_BEING_SPLIT
     )
     assert long == []

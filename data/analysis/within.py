@@ -1,6 +1,6 @@
 """Within-subject tests of every measure: Friedman with Kendall's W, pairwise Wilcoxon with Holm; order effects.
 
-instruments.md, "Analysis conventions": the Friedman test across the conditions
+docs/instruments.md, "Analysis conventions": the Friedman test across the conditions
 over complete blocks, then Wilcoxon signed-rank tests of every pair with Holm's
 correction (the family is the k (k - 1) / 2 pairs of one measure, on the same
 complete participants). Participants missing a value drop out of that measure's

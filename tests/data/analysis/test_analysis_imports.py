@@ -1,4 +1,4 @@
-"""DESIGN.md's arrows for the analysis: ``data`` never imports ``app``; the command module is cheap to import."""
+"""The import rules of docs/architecture.md for the analysis: ``data`` never imports ``app``; the command module is cheap to import."""
 
 import subprocess
 import sys

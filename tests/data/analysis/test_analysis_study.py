@@ -1,7 +1,7 @@
 """The analysis of the known study (see conftest) against an independent computation from its formulas.
 
 Scores are recomputed by hand from the raw answers (SUS, acceptance, raw TLX
-rules of instruments.md), counts and performance from the step and episode
+rules of docs/instruments.md), counts and performance from the step and episode
 formulas, the tests by the textbook formulas, the curves by plain loops; the
 analysis is read from the CSV files the report writes.
 """
