@@ -118,6 +118,10 @@ class LabelAudit:
     def _label_checked(self, value: Feedback, right: bool) -> None:
         """Called for every teacher label judged (a hook of ``session.informativeness.InformativenessAudit``)."""
 
+    def _episode_ended(self, thresholds: QueryThresholds | None) -> None:
+        """Called as an episode closes, with the thresholds in force during it (the agent's ``summary``'s
+        when given, as ``StoreRecorder.end_episode`` takes them); a hook of ``InformativenessAudit``."""
+
     def end_episode(
         self,
         thresholds: QueryThresholds | None,
@@ -127,6 +131,7 @@ class LabelAudit:
         episode_return: float = 0.0,
     ) -> object:
         self._previous = None
+        self._episode_ended(summary.thresholds if summary is not None else thresholds)
         return self.inner.end_episode(thresholds, summary=summary, now=now, episode_return=episode_return)
 
     def evaluation_episode(self, episode: EvaluationEpisode, *, now: float | None = None) -> object:

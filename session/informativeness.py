@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from learner import Correction, EpisodeSummary, Feedback, QueryThresholds, StepResult
+from learner import Correction, Feedback, QueryThresholds, StepResult
 from session.audit import LabelAudit
 from session.recorders import Recorder
 
@@ -426,19 +426,10 @@ class InformativenessAudit(LabelAudit):
             self._label_aleatoric.append(labelled)
             self._label_wrong.append(not right)
 
-    def end_episode(
-        self,
-        thresholds: QueryThresholds | None,
-        *,
-        summary: EpisodeSummary | None = None,
-        now: float | None = None,
-        episode_return: float = 0.0,
-    ) -> object:
-        in_force = summary.thresholds if summary is not None else thresholds  # as StoreRecorder.end_episode
-        epistemic = in_force.epistemic if in_force is not None else math.inf
+    def _episode_ended(self, thresholds: QueryThresholds | None) -> None:
+        epistemic = thresholds.epistemic if thresholds is not None else math.inf
         self._thresholds.extend([epistemic] * (len(self._epistemic) - len(self._thresholds)))
         self._previous_aleatoric = None
-        return super().end_episode(thresholds, summary=summary, now=now, episode_return=episode_return)
 
     def report(self) -> InformativenessReport:
         """The report of the decisions so far (those of an episode not closed yet judged by the last th_e known)."""
