@@ -11,7 +11,7 @@ import pygame
 from app import theme
 from app.intents import Cancel, Intent
 from app.scenes.base import ButtonScene, Outcome, SceneContext
-from app.widgets.button import Button
+from app.widgets.button import Button, pair_under
 from app.widgets.text import draw_line, draw_paragraph
 from study_protocol import texts
 
@@ -86,10 +86,7 @@ class ConfirmCloseOverlay(ButtonScene):
 
     def buttons(self) -> list[Button]:
         card = self._card()
-        stay = pygame.Rect(0, 0, 240, 54)
-        stay.bottomright = (card.centerx - 10, card.bottom - 26)
-        leave = pygame.Rect(0, 0, 240, 54)
-        leave.bottomleft = (card.centerx + 10, card.bottom - 26)
+        stay, leave = pair_under(card, 240, 26)
         return [Button("stay", texts.KEEP_GOING, stay, primary=True), Button("close", texts.CLOSE_APP, leave)]
 
     def on_intent(self, intent: Intent) -> None:

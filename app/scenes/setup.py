@@ -28,7 +28,7 @@ from app.intents import (
 )
 from app.scenes.base import ButtonScene, Outcome, SceneContext
 from app.scenes.game_layout import draw_card
-from app.widgets.button import Button
+from app.widgets.button import Button, pair_under
 from app.widgets.text import draw_line, fit
 from app.widgets.text_field import TextField
 from study_protocol import texts
@@ -95,10 +95,7 @@ class SetupScene(ButtonScene):
     def buttons(self) -> list[Button]:
         if self.confirming_quit:
             card = self._quit_card()
-            stay = pygame.Rect(0, 0, 230, 54)
-            stay.bottomright = (card.centerx - 10, card.bottom - 24)
-            leave = pygame.Rect(0, 0, 230, 54)
-            leave.bottomleft = (card.centerx + 10, card.bottom - 24)
+            stay, leave = pair_under(card, 230, 24)
             return [Button("stay", texts.KEEP_GOING, stay, primary=True), Button("quit", texts.QUIT, leave)]
         create = pygame.Rect(self.left.left + 24, self.left.bottom - 80, 260, 54)
         resume = pygame.Rect(self.right.left + 24, self.right.bottom - 80, 260, 54)

@@ -30,7 +30,7 @@ from app.scenes.base import SceneContext
 from app.scenes.breaks import clock_text
 from app.scenes.game_layout import draw_banner, draw_card, draw_game, draw_header
 from app.scenes.game_scene import GameScene
-from app.widgets.button import Button
+from app.widgets.button import Button, pair_under
 from app.widgets.keycaps import action_rows, draw_legend, feedback_rows, key_label
 from app.widgets.smiley import draw_smiley
 from app.widgets.text import draw_line
@@ -91,10 +91,7 @@ class TeachingScene(GameScene):
         if self.view == "complete" and self.session.state is SessionState.FINISHED:
             return [self.layout.card_button("continue", texts.CONTINUE, card)]
         if self.view == "confirm_stop":
-            left = pygame.Rect(0, 0, 230, 54)
-            left.bottomright = (card.centerx - 10, card.bottom - 24)
-            right = pygame.Rect(0, 0, 230, 54)
-            right.bottomleft = (card.centerx + 10, card.bottom - 24)
+            left, right = pair_under(card, 230, 24)
             return [Button("keep", texts.KEEP_TEACHING, left), Button("stop", texts.END_SESSION, right, primary=True)]
         return []
 

@@ -60,3 +60,16 @@ def button_row(
         buttons.append(Button(key, label, pygame.Rect(x, y, width, height), primary))
         x -= gap
     return list(reversed(buttons))
+
+
+def pair_under(card: pygame.Rect, width: int, margin: int, *, height: int = 54) -> tuple[pygame.Rect, pygame.Rect]:
+    """The rects of two buttons side by side at the bottom of ``card`` (a confirmation's two choices).
+
+    Each is ``width`` by ``height``; they stand 10 px either side of the card's centre line,
+    their bottoms ``margin`` above the card's.
+    """
+    left = pygame.Rect(0, 0, width, height)
+    left.bottomright = (card.centerx - 10, card.bottom - margin)
+    right = pygame.Rect(0, 0, width, height)
+    right.bottomleft = (card.centerx + 10, card.bottom - margin)
+    return left, right
