@@ -1,4 +1,4 @@
-"""Fixtures of the app tests: a headless pygame display, fonts, a scene context, a tiny line task, a store.
+"""Fixtures of the app tests: a headless pygame display, fonts, a scene context, a tiny line task, a store, a study run.
 
 The root conftest selects SDL's dummy drivers. The suite imports test modules
 with ``--import-mode=importlib``, so shared helpers are handed out as fixtures.
@@ -12,6 +12,7 @@ small picture. Its oracle moves the dot towards the middle.
 from __future__ import annotations
 
 import itertools
+import json
 import time
 from dataclasses import replace
 
@@ -20,6 +21,7 @@ import numpy as np
 import pygame
 import pytest
 
+from app.cli import main
 from data import StudyLedger, StudyStore
 from study_protocol import default_config
 from tasks import Task
@@ -239,3 +241,35 @@ def run_until():
         return session
 
     return run
+
+
+def study_twice(directory, config, first, second, *, update_steps, evaluation_max_steps):
+    """``icreate study`` headless with the scripted participant (6x time, one evaluation episode), run twice.
+
+    The first run registers P001 from the study file ``config`` (its text) with the
+    ``first`` arguments (a frame limit cuts it); the second resumes P001 with the
+    ``second`` ones. The store path, both runs' script logs, and P001's progress and
+    phase history in between.
+    """
+    store, config_file = directory / "study.sqlite", directory / "study.toml"
+    config_file.write_text(config, encoding="utf-8")
+    logs = directory / "first.json", directory / "second.json"
+
+    def study(log, *extra):
+        headless = ["study", "--store", str(store), "--headless", "--script", "--time-scale", "6"]
+        learning = ["--learner", f"episode_update_steps={update_steps}", "--evaluation-episodes", "1"]
+        limits = ["--evaluation-max-steps", str(evaluation_max_steps), "--script-log", str(log)]
+        return main([*headless, *learning, *limits, *extra])
+
+    assert study(logs[0], "--config", str(config_file), "--participant", "P001", *first) == 0
+    with StudyStore.open(store, read_only=True) as reader:
+        between = StudyLedger(reader).progress("P001")
+        history_before = reader.phase_history("P001")
+    assert study(logs[1], "--resume", "P001", *second) == 0
+    return store, [json.loads(path.read_text()) for path in logs], between, history_before
+
+
+@pytest.fixture(scope="session")
+def run_study_twice():
+    """The ``study_twice`` helper: a study interrupted, then resumed, through the command line."""
+    return study_twice

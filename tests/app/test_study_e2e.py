@@ -8,12 +8,10 @@ the script pressed (a held correction once, and its repeats), passive rewards on
 resumed run continuing at the interrupted phase.
 """
 
-import json
 from collections import Counter
 
 import pytest
 
-from app.cli import main
 from data import StudyLedger, StudyStore
 from data.exports import scores_table
 from questionnaires import builtin_instrument, score
@@ -31,57 +29,17 @@ break_minutes = 0.05
 FEEDBACK_KINDS = ("correction", "reward", "punishment", "hold", "unsure")
 
 
-def study_args(store, log, *extra):
-    return [
-        "study",
-        "--store",
-        str(store),
-        "--headless",
-        "--script",
-        "--time-scale",
-        "6",
-        "--learner",
-        "episode_update_steps=40",
-        "--evaluation-episodes",
-        "1",
-        "--evaluation-max-steps",
-        "300",
-        "--script-log",
-        str(log),
-        *extra,
-    ]
-
-
 @pytest.fixture(scope="module")
-def finished_study(tmp_path_factory):
+def finished_study(tmp_path_factory, run_study_twice):
     """Run the protocol twice (interrupted, then resumed); the store path, both script logs, the state in between."""
-    directory = tmp_path_factory.mktemp("e2e")
-    store, config = directory / "study.sqlite", directory / "study.toml"
-    config.write_text(CONFIG, encoding="utf-8")
-    first, second = directory / "first.json", directory / "second.json"
-    assert (
-        main(
-            study_args(
-                store,
-                first,
-                "--config",
-                str(config),
-                "--participant",
-                "P001",
-                "--frame-limit",
-                "1800",
-                "--script-seed",
-                "5",
-            )
-        )
-        == 0
+    return run_study_twice(
+        tmp_path_factory.mktemp("e2e"),
+        CONFIG,
+        ["--frame-limit", "1800", "--script-seed", "5"],
+        ["--script-seed", "6"],
+        update_steps=40,
+        evaluation_max_steps=300,
     )
-    with StudyStore.open(store, read_only=True) as reader:
-        between = StudyLedger(reader).progress("P001")
-        history_before = reader.phase_history("P001")
-    assert main(study_args(store, second, "--resume", "P001", "--script-seed", "6")) == 0
-    logs = [json.loads(path.read_text()) for path in (first, second)]
-    return store, logs, between, history_before
 
 
 def test_the_interrupted_participant_resumes_at_the_phase_that_was_cut(finished_study):

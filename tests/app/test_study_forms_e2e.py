@@ -9,12 +9,9 @@ every form as the script answered it, the ranking by condition code under the
 labels the participant saw, the free text verbatim, and the hashes of the texts.
 """
 
-import json
-
 import pytest
 
-from app.cli import main
-from data import StudyLedger, StudyStore
+from data import StudyStore
 from data.form_answers import ranking_table, text_answers_table
 from study_protocol.texts import text_sha256
 
@@ -35,43 +32,17 @@ CUT_IN_DEMOGRAPHICS = 75
 """Frames until the first run stops: inside the demographics form (after consent and instructions)."""
 
 
-def study_args(store, log, *extra):
-    return [
-        "study",
-        "--store",
-        str(store),
-        "--headless",
-        "--script",
-        "--time-scale",
-        "6",
-        "--learner",
-        "episode_update_steps=20",
-        "--evaluation-episodes",
-        "1",
-        "--evaluation-max-steps",
-        "100",
-        "--script-log",
-        str(log),
-        *extra,
-    ]
-
-
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
+def run(tmp_path_factory, run_study_twice):
     directory = tmp_path_factory.mktemp("forms")
-    store, config = directory / "study.sqlite", directory / "study.toml"
     consent, end = directory / "consent.txt", directory / "end.txt"
-    config.write_text(CONFIG, encoding="utf-8")
     consent.write_text(CONSENT, encoding="utf-8")
     end.write_text(END, encoding="utf-8")
     texts = ["--consent-text", str(consent), "--text", f"end={end}"]
-    first, second = directory / "first.json", directory / "second.json"
-    args = ["--config", str(config), "--participant", "P001", "--frame-limit", str(CUT_IN_DEMOGRAPHICS)]
-    assert main(study_args(store, first, *args, *texts, "--script-seed", "3")) == 0
-    with StudyStore.open(store, read_only=True) as reader:
-        between = StudyLedger(reader).progress("P001")
-    assert main(study_args(store, second, "--resume", "P001", *texts, "--script-seed", "4")) == 0
-    logs = [json.loads(path.read_text()) for path in (first, second)]
+    first = ["--frame-limit", str(CUT_IN_DEMOGRAPHICS), *texts, "--script-seed", "3"]
+    store, logs, between, _ = run_study_twice(
+        directory, CONFIG, first, [*texts, "--script-seed", "4"], update_steps=20, evaluation_max_steps=100
+    )
     return store, logs, between
 
 
