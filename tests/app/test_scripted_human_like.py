@@ -8,6 +8,7 @@ session. The tapping style (``--script-style tapping``) gives no repeats.
 """
 
 from collections import Counter
+from typing import NamedTuple
 
 import numpy as np
 import pytest
@@ -49,35 +50,53 @@ class TeachingFlow:
             scene.exit(reason)
 
 
-def _teach(display, fonts, wall_clock, line_task, line_store, make_session, style):
-    """One 30-second teaching session of the line task with the script; the script, the session, its records."""
-    ctx = SceneContext(size=(1280, 720), fonts=fonts, keys=KeyBindings(), wall_time=wall_clock, journal=lambda k, p: 0)
-    session = make_session("EAQPR", minutes=0.5, blocking_waits=True)  # the stepped clock waits for training
-    scene = TeachingScene(ctx, session, title="t")
-    script = ScriptedParticipant(ScriptSettings(seed=2, style=style), line_task, KeyBindings())
-    layer = InputLayer(line_task.key_map, line_task.gamepad_map, KeyBindings(), GamepadBindings())
-    loop = AppLoop(TeachingFlow(scene), layer, SteppedClock(60.0, time_scale=6.0), display, script=script)
-    assert loop.run().reason == "finished"
-    session_id = session.recorder.session_id
-    steps = line_store.steps(session_id)
-    (end,) = [e.payload for e in line_store.events(kind="session_end") if e.session_id == session_id]
-    discarded = Counter(
-        kind
-        for e in line_store.events(kind="feedback_discarded")
-        if e.session_id == session_id
-        for kind in e.payload["kinds"]
-    )
-    return script, session, steps, end, discarded
+class Taught(NamedTuple):
+    """What one teaching session with the script left: the script, the session and its records."""
+
+    script: ScriptedParticipant
+    session: object
+    steps: list
+    end: dict
+    discarded: Counter
+    """Feedback the session discarded, by kind."""
+    pressed: Counter
+    """What the script pressed in the session, by kind (a held key once)."""
+    stored: Counter
+    """The feedback kinds of the stored steps."""
 
 
-def test_a_human_like_script_holds_corrections_that_the_store_keeps_as_repeats_and_lets_go_at_the_end(
-    display, fonts, wall_clock, line_task, line_store, make_session
-):
-    script, session, steps, end, discarded = _teach(
-        display, fonts, wall_clock, line_task, line_store, make_session, "human_like"
-    )
-    pressed = script.record.presses[session.recorder.session_id]
-    stored = Counter(s.feedback_kind for s in steps if s.feedback_kind)
+@pytest.fixture
+def teach(display, fonts, wall_clock, line_task, line_store, make_session):
+    """``teach(style)``: one 30-second teaching session of the line task with the script in ``style``."""
+
+    def run(style):
+        ctx = SceneContext(
+            size=(1280, 720), fonts=fonts, keys=KeyBindings(), wall_time=wall_clock, journal=lambda k, p: 0
+        )
+        session = make_session("EAQPR", minutes=0.5, blocking_waits=True)  # the stepped clock waits for training
+        scene = TeachingScene(ctx, session, title="t")
+        script = ScriptedParticipant(ScriptSettings(seed=2, style=style), line_task, KeyBindings())
+        layer = InputLayer(line_task.key_map, line_task.gamepad_map, KeyBindings(), GamepadBindings())
+        loop = AppLoop(TeachingFlow(scene), layer, SteppedClock(60.0, time_scale=6.0), display, script=script)
+        assert loop.run().reason == "finished"
+        session_id = session.recorder.session_id
+        steps = line_store.steps(session_id)
+        (end,) = [e.payload for e in line_store.events(kind="session_end") if e.session_id == session_id]
+        discarded = Counter(
+            kind
+            for e in line_store.events(kind="feedback_discarded")
+            if e.session_id == session_id
+            for kind in e.payload["kinds"]
+        )
+        pressed = script.record.presses[session_id]
+        stored = Counter(s.feedback_kind for s in steps if s.feedback_kind)
+        return Taught(script, session, steps, end, discarded, pressed, stored)
+
+    return run
+
+
+def test_a_human_like_script_holds_corrections_that_the_store_keeps_as_repeats_and_lets_go_at_the_end(teach):
+    script, session, steps, end, discarded, pressed, stored = teach("human_like")
     assert pressed["correction"] > 5
     assert end["repeats"] > 2 * pressed["correction"]  # each held key repeats over its stretch (0.5-2.5 s at 10 Hz)
     assert stored["correction"] + discarded["correction"] == pressed["correction"] + end["repeats"]
@@ -98,33 +117,21 @@ def test_a_human_like_script_holds_corrections_that_the_store_keeps_as_repeats_a
     assert script.human_like.tally.stretches == pressed["correction"]
 
 
-def test_the_tapping_style_taps_one_key_per_piece_of_feedback(
-    display, fonts, wall_clock, line_task, line_store, make_session
-):
-    script, session, steps, end, discarded = _teach(
-        display, fonts, wall_clock, line_task, line_store, make_session, "tapping"
-    )
-    pressed = script.record.presses[session.recorder.session_id]
-    stored = Counter(s.feedback_kind for s in steps if s.feedback_kind)
+def test_the_tapping_style_taps_one_key_per_piece_of_feedback(teach):
+    script, _, _, end, discarded, pressed, stored = teach("tapping")
     assert script.human_like is None
     assert end["repeats"] == 0 and sum(pressed.values()) > 5
     assert {k: stored[k] + discarded[k] for k in pressed} == dict(pressed)
 
 
-def test_the_closed_loop_style_holds_corrections_draws_its_style_from_the_seed_and_lets_go_at_the_end(
-    display, fonts, wall_clock, line_task, line_store, make_session
-):
+def test_the_closed_loop_style_holds_corrections_draws_its_style_from_the_seed_and_lets_go_at_the_end(teach, line_task):
     from session.participant import ClosedLoopParticipant
 
-    script, session, steps, end, discarded = _teach(
-        display, fonts, wall_clock, line_task, line_store, make_session, "closed_loop"
-    )
+    script, session, _, end, discarded, pressed, stored = teach("closed_loop")
     assert isinstance(script.human_like, ClosedLoopParticipant)
     assert script.record.style == script.human_like.style.as_dict() and script.record.as_json()["style"]["name"]
     again = ScriptedParticipant(ScriptSettings(seed=2, style="closed_loop"), line_task, KeyBindings())
     assert again.human_like.style == script.human_like.style  # drawn from the script's seed
-    pressed = script.record.presses[session.recorder.session_id]
-    stored = Counter(s.feedback_kind for s in steps if s.feedback_kind)
     assert pressed["correction"] > 0
     assert stored["correction"] + discarded["correction"] == pressed["correction"] + end["repeats"]
     assert script.human_like.held_action is None and session.gate.held_action is None
