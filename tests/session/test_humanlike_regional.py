@@ -26,17 +26,6 @@ class EvenSeconds:
         return int(env.now) % 2 == 0
 
 
-class AlwaysOne:
-    def reset(self, env):
-        pass
-
-    def act(self, env, observation):
-        return 1
-
-    def observe(self, executed_action):
-        pass
-
-
 def drive(person, seconds, *, dt=0.02, own_action=lambda t: 0):
     """Every key action as (time, action) over ``seconds`` of a game of 10 decisions per second."""
     game, out, step = Game(), [], 0
@@ -51,13 +40,18 @@ def drive(person, seconds, *, dt=0.02, own_action=lambda t: 0):
 EVEN_SECONDS = EvenSeconds()
 
 
-def person(seed=0, region=EVEN_SECONDS, **settings):
-    return HumanLikeParticipant(
-        HumanLikeSettings(**(QUIET | settings)), AlwaysOne(), ACTIONS, np.random.default_rng(seed), region=region
-    )
+@pytest.fixture
+def person(always_one):
+    """``person(seed, region, **settings)``: a quiet human-like participant whose expert always answers 1."""
+
+    def make(seed=0, region=EVEN_SECONDS, **settings):
+        settings = HumanLikeSettings(**(QUIET | settings))
+        return HumanLikeParticipant(settings, always_one(), ACTIONS, np.random.default_rng(seed), region=region)
+
+    return make
 
 
-def test_mistakes_at_the_region_rate_at_looks_in_the_region_and_the_usual_rate_elsewhere():
+def test_mistakes_at_the_region_rate_at_looks_in_the_region_and_the_usual_rate_elsewhere(person):
     teacher = person(mistake_rate=0.0, region_mistake_rate=0.5)
     actions = drive(teacher, 3000.0)
     tally = teacher.tally
@@ -68,14 +62,14 @@ def test_mistakes_at_the_region_rate_at_looks_in_the_region_and_the_usual_rate_e
     assert wrong == tally.mistakes
 
 
-def test_evaluations_decided_in_the_region_are_flipped_at_its_rate():
+def test_evaluations_decided_in_the_region_are_flipped_at_its_rate(person):
     teacher = person(mistake_rate=0.0, region_mistake_rate=1.0, reward_probability=1.0)
     drive(teacher, 500.0, own_action=lambda t: 1)  # the agent is right: rewards, flipped only in the region
     tally = teacher.tally
     assert tally.judged_in_region > 100 and tally.mistakes == tally.mistakes_in_region == tally.judged_in_region
 
 
-def test_without_a_region_rate_the_draws_are_todays():
+def test_without_a_region_rate_the_draws_are_todays(person):
     def actions(**kwargs):
         return drive(person(seed=4, **kwargs), 300.0, own_action=lambda t: int(t * 10) % 3)
 
@@ -86,7 +80,7 @@ def test_without_a_region_rate_the_draws_are_todays():
     assert actions(region_mistake_rate=0.9) != today
 
 
-def test_a_region_rate_needs_a_region_and_is_a_fraction():
+def test_a_region_rate_needs_a_region_and_is_a_fraction(person):
     with pytest.raises(SessionError, match="region_mistake_rate 0.5 needs a region"):
         person(region=None, region_mistake_rate=0.5)
     with pytest.raises(SessionError, match=r"region_mistake_rate must lie in \[0, 1\], got 1.5"):

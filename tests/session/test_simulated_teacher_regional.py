@@ -25,19 +25,6 @@ class EveryOtherState:
         return int(observation) % 2 == 0
 
 
-class AlwaysOne:
-    """The oracle: action 1 everywhere."""
-
-    def reset(self, env):
-        pass
-
-    def act(self, env, observation):
-        return 1
-
-    def observe(self, executed_action):
-        pass
-
-
 class Agent:
     """Predicts action 1, never queries (or always, for aleatoric uncertainty)."""
 
@@ -51,18 +38,26 @@ class Agent:
 EVERY_OTHER_STATE = EveryOtherState()
 
 
-def drive(config, *, seed=0, episodes=20, length=500, region=EVERY_OTHER_STATE, aleatoric=False):
-    """Every decision's (s_t in the region, s_{t-1} in the region, feedback) through ``feedback(view, now)``."""
-    teacher = SimulatedTeacher(config, 3, seed, oracle=AlwaysOne(), region=region)
-    agent, out = Agent(aleatoric), []
-    for episode in range(1, episodes + 1):
-        for t in range(length):
-            view = TeachingView(None, t, episode, t, None if t == 0 else 1, False, agent=agent)
-            given = teacher.feedback(view, 0.1 * t)
-            inside = teacher.last_in_region
-            out.append((inside, t > 0 and (t - 1) % 2 == 0, given))
-        teacher.end_episode()
-    return out, teacher
+@pytest.fixture
+def drive(always_one):
+    """``drive(config, ...)``: a simulated teacher whose oracle always answers 1, fed an agent that executes 1.
+
+    Every decision's (s_t in the region, s_{t-1} in the region, feedback) through ``feedback(view, now)``.
+    """
+
+    def run(config, *, seed=0, episodes=20, length=500, region=EVERY_OTHER_STATE, aleatoric=False):
+        teacher = SimulatedTeacher(config, 3, seed, oracle=always_one(), region=region)
+        agent, out = Agent(aleatoric), []
+        for episode in range(1, episodes + 1):
+            for t in range(length):
+                view = TeachingView(None, t, episode, t, None if t == 0 else 1, False, agent=agent)
+                given = teacher.feedback(view, 0.1 * t)
+                inside = teacher.last_in_region
+                out.append((inside, t > 0 and (t - 1) % 2 == 0, given))
+            teacher.end_episode()
+        return out, teacher
+
+    return run
 
 
 def mistaken(value):
@@ -74,7 +69,7 @@ REGIONAL = TeacherConfig(
 )
 
 
-def test_mistakes_at_the_region_rate_inside_and_none_outside():
+def test_mistakes_at_the_region_rate_inside_and_none_outside(drive):
     out, teacher = drive(REGIONAL)
     corrections = [(now, f[0]) for now, _, f in out if f and isinstance(f[0], Correction)]
     evaluations = [(before, f[0]) for _, before, f in out if f and isinstance(f[0], Evaluation)]
@@ -103,7 +98,7 @@ def test_an_evaluation_of_a_state_in_the_region_uses_the_region_rate():
     assert all(teacher.respond(judged_inside) == (Correction(1),) for _ in range(200))
 
 
-def test_no_mistakes_in_aq_holds_inside_the_region_too():
+def test_no_mistakes_in_aq_holds_inside_the_region_too(drive):
     config = dataclasses.replace(REGIONAL, no_mistakes_in_aq=True, region_mistake_rate=1.0)
     out, teacher = drive(config, episodes=2, aleatoric=True)
     assert teacher.tally.decided > 500 and teacher.tally.mistakes == 0
@@ -125,7 +120,7 @@ def test_the_uniform_teacher_gives_the_same_feedback_as_before_for_a_seed():
 
 
 @pytest.mark.parametrize("model", TEACHER_MODELS)
-def test_the_budget_is_the_same_in_both_modes_and_equal_rates_give_the_same_feedback(model):
+def test_the_budget_is_the_same_in_both_modes_and_equal_rates_give_the_same_feedback(model, drive):
     base = TeacherConfig(model=model, feedback_rate=0.3, mistake_rate=0.4)
     uniform, _ = drive(base)
     regional, regional_teacher = drive(dataclasses.replace(base, inconsistency="regional", region_mistake_rate=0.9))
@@ -140,7 +135,7 @@ def test_the_budget_is_the_same_in_both_modes_and_equal_rates_give_the_same_feed
     assert [f for *_, f in without_region] == [f for *_, f in uniform[: len(without_region)]]
 
 
-def test_last_in_region_says_where_each_state_lies_and_is_none_without_a_region():
+def test_last_in_region_says_where_each_state_lies_and_is_none_without_a_region(drive):
     out, _ = drive(TeacherConfig(), episodes=1, length=6)
     assert [inside for inside, *_ in out] == [True, False, True, False, True, False]
     out, teacher = drive(TeacherConfig(), episodes=1, length=3, region=None)

@@ -37,46 +37,39 @@ if FAKE_ID not in gym.registry:
     gym.register(id=FAKE_ID, entry_point=CounterEnv)
 
 
-class AlwaysOne:
-    """An oracle that always answers 1."""
+@pytest.fixture
+def make_task(always_one):
+    """``make_task(**overrides)``: the counter task, with ``overrides`` of its fields."""
 
-    def reset(self, env):
-        pass
+    def make(**overrides):
+        settings = dict(
+            name="counter",
+            env_id=FAKE_ID,
+            observation_kind="state",
+            action_names=("zero", "one"),
+            key_map={"left": 0, "right": 1},
+            gamepad_map={"dpad_left": 0},
+            noop_action=None,
+            decision_rate_hz=8.0,
+            max_episode_steps=5,
+            oracle_factory=always_one,
+            feedback_rate=0.5,
+            feedback_episodes=3,
+            description="count",
+            instructions="press",
+        )
+        settings.update(overrides)
+        return Task(**settings)
 
-    def act(self, env, observation):
-        return 1
-
-    def observe(self, executed_action):
-        pass
-
-
-def make_task(**overrides):
-    settings = dict(
-        name="counter",
-        env_id=FAKE_ID,
-        observation_kind="state",
-        action_names=("zero", "one"),
-        key_map={"left": 0, "right": 1},
-        gamepad_map={"dpad_left": 0},
-        noop_action=None,
-        decision_rate_hz=8.0,
-        max_episode_steps=5,
-        oracle_factory=AlwaysOne,
-        feedback_rate=0.5,
-        feedback_episodes=3,
-        description="count",
-        instructions="press",
-    )
-    settings.update(overrides)
-    return Task(**settings)
+    return make
 
 
-def test_step_seconds_defaults_to_the_decision_period_and_can_be_set():
+def test_step_seconds_defaults_to_the_decision_period_and_can_be_set(make_task):
     assert make_task().step_seconds == pytest.approx(1 / 8)
     assert make_task(step_seconds=0.05).step_seconds == 0.05
 
 
-def test_mappings_are_frozen_hashable_and_picklable():
+def test_mappings_are_frozen_hashable_and_picklable(make_task):
     task = make_task(env_kwargs=(("start_scale", 2.0),))
     assert isinstance(task.key_map, FrozenMapping)
     assert dict(task.env_kwargs) == {"start_scale": 2.0}
@@ -103,13 +96,13 @@ def test_mappings_are_frozen_hashable_and_picklable():
         ({"action_names": ()}, "expected a non-empty tuple of action names"),
     ],
 )
-def test_inconsistent_settings_are_refused_with_what_was_expected(overrides, message):
+def test_inconsistent_settings_are_refused_with_what_was_expected(overrides, message, make_task):
     with pytest.raises(TaskDefinitionError) as caught:
         make_task(**overrides)
     assert message in str(caught.value)
 
 
-def test_make_env_applies_kwargs_cap_and_checks_the_action_space():
+def test_make_env_applies_kwargs_cap_and_checks_the_action_space(make_task):
     task = make_task(env_kwargs={"start_scale": 0.0}, people_env_kwargs={"start_scale": 100.0})
     env = task.make_env(seed=0)
     obs, _ = env.reset()
@@ -126,7 +119,7 @@ def test_make_env_applies_kwargs_cap_and_checks_the_action_space():
         make_task(action_names=("a", "b", "c")).make_env()
 
 
-def test_environment_is_seeded_once_at_its_first_reset():
+def test_environment_is_seeded_once_at_its_first_reset(make_task):
     first = [make_task().make_env(seed=7).reset()[0][0] for _ in range(2)]
     assert first[0] == first[1]
     env = make_task().make_env(seed=7)
@@ -146,7 +139,7 @@ def test_seed_on_first_reset_seeds_the_action_space():
     assert draws == [env2.action_space.sample() for _ in range(20)]
 
 
-def test_observation_shape_dtype_and_oracle():
+def test_observation_shape_dtype_and_oracle(make_task):
     task = make_task()
     assert task.observation_shape == (1,)
     assert task.observation_dtype == np.float32
