@@ -101,6 +101,19 @@ def walk_plan():
 
 
 @pytest.fixture
+def begin_at(ledger):
+    """``begin_at(phase_id)``: P001 registered, its plan walked up to phase ``phase_id`` and that phase begun; the phase."""
+
+    def begin(phase_id):
+        ledger.add_participant("P001")
+        phase = walk(ledger, "P001", until=phase_id)
+        ledger.begin_phase("P001", phase.id)
+        return phase
+
+    return begin
+
+
+@pytest.fixture
 def forms():
     return dict(FORMS)
 

@@ -232,10 +232,8 @@ def test_an_io_error_while_writing_is_one_clear_line_and_what_was_stored_stays(s
         ({"q99": 1.0}, r"item_times: expected times of items of the sus-1 form \(q1, q2, .*\), got \['q99'\]"),
     ],
 )
-def test_answer_times_are_checked_before_anything_is_written(store, ledger, walk_plan, forms, item_times, message):
-    ledger.add_participant("P001")
-    phase = walk_plan(ledger, "P001", until="questionnaire-1-PL-sus")
-    ledger.begin_phase("P001", phase.id)
+def test_answer_times_are_checked_before_anything_is_written(store, ledger, forms, item_times, message, begin_at):
+    phase = begin_at("questionnaire-1-PL-sus")
     store.flush()
     before = list(store.connection.iterdump())
     with pytest.raises(RecordError, match=message):

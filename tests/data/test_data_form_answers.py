@@ -69,6 +69,25 @@ def study(tmp_path):
         yield store
 
 
+@pytest.fixture
+def begin_form(tmp_path):
+    """``begin_form(phase_id)``: a new store of the default protocol with P001 walked up to its form phase
+    ``phase_id`` and that phase begun; the store's ledger (the store is closed after the test)."""
+    stores = []
+
+    def begin(phase_id):
+        stores.append(StudyStore.create(tmp_path / "s.sqlite", default_config()))
+        ledger = StudyLedger(stores[-1])
+        ledger.add_participant("P001")
+        walk_all(ledger, "P001", None, {}, stop_at=phase_id)
+        ledger.begin_phase("P001", phase_id)
+        return ledger
+
+    yield begin
+    for store in stores:
+        store.close()
+
+
 def test_every_form_runs_and_free_text_is_kept_verbatim_empty_or_declined(study):
     texts = study.text_answers("P001")
     comments = {t.condition: t.text for t in texts if t.instrument == "session_comment"}
@@ -124,18 +143,15 @@ def test_choices_carry_their_labels_and_unscored_forms_leave_the_scores_as_they_
     assert not any(column.startswith(("demographics", "session_comment", "ranking")) for column in scores.columns)
 
 
-def test_declining_to_give_a_gender_is_stored_as_null(tmp_path):
-    with StudyStore.create(tmp_path / "s.sqlite", default_config()) as store:
-        ledger = StudyLedger(store)
-        ledger.add_participant("P001")
-        walk_all(ledger, "P001", None, {}, stop_at="form-before_practice-demographics")
-        ledger.begin_phase("P001", "form-before_practice-demographics")
-        ledger.record_questionnaire(
-            "P001", "demographics", {**DEMOGRAPHICS, "gender": None}, phase_id="form-before_practice-demographics"
-        )
-        row = store.connection.execute("SELECT kind, text FROM text_answers").fetchone()
-        assert row == ("free_text", None)
-        assert text_answers_table(store)["declined"].tolist() == [True]
+def test_declining_to_give_a_gender_is_stored_as_null(begin_form):
+    ledger = begin_form("form-before_practice-demographics")
+    store = ledger.store
+    ledger.record_questionnaire(
+        "P001", "demographics", {**DEMOGRAPHICS, "gender": None}, phase_id="form-before_practice-demographics"
+    )
+    row = store.connection.execute("SELECT kind, text FROM text_answers").fetchone()
+    assert row == ("free_text", None)
+    assert text_answers_table(store)["declined"].tolist() == [True]
 
 
 def test_a_resumed_participant_continues_at_the_form_after_the_last_one_submitted(tmp_path):
@@ -161,16 +177,13 @@ def test_a_resumed_participant_continues_at_the_form_after_the_last_one_submitte
         }
 
 
-def test_a_ranking_with_its_options_not_filled_in_is_refused_and_nothing_is_stored(tmp_path):
-    with StudyStore.create(tmp_path / "s.sqlite", default_config()) as store:
-        ledger = StudyLedger(store)
-        ledger.add_participant("P001")
-        walk_all(ledger, "P001", None, {}, stop_at="form-end-ranking")
-        ledger.begin_phase("P001", "form-end-ranking")
-        count = store.connection.execute("SELECT COUNT(*) FROM forms").fetchone()[0]
-        with pytest.raises(ValueError, match="options are filled in first"):
-            ledger.record_questionnaire("P001", "ranking", {"conditions": ["PL", "EQ"]}, phase_id="form-end-ranking")
-        assert store.connection.execute("SELECT COUNT(*) FROM forms").fetchone()[0] == count
+def test_a_ranking_with_its_options_not_filled_in_is_refused_and_nothing_is_stored(begin_form):
+    ledger = begin_form("form-end-ranking")
+    store = ledger.store
+    count = store.connection.execute("SELECT COUNT(*) FROM forms").fetchone()[0]
+    with pytest.raises(ValueError, match="options are filled in first"):
+        ledger.record_questionnaire("P001", "ranking", {"conditions": ["PL", "EQ"]}, phase_id="form-end-ranking")
+    assert store.connection.execute("SELECT COUNT(*) FROM forms").fetchone()[0] == count
 
 
 def test_a_store_made_before_text_answers_gets_the_table_when_opened_for_writing(tmp_path):

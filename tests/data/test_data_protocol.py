@@ -78,20 +78,16 @@ def test_resuming_restarts_the_interrupted_phase_and_records_the_redo(store, led
         assert after.current.id == "questionnaire-2-EQ-sus" and not after.redoing
 
 
-def test_a_redo_within_one_run_also_closes_the_running_session(store, ledger, walk_plan):
-    ledger.add_participant("P001")
-    phase = walk_plan(ledger, "P001", until="session-1-PL")
-    ledger.begin_phase("P001", phase.id)
+def test_a_redo_within_one_run_also_closes_the_running_session(store, ledger, begin_at):
+    phase = begin_at("session-1-PL")
     session_id = ledger.start_phase_session("P001", phase.id)
     assert ledger.begin_phase("P001", phase.id) == 2
     assert store.session(session_id).status == "interrupted"
     assert store.events(kind="phase_redone")[0].payload["interrupted_sessions"] == [session_id]
 
 
-def test_questionnaires_are_checked_before_anything_is_stored(store, ledger, walk_plan, forms):
-    ledger.add_participant("P001")
-    phase = walk_plan(ledger, "P001", until="questionnaire-1-PL-tlx")
-    ledger.begin_phase("P001", phase.id)
+def test_questionnaires_are_checked_before_anything_is_stored(store, ledger, forms, begin_at):
+    phase = begin_at("questionnaire-1-PL-tlx")
     before = len(store.answers())
     with pytest.raises(AnswerError, match="item 'effort': expected a multiple of 5 between 0 and 100, got 37"):
         ledger.record_questionnaire("P001", "tlx", {**forms["tlx"], "effort": 37}, phase_id=phase.id)
@@ -126,10 +122,8 @@ def test_declining_consent_ends_the_participant(store, ledger):
     assert ledger.add_participant("P002").order_id == 1
 
 
-def test_a_changed_form_under_the_same_version_is_refused(store, ledger, walk_plan, forms):
-    ledger.add_participant("P001")
-    phase = walk_plan(ledger, "P001", until="questionnaire-1-PL-sus")
-    ledger.begin_phase("P001", phase.id)
+def test_a_changed_form_under_the_same_version_is_refused(store, ledger, forms, begin_at):
+    phase = begin_at("questionnaire-1-PL-sus")
     sus = builtin_instrument("sus")
     edited = parse_instrument(sus.source_text.replace("frequently", "often"), "sus-1.toml")
     assert edited.items != sus.items
@@ -139,12 +133,10 @@ def test_a_changed_form_under_the_same_version_is_refused(store, ledger, walk_pl
     assert store.stored_instruments().get("sus").source_text == sus.source_text
 
 
-def test_a_form_whose_file_only_rewords_its_comments_is_the_same_form(store, ledger, walk_plan, forms):
+def test_a_form_whose_file_only_rewords_its_comments_is_the_same_form(store, ledger, forms, begin_at):
     """A store that administered sus-1 goes on taking sus-1 after the file's comment lines change;
     it keeps the text it saved first."""
-    ledger.add_participant("P001")
-    phase = walk_plan(ledger, "P001", until="questionnaire-1-PL-sus")
-    ledger.begin_phase("P001", phase.id)
+    phase = begin_at("questionnaire-1-PL-sus")
     sus = builtin_instrument("sus")
     recommented = parse_instrument("# an older comment line\n" + sus.source_text, "sus-1.toml")
     assert recommented.source_text != sus.source_text and recommented == sus
@@ -180,10 +172,8 @@ def test_the_next_schedule_is_the_one_a_new_participant_gets(ledger):
     assert ledger.schedule("P002") == upcoming and upcoming.participant_index == 1
 
 
-def test_checked_answers_are_trusted_and_not_checked_again(store, ledger, walk_plan, forms, monkeypatch):
-    ledger.add_participant("P001")
-    phase = walk_plan(ledger, "P001", until="questionnaire-1-PL-sus")
-    ledger.begin_phase("P001", phase.id)
+def test_checked_answers_are_trusted_and_not_checked_again(store, ledger, forms, monkeypatch, begin_at):
+    phase = begin_at("questionnaire-1-PL-sus")
     sus = builtin_instrument("sus")
     checked = check_answers(sus, forms["sus"])
     with pytest.raises(RecordError, match="expected answers to sus-1, got answers checked against tlx-1"):

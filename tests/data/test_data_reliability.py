@@ -170,10 +170,8 @@ def test_a_directory_that_is_not_writable_is_refused_before_anything_is_created(
     assert list(tmp_path.iterdir()) == []
 
 
-def test_bad_inputs_leave_existing_data_intact(store, ledger, store_path, walk_plan, forms, tmp_path):
-    ledger.add_participant("P001")
-    phase = walk_plan(ledger, "P001", until="questionnaire-1-PL-tlx")
-    ledger.begin_phase("P001", phase.id)
+def test_bad_inputs_leave_existing_data_intact(store, ledger, store_path, forms, tmp_path, begin_at):
+    phase = begin_at("questionnaire-1-PL-tlx")
     store.flush()
     before = list(store.connection.iterdump())
     bad_config = tmp_path / "bad.toml"
