@@ -12,6 +12,7 @@ import itertools
 import os
 import shutil
 import subprocess
+import sys
 from dataclasses import replace
 
 import pytest
@@ -116,6 +117,24 @@ def begin_at(ledger):
 @pytest.fixture
 def forms():
     return dict(FORMS)
+
+
+def start_python(script, path):
+    """A child Python running ``script`` with ``path`` as its argument (one torch thread); its stdio are text pipes."""
+    return subprocess.Popen(
+        [sys.executable, "-c", script, str(path)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "OMP_NUM_THREADS": "1"},
+    )
+
+
+@pytest.fixture
+def python_child():
+    """``python_child(script, path)``: a second process on a store (``start_python``)."""
+    return start_python
 
 
 def _run(*command):

@@ -13,8 +13,6 @@ import gc
 import os
 import signal
 import sqlite3
-import subprocess
-import sys
 import textwrap
 import threading
 import time
@@ -71,20 +69,19 @@ HOLDER = textwrap.dedent("""
 """)
 
 
-def spawn(script, path):
-    child = subprocess.Popen(
-        [sys.executable, "-c", script, str(path)],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env={**os.environ, "OMP_NUM_THREADS": "1"},
-    )
-    line = child.stdout.readline()
-    if not line:
-        child.kill()
-        raise AssertionError(f"child failed to start: {child.stderr.read()}")
-    return child, line.split()
+@pytest.fixture
+def spawn(python_child):
+    """``spawn(script, path)``: a second process on the store, once it has said its first line; it and that line's words."""
+
+    def start(script, path):
+        child = python_child(script, path)
+        line = child.stdout.readline()
+        if not line:
+            child.kill()
+            raise AssertionError(f"child failed to start: {child.stderr.read()}")
+        return child, line.split()
+
+    return start
 
 
 def snapshot(path):
@@ -93,7 +90,7 @@ def snapshot(path):
 
 
 def test_sigkill_mid_session_loses_at_most_the_last_second_and_the_participant_resumes(
-    store, ledger, store_path, walk_plan
+    store, ledger, store_path, walk_plan, spawn
 ):
     ledger.add_participant("P001")
     walk_plan(ledger, "P001", until="session-1-PL")
@@ -124,7 +121,7 @@ def test_sigkill_mid_session_loses_at_most_the_last_second_and_the_participant_r
         assert lock_path_for(store_path).read_text().strip() == str(os.getpid())  # the lock changed hands
 
 
-def test_a_store_held_by_another_process_is_refused_and_left_intact(store, ledger, store_path, walk_plan):
+def test_a_store_held_by_another_process_is_refused_and_left_intact(store, ledger, store_path, walk_plan, spawn):
     ledger.add_participant("P001")
     walk_plan(ledger, "P001", until="practice")
     store.close()

@@ -5,8 +5,6 @@ Each second writer is refused with ``StoreLockedError`` naming the holder's pid
 """
 
 import os
-import subprocess
-import sys
 import textwrap
 
 import pytest
@@ -79,16 +77,9 @@ def test_a_reader_through_a_hard_link_of_a_store_being_written_is_refused_naming
         assert [p.participant_id for p in reader.participants()] == ["P001"]
 
 
-def test_writers_in_other_processes_are_refused_through_symlinks_and_hard_links(store, store_path):
+def test_writers_in_other_processes_are_refused_through_symlinks_and_hard_links(store, store_path, python_child):
     store.close()
-    child = subprocess.Popen(
-        [sys.executable, "-c", WRITER_ON_REQUEST, str(store_path)],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env={**os.environ, "OMP_NUM_THREADS": "1"},
-    )
+    child = python_child(WRITER_ON_REQUEST, store_path)
     try:
         assert child.stdout.readline() == "holding\n", child.stderr.read()
         for how in NAMES:
