@@ -12,6 +12,7 @@ import itertools
 import os
 import shutil
 import subprocess
+import sys
 from dataclasses import replace
 
 import pytest
@@ -101,8 +102,39 @@ def walk_plan():
 
 
 @pytest.fixture
+def begin_at(ledger):
+    """``begin_at(phase_id)``: P001 registered, its plan walked up to phase ``phase_id`` and that phase begun; the phase."""
+
+    def begin(phase_id):
+        ledger.add_participant("P001")
+        phase = walk(ledger, "P001", until=phase_id)
+        ledger.begin_phase("P001", phase.id)
+        return phase
+
+    return begin
+
+
+@pytest.fixture
 def forms():
     return dict(FORMS)
+
+
+def start_python(script, path):
+    """A child Python running ``script`` with ``path`` as its argument (one torch thread); its stdio are text pipes."""
+    return subprocess.Popen(
+        [sys.executable, "-c", script, str(path)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "OMP_NUM_THREADS": "1"},
+    )
+
+
+@pytest.fixture
+def python_child():
+    """``python_child(script, path)``: a second process on a store (``start_python``)."""
+    return start_python
 
 
 def _run(*command):
