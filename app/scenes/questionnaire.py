@@ -256,9 +256,11 @@ class QuestionnaireScene(ButtonScene):
         now = self.ctx.wall_time
         form, ui = self.form, self.interaction
         if ui.drag is not None and isinstance(intent, PointerMoved | PointerReleased):
-            held = next(view for view in self.page_layout() if view.item.id == ui.drag[0])
-            held.drag_to(intent, form, ui, now)
-            return
+            held = next((view for view in self.page_layout() if view.item.id == ui.drag[0]), None)
+            if held is not None:
+                held.drag_to(intent, form, ui, now)
+                return
+            ui.drag = None  # keys left the page while the mouse held an entry: the drag ends, the order stays
         if isinstance(intent, PointerPressed | PointerReleased) and self._pointer(intent):
             return
         view = self.focused_view()

@@ -306,3 +306,22 @@ def test_every_key_on_every_new_kind_of_item_is_taken_without_an_error(ctx):
                 scene.handle(first)
                 scene.handle(second)
         assert not scene.form.on_review or scene.form.complete
+
+
+def test_a_page_change_while_an_entry_is_held_by_the_mouse_ends_the_drag(ctx):
+    """Keys that leave the page while the mouse holds a ranking entry: the release finds no entry to drop
+    and the form goes on (it used to stop the app with a StopIteration)."""
+    scene = QuestionnaireScene(ctx, ranking_form(), number=1, total=2, heading="At the end of the study")
+    scene.enter()
+    scene.handle(Confirm())
+    scene.handle(Confirm())  # picked up and put down: the order 1-5 is the answer
+    rows = scene.item_targets()["conditions"]
+    scene.handle(PointerPressed(rows[3]))
+    scene.handle(FocusNext())
+    assert scene.focused_item is None
+    scene.handle(Confirm())  # the focused button: to the review
+    assert "conditions" not in scene.item_targets()
+    scene.handle(PointerMoved(rows[0]))
+    scene.handle(PointerReleased(rows[0]))
+    assert scene.interaction.drag is None
+    assert scene.form.answers["conditions"] == ("PL", "EQ", "EAQPR", "AQ", "EAQ")
