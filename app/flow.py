@@ -165,6 +165,7 @@ class SessionFlow:
             stop_requested=self.stop_requested,
             on_background_evaluation=self.evaluations.append,
             label=title,
+            fps=self.settings.display.fps,
         )
         return TeachingScene(
             self.ctx, session, title=title, free_play=free_play, feedback_flash_s=self.settings.live.feedback_flash_s

@@ -54,10 +54,33 @@ from learner.queries import QueryThresholds, decide_query, target_rate_threshold
 from learner.records import EpisodeSummary, EpisodeTallies, Prediction, StepResult
 from learner.settings import LearnerSettings, default_architecture, make_settings
 from learner.threads import torch_threads
-from learner.training import UpdatePlan, UpdateReport, mistake_update, policy_update
+from learner.trainer import HANG_AFTER_S, ProcessUpdates
+from learner.training import BoundedUpdate, UpdateReport, bounded_update
 from learner.uncertainty import ensemble_mean, epistemic_uncertainty, normalised_head_weights
 
 _TrainedModels = tuple[EnsembleNetwork, StackedAdam, StackedAdam, UpdateReport, InferenceSnapshot]
+
+
+def trained_update(
+    net: EnsembleNetwork,
+    policy_optimizer: StackedAdam,
+    mistake_optimizer: StackedAdam,
+    data: DatasetView,
+    rng: np.random.Generator,
+    job: BoundedUpdate,
+    frame_weights: tuple | None,
+    *,
+    stop=None,
+) -> _TrainedModels:
+    """The bounded update of lines 36-37 (``learner.training.bounded_update``) and the decision snapshot of its
+    weights: what a background update hands back to the agent (a module-level function, so it can train in a
+    trainer process as well as in a thread)."""
+    net, policy_optimizer, mistake_optimizer, report = bounded_update(
+        net, policy_optimizer, mistake_optimizer, data, rng, job, stop=stop
+    )
+    return net, policy_optimizer, mistake_optimizer, report, InferenceSnapshot(net, frame_weights=frame_weights)
+
+
 """What an update hands back: the trained network, its two optimisers, its report and the snapshot to decide with."""
 
 
@@ -133,7 +156,7 @@ class Agent:
         self._counts = EpisodeTallies()
         self._recent_epistemic: deque[float] = deque(maxlen=s.query_rate_window)
         self._recent_aleatoric: deque[float] = deque(maxlen=s.query_rate_window)
-        self._background: BackgroundUpdates[_TrainedModels] = BackgroundUpdates()
+        self._background: BackgroundUpdates[_TrainedModels] | ProcessUpdates[_TrainedModels] = BackgroundUpdates()
         """The worker thread of background updates, and the cancel flag every update asks (``cancel_update``)."""
         self.last_update: UpdateReport | None = None
 
@@ -376,47 +399,30 @@ class Agent:
         return result
 
     # ----------------------------------------------------------------- updates
-    def _update_job(
-        self,
-        net: EnsembleNetwork,
-        policy_optimizer: StackedAdam,
-        mistake_optimizer: StackedAdam,
-        data: DatasetView,
-        rng: np.random.Generator,
-        policy_steps: int,
-        mistake_steps: int,
-    ) -> _TrainedModels:
-        """The bounded update: ``policy_steps`` gradient steps of pi, then ``mistake_steps`` of A (Eq. 6-7)."""
-        s = self.settings
-        plan = UpdatePlan(s.batch_size, self.condition.model, s.device, stop=self._background.stop)
-        with torch_threads(s.torch_threads):
-            policy_loss = policy_update(net, policy_optimizer, data, rng, steps=policy_steps, plan=plan)
-            mistake_loss = None
-            if mistake_steps:
-                mistake_loss = mistake_update(
-                    net,
-                    mistake_optimizer,
-                    data,
-                    rng,
-                    steps=mistake_steps,
-                    plan=plan,
-                    weights=self._weights,
-                    out_of_bag=s.mistake_targets == "out_of_bag",
-                    from_passive=s.mistake_from_passive,
-                )
-            report = UpdateReport(policy_steps, mistake_steps, policy_loss, mistake_loss, data.size)
-            snapshot = InferenceSnapshot(net, frame_weights=self._snapshot.frame_weights)  # the encoder is fixed
-            return net, policy_optimizer, mistake_optimizer, report, snapshot
-
     def _run_update(self, *, policy_steps: int, mistake_steps: int, background: bool = False) -> None:
         data = self.dataset.view()
         rng = np.random.default_rng(self._rng.integers(2**63))
         self.updates += 1
+        s = self.settings
+        job = BoundedUpdate(
+            policy_steps,
+            mistake_steps,
+            s.batch_size,
+            self.condition.model,
+            s.device,
+            s.torch_threads,
+            self._weights,
+            s.mistake_targets == "out_of_bag",
+            s.mistake_from_passive,
+        )
         models = (self._net, self._policy_optimizer, self._mistake_optimizer)
+        frame_weights = self._snapshot.frame_weights  # the encoder is fixed: every snapshot shares its weights
         if background:
-            self._background.start(self._update_job, models, data, rng, policy_steps, mistake_steps)
+            self._background.start(trained_update, models, data, rng, job, frame_weights)
         else:
-            *_, self.last_update, self._snapshot = self._update_job(*models, data, rng, policy_steps, mistake_steps)
+            *_, self.last_update, self._snapshot = trained_update(
+                *models, data, rng, job, frame_weights, stop=self._background.stop
+            )
 
     def wait(self, timeout: float | None = None) -> bool:
         """Block until a background update has finished (at most ``timeout`` seconds) and swap its weights in.
@@ -427,6 +433,22 @@ class Agent:
             self._background.wait(timeout)
             self._collect_finished_update()
         return not self._background.started
+
+    def use_trainer_process(self, *, hang_after_s: float = HANG_AFTER_S) -> None:
+        """From now on train background updates in a trainer process (``learner.trainer``), started here.
+
+        The same computation as in a worker thread, so the same weights; the frame loop no longer shares
+        its interpreter with training. A trainer that dies or hangs costs one update (``take_trainer_fault``).
+        """
+        if self._background.started:
+            raise SettingsError("a background update is under way: choose the trainer before the first update")
+        self._background.close()
+        self._background = ProcessUpdates(hang_after_s=hang_after_s)
+        self._background.prepare()
+
+    def take_trainer_fault(self) -> str | None:
+        """What went wrong with the trainer process since the last call (None when nothing did, or in a thread)."""
+        return self._background.take_fault()
 
     def cancel_update(self) -> None:
         """Abandon the background update under way, and any later one, to leave at once (safe from any thread).

@@ -64,7 +64,7 @@ class BackgroundUpdates(Generic[Result]):
         copies = copy.deepcopy(trainees)
         if self._executor is None:
             self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix=self._thread_name)
-        self._pending = self._executor.submit(train, *copies, *args)
+        self._pending = self._executor.submit(train, *copies, *args, stop=self.stop)
 
     def collect(self) -> Result | None:
         """The finished update's result, once (None while it trains, when none was started or it was cancelled).
@@ -84,6 +84,10 @@ class BackgroundUpdates(Generic[Result]):
         """Block until the update under way has finished, at most ``timeout`` seconds (it is not collected)."""
         if self._pending is not None:
             wait_for_futures((self._pending,), timeout)
+
+    def take_fault(self) -> str | None:
+        """A worker thread has no faults of its own (an error of the update is raised by ``collect``)."""
+        return None
 
     def close(self) -> None:
         """Stop the worker thread, after the update it runs (collect that first)."""

@@ -44,6 +44,22 @@ class DatasetView:
     masks: np.ndarray | None = None
     """(capacity, K) bools: head k trains on triple i iff ``masks[i, k]``; None when D has no masks."""
 
+    def __reduce__(self):
+        """Pickled (for a trainer process) as its first ``size`` triples only, not D's whole capacity."""
+        n = self.size
+
+        def first(array: np.ndarray | None) -> np.ndarray | None:
+            return None if array is None else array[:n]
+
+        return DatasetView, (
+            first(self.observations),
+            first(self.actions),
+            first(self.h),
+            n,
+            first(self.source),
+            first(self.masks),
+        )
+
 
 class FeedbackDataset:
     """D: observations, actions, h, the source of every aggregated triple and, optionally, its bootstrap mask."""

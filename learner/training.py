@@ -47,6 +47,7 @@ from learner.errors import UpdateCancelled
 from learner.labels import binary_cross_entropy, categorical_cross_entropy, feedback_labels, mistake_targets
 from learner.network import EnsembleNetwork
 from learner.optim import StackedAdam
+from learner.threads import torch_threads
 
 
 def as_input(observations: np.ndarray, device: str | torch.device = "cpu") -> torch.Tensor:
@@ -261,3 +262,53 @@ def mistake_update(
             done += 1
         loss_value = float(binary_cross_entropy(logits, targets[-1]))
     return loss_value
+
+
+@dataclass(frozen=True)
+class BoundedUpdate:
+    """Everything of one bounded update (lines 36-37) that is not the networks, the data or the random stream:
+    plain values, so the update can train in another thread or another process."""
+
+    policy_steps: int
+    mistake_steps: int
+    """Gradient steps of A after pi's; 0 when the condition has no mistake model."""
+    batch_size: int
+    model: ModelKind
+    device: str
+    torch_threads: int
+    weights: torch.Tensor
+    """The ensemble's head weights of Eq. (3), for A's targets."""
+    out_of_bag: bool
+    from_passive: bool
+
+
+def bounded_update(
+    net: EnsembleNetwork,
+    policy_optimizer: StackedAdam,
+    mistake_optimizer: StackedAdam,
+    data: DatasetView,
+    rng: np.random.Generator,
+    job: BoundedUpdate,
+    *,
+    stop: StopCheck | None = None,
+) -> tuple[EnsembleNetwork, StackedAdam, StackedAdam, UpdateReport]:
+    """Lines 36-37 of Algorithm 3: ``job.policy_steps`` gradient steps of pi, then ``job.mistake_steps`` of A
+    (Eq. 6-7), on ``torch_threads`` threads; returns the trained networks, their optimisers and the report."""
+    plan = UpdatePlan(job.batch_size, job.model, job.device, stop=stop)
+    with torch_threads(job.torch_threads):
+        policy_loss = policy_update(net, policy_optimizer, data, rng, steps=job.policy_steps, plan=plan)
+        mistake_loss = None
+        if job.mistake_steps:
+            mistake_loss = mistake_update(
+                net,
+                mistake_optimizer,
+                data,
+                rng,
+                steps=job.mistake_steps,
+                plan=plan,
+                weights=job.weights,
+                out_of_bag=job.out_of_bag,
+                from_passive=job.from_passive,
+            )
+    report = UpdateReport(job.policy_steps, job.mistake_steps, policy_loss, mistake_loss, data.size)
+    return net, policy_optimizer, mistake_optimizer, report

@@ -97,6 +97,13 @@ class TeachingPlan:
         """Length in seconds, or None."""
         return None if self.minutes is None else 60.0 * self.minutes
 
+    @property
+    def trainer(self) -> str:
+        """Where the agent's background updates train: ``"process"`` (``learner.trainer``) for a session on
+        the wall clock, so the frame loop never shares its interpreter with training; ``"thread"`` for a
+        stepped clock, which waits for every update in place anyway."""
+        return "thread" if self.blocking_waits else "process"
+
     def record(self) -> dict[str, Any]:
         """The settings stored with the session, enough to rerun it."""
         return {
@@ -114,6 +121,7 @@ class TeachingPlan:
             "env_id": self.task.env_id,
             "people_env_kwargs": dict(self.task.people_env_kwargs),
             "blocking_waits": self.blocking_waits,
+            "trainer": self.trainer,
             "background_evaluation": self.background_evaluation,
             "update_interval_s": self.update_interval_s,
         }

@@ -134,6 +134,7 @@ class TeachingScene(GameScene):
     # ------------------------------------------------------------------ time
     def on_update(self, dt: float) -> None:
         if self.view != "running":
+            self.session.frames_paused()
             if self.view == "complete" and not self.session.over:
                 self.session.advance(dt)  # the evaluation finishes behind the card
                 if self.session.over:

@@ -74,6 +74,7 @@ from session import (
 )
 from session.background import STARTED, BackgroundEvaluation, started_payload
 from session.clock import TIME_TOLERANCE_S
+from session.live.frame_timing import FrameTiming
 from session.live.paced import PacedSession
 
 WAIT_POLL_S = 0.02
@@ -109,11 +110,14 @@ class LiveSession(PacedSession):
         stop_requested: Callable[[], bool] = _never,
         on_background_evaluation: Callable[[BackgroundEvaluation], None] | None = None,
         label: str = "",
+        fps: float = 60.0,
     ) -> None:
         task = plan.task
         self.agent = Agent(
             task.observation_shape, task.n_actions, plan.condition, seed=plan.seed, **plan.learner_settings
         )
+        if plan.trainer == "process":
+            self.agent.use_trainer_process()
         super().__init__(plan, recorder, plan.duration_s)
         self._stop_requested = stop_requested
         self.gate = FeedbackGate()
@@ -130,6 +134,10 @@ class LiveSession(PacedSession):
         self.update_waits: list[float] = []
         """App seconds each episode waited for the update before it, beyond the pause (the clock held)."""
         self._waiting_for_update = False
+        self.frame_timing = FrameTiming(fps, perf_counter)
+        """The intervals between the frames of the running screen (``count_frame``), stored at the end."""
+        self.trainer_faults = 0
+        """Faults of the trainer process in this session (``trainer_fault`` events)."""
         self.in_episode_updates = 0
         """Updates started within an episode (``TeachingPlan.update_interval_s``)."""
         self._last_update_start = 0.0
@@ -222,11 +230,20 @@ class LiveSession(PacedSession):
             self._between_episodes(dt)
         else:
             self.ticker.idle(dt)
+        if self.state in (SessionState.RUNNING, SessionState.BETWEEN_EPISODES, SessionState.FINISHING):
+            self._record_trainer_fault()  # not while the evaluation owns the agent
         if self.state is SessionState.FINISHING and self._update_done():
             self._start_evaluation()
         if self.state is SessionState.EVALUATING and self._evaluation_done():
             self._finish()
         return ran
+
+    def _record_trainer_fault(self) -> None:
+        """A trainer process that died or hung cost one update (the weights stay): stored as an event at once."""
+        fault = self.agent.take_trainer_fault()
+        if fault is not None:
+            self.trainer_faults += 1
+            self.recorder.event("trainer_fault", {"what": fault, "updates_started": self.agent.updates}, now=self.time)
 
     @property
     def waiting_for_update(self) -> bool:
@@ -268,6 +285,7 @@ class LiveSession(PacedSession):
                 self._discard_pending("interrupted")
                 if self.state in (SessionState.RUNNING, SessionState.FINISHING):
                     self.loop.close_episode(keep_return=False)
+            self._store_frame_timing()
             self.recorder.event(
                 "session_interrupted", {"reason": reason, "state": str(self.state), **self.summary()}, now=self.time
             )
@@ -317,6 +335,11 @@ class LiveSession(PacedSession):
     def release_all(self) -> None:
         """The keyboard went elsewhere (a pause, a confirmation): every held key counts as let go."""
         self.gate.release_all()
+        self.frame_timing.pause()
+
+    def frames_paused(self) -> None:
+        """The running screen is not shown this frame (a card over it): the next frame starts a new interval."""
+        self.frame_timing.pause()
 
     @property
     def on_hold(self) -> bool:
@@ -324,7 +347,9 @@ class LiveSession(PacedSession):
         return self.gate.on_hold
 
     def count_frame(self) -> None:
-        """A frame of the running screen was shown: counted in ``query_frames`` while the smiley is up."""
+        """A frame of the running screen was shown: timed (``frame_timing``) and counted in ``query_frames``
+        while the smiley is up."""
+        self.frame_timing.frame()
         if self.query_visible:
             self.counts.query_frames += 1
 
@@ -401,7 +426,11 @@ class LiveSession(PacedSession):
         self.loop.update(background=True)
         plan = self.plan
         self._evaluator = PolicyEvaluator(
-            self.agent, plan.task, plan.evaluation_seed, plan.evaluation_episodes, plan.evaluation_cap,
+            self.agent,
+            plan.task,
+            plan.evaluation_seed,
+            plan.evaluation_episodes,
+            plan.evaluation_cap,
             noop_max=plan.evaluation_noops,
         )
         self._evaluator.start()
@@ -416,6 +445,7 @@ class LiveSession(PacedSession):
         # the start is stored first: a crash before the session's completion leaves an interrupted session
         # whose evaluation is then recorded as abandoned (``record_abandoned_evaluations``)
         self.recorder.event(STARTED, started_payload(self._evaluator, self.plan.evaluation_seed), now=self.time)
+        self._store_frame_timing()
         self.recorder.event("session_end", self.summary(), now=self.time)
         self.recorder.finish(SessionStatus.COMPLETED)  # with the phase's completion, in one transaction
         self.game.close()
@@ -428,6 +458,7 @@ class LiveSession(PacedSession):
         self.evaluation = self._evaluator.result()
         for episode in self.evaluation:
             self.recorder.evaluation_episode(episode)
+        self._store_frame_timing()
         self.recorder.event("session_end", self.summary(), now=self.time)
         self.recorder.finish(SessionStatus.COMPLETED)
         self.game.close()
@@ -444,6 +475,23 @@ class LiveSession(PacedSession):
             self.counts.discarded += len(kinds)
             self.recorder.event("feedback_discarded", {"reason": reason, "kinds": list(kinds)}, now=self.time)
 
+    def timing(self) -> dict[str, Any]:
+        """What the participant saw of the pace: the frames (``session.live.frame_timing``), the seconds the
+        session waited for the learner, and the decision rate achieved against the plan's."""
+        seconds = self.time
+        decisions = len(self.decision_seconds)
+        return {
+            **self.frame_timing.summary(),
+            "learner_wait_s": round(sum(self.update_waits), 3),
+            "decisions": decisions,
+            "decision_rate_hz": round(decisions / seconds, 3) if seconds > 0 else None,
+            "planned_decision_rate_hz": self.plan.decision_rate_hz,
+            "trainer": self.plan.trainer,
+        }
+
+    def _store_frame_timing(self) -> None:
+        self.recorder.event("frame_timing", self.timing(), now=self.time)
+
     def summary(self) -> dict[str, Any]:
         """The session's counts, returns and timing, as stored with its end event."""
         delays = np.asarray(self.feedback_delays) if self.feedback_delays else None
@@ -455,6 +503,8 @@ class LiveSession(PacedSession):
             "evaluation_episodes": [e.outcome() for e in self.evaluation],
             "dropped_decisions": self.ticker.dropped,
             "in_episode_updates": self.in_episode_updates,
+            "trainer": self.plan.trainer,
+            "trainer_faults": self.trainer_faults,
             "update_waits": len(self.update_waits),
             "update_wait_s": round(sum(self.update_waits), 3),
             "longest_update_wait_s": round(max(self.update_waits, default=0.0), 3),

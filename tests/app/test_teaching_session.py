@@ -344,3 +344,54 @@ def test_a_plan_refuses_an_update_interval_that_is_not_a_positive_number(line_ta
     with pytest.raises(ValueError, match="update_interval_s: expected None or a finite number of seconds > 0, got"):
         TeachingPlan(line_task, "PL", 0, 10.0, 1.0, update_interval_s=bad)
     assert TeachingPlan(line_task, "PL", 0, 10.0, 1.0, update_interval_s=5).update_interval_s == 5.0
+
+
+def test_a_session_on_the_wall_clock_trains_in_a_process_and_stores_its_frame_timing(
+    make_session, line_store, run_until
+):
+    session = make_session("EAQ", minutes=0.05, episode_steps=8)
+    assert session.plan.trainer == "process"
+    shown = 0
+
+    def shown_frames(s):
+        nonlocal shown
+        if s.state is SessionState.RUNNING:
+            s.count_frame()
+            shown += 1
+            if shown % 3 == 0:
+                s.press_action(RIGHT)
+                s.release_action(RIGHT)
+        return s.over
+
+    run_until(session, shown_frames)
+    timing = line_store.events(kind="frame_timing")[-1].payload
+    assert timing["frames"] == shown - 1 and timing["trainer"] == "process" and sum(timing["histogram"]) == shown - 1
+    assert timing["decisions"] == len(session.decision_seconds) > 0
+    assert timing["decision_rate_hz"] == pytest.approx(timing["decisions"] / session.time, abs=1e-3)
+    assert set(timing) >= {"missed_deadlines", "longest_frame_s", "learner_wait_s", "within_budget", "budget"}
+    end = line_store.events(kind="session_end")[-1].payload
+    assert end["trainer"] == "process" and end["trainer_faults"] == 0 and session.agent.updates > 0
+
+
+def test_a_trainer_that_dies_is_stored_as_a_fault_and_the_session_goes_on(make_session, line_store, run_until):
+    session = make_session("EAQ", minutes=30.0, episode_steps=8)
+
+    def corrected(s, until):
+        if s.state is SessionState.RUNNING:
+            s.press_action(RIGHT)
+            s.release_action(RIGHT)
+        return until(s)
+
+    run_until(session, lambda s: corrected(s, lambda s: s.agent.updates >= 1 and not s.agent.update_pending))
+    weights_before = session.agent.to_bytes()
+    trainer = session.agent._background
+    trainer._process.kill()  # as the OOM killer would, between two updates
+    trainer._process.join(10)
+    started = session.agent.updates
+    run_until(session, lambda s: corrected(s, lambda s: s.agent.updates > started + 1 or s.over))
+    faults = line_store.events(kind="trainer_fault")
+    assert len(faults) == 1 and faults[0].payload["what"] == "the trainer process ended between updates (exit code -9)"
+    assert session.trainer_faults == 1 and session.state is SessionState.RUNNING
+    assert session.agent.to_bytes() != weights_before  # a new trainer's updates came in after the fault
+    session.interrupt("the test is over")
+    assert line_store.session(session.recorder.session_id).status == "interrupted"

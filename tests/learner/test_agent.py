@@ -380,16 +380,16 @@ def test_step_reuses_the_prediction_of_the_same_state(monkeypatch):
 def test_updates_run_on_the_agents_own_thread_count_and_restore_the_callers(monkeypatch, background):
     import torch
 
-    import learner.agent as agent_module
+    import learner.training as training_module
 
     seen = []
-    real_update = agent_module.policy_update
+    real_update = training_module.policy_update
 
     def recording_update(*args, **kwargs):
         seen.append(torch.get_num_threads())
         return real_update(*args, **kwargs)
 
-    monkeypatch.setattr(agent_module, "policy_update", recording_update)
+    monkeypatch.setattr(training_module, "policy_update", recording_update)
     caller_threads = torch.get_num_threads()
     wanted = 2 if caller_threads == 1 else 1
     try:

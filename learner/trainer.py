@@ -1,0 +1,248 @@
+"""Background updates in a trainer process: the bounded update trains outside the interpreter that decides.
+
+A live session decides with NumPy weights at the task's rate while the agent's
+update trains (``learner.background``). In a worker thread the update shares the
+interpreter with the frame loop: the GIL and the cores are contested and frames
+miss their deadlines while it trains. ``ProcessUpdates`` has the same interface as
+``BackgroundUpdates`` but trains in one long-lived child process (``spawn``): the
+agent's process sends the networks, their optimisers, the view of D, the update's
+own random stream and its plain settings, keeps deciding with its current weights,
+and swaps the trained networks in between two decisions when they come back. The
+computation is the same function (``learner.agent.trained_update``), so an update
+gives the same weights in the process as in a thread.
+
+Faults. If the trainer dies (killed, out of memory, a crash) or does not answer
+within ``hang_after_s``, the update is dropped, the agent keeps the weights it has,
+``take_fault()`` says what happened once (the session stores it as an event), and
+the next update starts a new trainer. An error raised by the update itself is
+raised by ``collect`` as in a thread.
+
+No orphan. The trainer watches its parent: it blocks on its end of a pipe when
+idle, so the parent's exit or death (SIGKILL included: the kernel closes the pipe)
+ends it with an EOF; while it trains, every gradient step also checks that its
+parent is still the one that started it (``os.getppid``), and on Linux the kernel
+sends it SIGKILL when its parent dies (``PR_SET_PDEATHSIG``). ``close`` ends it
+(a short join, then kill).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import multiprocessing
+import os
+import signal
+import sys
+import time
+from collections.abc import Callable
+from multiprocessing.connection import Connection
+from typing import Any, Generic, TypeVar
+
+from learner.errors import UpdateCancelled
+
+Result = TypeVar("Result")
+
+HANG_AFTER_S = 120.0
+"""An update that has not come back after this long is taken for a hung trainer (a bounded update takes < 2 s)."""
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:
+    """Linux: have the kernel SIGKILL this process when its parent dies (best effort elsewhere)."""
+    if not sys.platform.startswith("linux"):
+        return
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+
+
+def serve(connection: Connection, cancelled: Any, parent_pid: int) -> None:
+    """The trainer process: run each ``(train, args)`` it receives and send back ``(kind, value)``.
+
+    ``kind`` is ``"done"`` (the result), ``"cancelled"`` or ``"error"`` (the exception). It ends on an
+    EOF (the parent closed its end or died), on ``None`` or when its parent is gone.
+    """
+    _die_with_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the app's to handle; the pipe ends this process
+
+    def stop() -> bool:
+        return cancelled.is_set() or os.getppid() != parent_pid
+
+    while True:
+        try:
+            message = connection.recv()
+        except (EOFError, OSError):
+            return
+        if message is None or os.getppid() != parent_pid:
+            return
+        train, args = message
+        try:
+            reply = ("done", train(*args, stop=stop))
+        except UpdateCancelled as error:
+            reply = ("cancelled", str(error))
+        except Exception as error:  # the agent's process raises it at collect
+            reply = ("error", error)
+        try:
+            connection.send(reply)
+        except (BrokenPipeError, OSError):
+            return
+
+
+class ProcessUpdates(Generic[Result]):
+    """One trainer process, the update it trains (if any), the cancel flag of all updates and the last fault."""
+
+    def __init__(self, *, hang_after_s: float = HANG_AFTER_S, clock: Callable[[], float] = time.monotonic) -> None:
+        self._context = multiprocessing.get_context("spawn")
+        self._cancelled = self._context.Event()
+        self._hang_after_s = hang_after_s
+        self._clock = clock
+        self._process: multiprocessing.process.BaseProcess | None = None
+        self._connection: Connection | None = None
+        self._pending_since: float | None = None
+        self._reply: tuple[str, Any] | None = None
+        self._fault: str | None = None
+        self.faults = 0
+        """Faults of the trainer so far (each ended one update)."""
+
+    # ------------------------------------------------------------------ the interface of BackgroundUpdates
+    @property
+    def started(self) -> bool:
+        """An update was started and its result is not collected yet (it may have finished)."""
+        return self._pending_since is not None
+
+    @property
+    def training(self) -> bool:
+        """An update is still training (no reply yet, and the trainer neither died nor hung)."""
+        if self._pending_since is None:
+            return False
+        self._poll(0.0)
+        return self._pending_since is not None and self._reply is None
+
+    def stop(self) -> bool:
+        """True once ``cancel`` was called (an update running in this process asks it too)."""
+        return self._cancelled.is_set()
+
+    def cancel(self) -> None:
+        """Abandon the update under way, and any later one (safe from any thread)."""
+        self._cancelled.set()
+
+    def start(self, train: Callable[..., Result], trainees: tuple, *args) -> None:
+        """Send ``train(*trainees, *args)`` to the trainer (started first if there is none); return at once.
+
+        The trainees are pickled on the way, so the caller's originals stay untouched and go on deciding.
+        """
+        self.prepare()
+        assert self._connection is not None
+        self._reply = None
+        self._pending_since = self._clock()
+        try:
+            self._connection.send((train, (*trainees, *args)))
+        except (BrokenPipeError, OSError) as error:
+            self._trainer_failed(f"the trainer process could not be reached ({error})")
+
+    def collect(self) -> Result | None:
+        """The finished update's result, once (None while it trains, when none was started, it was cancelled
+        or the trainer failed: then ``take_fault`` says why). An error of the update is raised here."""
+        if self._pending_since is None:
+            return None
+        self._poll(0.0)
+        if self._reply is None:
+            return None
+        kind, value = self._reply
+        self._reply = None
+        self._pending_since = None
+        if kind == "cancelled":
+            return None
+        if kind == "error":
+            raise value
+        return value
+
+    def wait(self, timeout: float | None = None) -> None:
+        """Block until the update under way has come back or failed, at most ``timeout`` seconds."""
+        if self._pending_since is None:
+            return
+        deadline = None if timeout is None else self._clock() + timeout
+        while self._pending_since is not None and self._reply is None:
+            left = 0.05 if deadline is None else min(0.05, max(0.0, deadline - self._clock()))
+            self._poll(left)
+            if deadline is not None and self._clock() >= deadline:
+                return
+
+    def close(self) -> None:
+        """End the trainer: after the update it runs (collect that first) when asked to leave, else at once."""
+        process, connection = self._process, self._connection
+        self._process = self._connection = None
+        if connection is not None:
+            with contextlib.suppress(BrokenPipeError, OSError):
+                connection.send(None)
+            connection.close()
+        if process is not None:
+            process.join(1.0)
+            if process.is_alive():
+                process.kill()
+                process.join(1.0)
+
+    def prepare(self) -> None:
+        """Start the trainer now (it imports torch, a few seconds), so the first update does not wait for it.
+
+        A trainer that died while idle lost no update, but it is a fault all the same (``take_fault``)."""
+        if self._process is not None and not self._process.is_alive():
+            self._trainer_failed(f"the trainer process ended between updates (exit code {self._process.exitcode})")
+        if self._process is None:
+            self._start_trainer()
+
+    # ------------------------------------------------------------------ faults
+    def take_fault(self) -> str | None:
+        """What went wrong with the trainer since the last call (None when nothing did)."""
+        fault, self._fault = self._fault, None
+        return fault
+
+    @property
+    def pid(self) -> int | None:
+        """The trainer's process id while it runs."""
+        return None if self._process is None else self._process.pid
+
+    def _start_trainer(self) -> None:
+        parent_end, child_end = self._context.Pipe(duplex=True)
+        process = self._context.Process(
+            target=serve, args=(child_end, self._cancelled, os.getpid()), name="icreate-trainer", daemon=True
+        )
+        process.start()
+        child_end.close()
+        self._process, self._connection = process, parent_end
+
+    def _poll(self, timeout: float) -> None:
+        """Take the trainer's reply if one is there; notice a dead or hung trainer."""
+        if self._reply is not None or self._connection is None or self._pending_since is None:
+            return
+        try:
+            if self._connection.poll(timeout):
+                self._reply = self._connection.recv()
+                return
+        except (EOFError, OSError):
+            pass
+        else:
+            if self._process is not None and self._process.is_alive():
+                if self._clock() - self._pending_since > self._hang_after_s:
+                    self._trainer_failed(
+                        f"the trainer process did not finish an update within {self._hang_after_s:g} s"
+                    )
+                return
+        if self._process is not None:
+            self._process.join(0.2)  # its pipe closes a moment before it is reaped
+        code = None if self._process is None else self._process.exitcode
+        self._trainer_failed(f"the trainer process ended during an update (exit code {code})")
+
+    def _trainer_failed(self, what: str) -> None:
+        """Drop the update and the trainer; the agent keeps its weights, the next update starts a new trainer."""
+        self._fault = what
+        self.faults += 1
+        self._pending_since = None
+        self._reply = None
+        process, connection = self._process, self._connection
+        self._process = self._connection = None
+        if connection is not None:
+            connection.close()
+        if process is not None and process.is_alive():
+            process.kill()
+        if process is not None:
+            process.join(1.0)
