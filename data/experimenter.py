@@ -77,6 +77,7 @@ def run_participants(args: argparse.Namespace, *, ask: Callable[[str], str | Non
     from data.ledger import StudyLedger
     from data.roster import format_roster, roster
     from data.store import StudyStore
+    from data.timing import flagged_sessions, format_flagged
 
     change = next((flag for flag in ("withdraw", "exclude", "erase") if getattr(args, flag)), None)
     if change is None and args.note is None:
@@ -84,6 +85,9 @@ def run_participants(args: argparse.Namespace, *, ask: Callable[[str], str | Non
             raise ValueError("--reason and --yes go with --withdraw, --exclude or --erase")
         with StudyStore.open(args.store, read_only=True) as store:
             print(format_roster(roster(store)))
+            flagged = format_flagged(flagged_sessions(store))
+        if flagged:
+            print(flagged)
         return 0
     if change is not None and not (args.reason and args.reason.strip()):
         raise ValueError(f"--{change}: expected --reason TEXT (it is kept with the change)")

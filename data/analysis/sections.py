@@ -50,6 +50,36 @@ def _header(analysis: Analysis) -> list[str]:
     return lines
 
 
+def _flagged_timing(analysis: Analysis) -> list[str]:
+    """The analysed sessions whose pace fell outside the frame budget or lost updates (``data.timing``)."""
+    flagged = analysis.data.flagged_timing
+    if not flagged:
+        return []
+    return [
+        "",
+        "### Sessions outside the frame budget",
+        "",
+        "Kept in every table below; judge whether the participant's experience was the condition's.",
+        "",
+        *markdown_table(
+            ["Participant", "Session", "Condition", "Frames", "Late", "Longest (s)", "Decisions / s", "Trainer faults"],
+            [
+                [
+                    t.participant_id,
+                    t.session_id,
+                    t.condition or "–",
+                    t.frames,
+                    f"{100 * t.missed_share:.2f}%",
+                    f"{t.longest_frame_s:.3f}",
+                    "–" if t.decision_rate_hz is None else f"{t.decision_rate_hz:g}",
+                    t.trainer_faults,
+                ]
+                for t in flagged
+            ],
+        ),
+    ]
+
+
 def _completeness(analysis: Analysis) -> list[str]:
     people, status, conditions = analysis.participants, analysis.status, analysis.data.conditions
     counts = people["status"].value_counts().to_dict() if not people.empty else {}
@@ -77,6 +107,7 @@ def _completeness(analysis: Analysis) -> list[str]:
                 for p in people.itertuples(index=False)
             ],
         )
+        lines += _flagged_timing(analysis)
         lines += [
             "",
             "### Conditions per participant",

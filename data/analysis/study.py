@@ -25,6 +25,7 @@ from data.analysis.rankings import RANKING_INSTRUMENT
 from data.exports import ANALYSED_KINDS, DEFAULT_LAST_EPISODES, answers_table, scores_table
 from data.ledger import StudyLedger
 from data.store import StudyStore
+from data.timing import SessionTiming, flagged_sessions
 
 STEP_COLUMNS = (
     "session_id",
@@ -91,6 +92,8 @@ class StudyData:
     """Analysed sessions whose final evaluation was abandoned (the app ended first; ``evaluation_abandoned``)."""
     problems: tuple[str, ...] = ()
     """Why parts of the analysis cannot be made (no configuration, no participants...)."""
+    flagged_timing: tuple[SessionTiming, ...] = ()
+    """Sessions of the analysed participants outside the frame budget or with trainer faults (``data.timing``)."""
 
 
 def _participants(store: StudyStore, kinds: Collection[str] = ANALYSED_KINDS) -> pd.DataFrame:
@@ -311,6 +314,11 @@ def load_study(
         metadata=MappingProxyType(store.metadata()),
         demographics=form_answers(answers, texts, participants, DEMOGRAPHICS_INSTRUMENT, demographic_items),
         rankings=rankings_from_orders(texts, participants, RANKING_INSTRUMENT),
+        flagged_timing=tuple(
+            t
+            for t in flagged_sessions(store)
+            if t.participant_id in set(participants.loc[participants["analysed"], "participant_id"])
+        ),
         abandoned_evaluations=tuple(
             sorted({int(e.session_id) for e in store.events(kind="evaluation_abandoned") if e.session_id in ids})
         ),

@@ -220,3 +220,18 @@ def test_an_output_folder_that_cannot_be_written_is_named(tmp_path):
     blocked.write_text("a file where the folder should go")
     with pytest.raises(AnalysisError, match=f"cannot write the report to {blocked}"):
         run_analysis(empty, blocked)
+
+
+def test_a_session_outside_the_frame_budget_is_listed_for_the_experimenter(study_builder, known_report, tmp_path):
+    from data import EventRecord, StudyStore
+    from data.analysis.report import run_analysis
+
+    assert "Sessions outside the frame budget" not in known_report.report.read_text(encoding="utf-8")
+    built = study_builder(tmp_path / "study.sqlite", ("P01", "P02"), simulated=False)
+    with StudyStore.open(built.path) as store:
+        session = next(s for s in store.sessions("P02") if s.kind == "teaching")
+        late = {"frames": 9000, "missed_share": 0.031, "longest_frame_s": 0.52, "within_budget": False}
+        store.log_event(EventRecord("frame_timing", 2e9, "P02", session.session_id, payload=late))
+    text = run_analysis(built.path, tmp_path / "report").report.read_text(encoding="utf-8")
+    section = text[text.index("### Sessions outside the frame budget") :]
+    assert f"| P02 | {session.session_id} | {session.condition} | 9000 | 3.10% | 0.520 |" in section
