@@ -19,6 +19,7 @@ import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+from app import check
 from app import commands as app_commands
 from data import experimenter
 from data.analysis import command as analysis
@@ -54,6 +55,7 @@ COMMANDS: list[Command] = [
         app_commands.run_screenshots,
     ),
     Command("analyze", analysis.HELP, analysis.add_arguments, analysis.run),
+    Command("check", check.CHECK_HELP, check.add_check_arguments, check.run_check),
 ]
 
 

@@ -78,12 +78,14 @@ def measure(
     *,
     decision_rate_hz: float | None = None,
     update_interval_s: float | None = None,
+    learner_profile: str | None = None,
+    headless: bool = True,
 ) -> dict[str, np.ndarray | int | str]:
     """One real-time teaching session of ``task``: per-frame figures of its teaching screen, decisions, fsyncs."""
     frames: list[FrameInfo] = []
     settings = AppSettings(
         display=DisplaySettings(fps=fps),
-        run=RunSettings(clock="wall", time_scale=1.0, headless=True, frame_limit=int((seconds + 8) * fps)),
+        run=RunSettings(clock="wall", time_scale=1.0, headless=headless, frame_limit=int((seconds + 8) * fps)),
         live=LiveSettings(evaluation_episodes=1, decision_rate_hz=decision_rate_hz),
         script=ScriptSettings(seed=1, reading_s=0.5),
     )
@@ -94,6 +96,7 @@ def measure(
         participant_id="bench",
         store_path=directory / f"{task}-{block}.sqlite",
         update_interval_s=update_interval_s,
+        **({} if learner_profile is None else {"learner_profile": learner_profile}),
     )
     with timed_fsyncs() as syncs:
         run = run_play(settings, request, task, observer=frames.append)
@@ -114,6 +117,8 @@ def measure(
         "delays_s": np.asarray(session.feedback_delays),
         "episodes": len(session.returns),
         "updates": len(session.summaries),
+        "agent_updates": session.agent.updates,
+        "running_intervals": session.frame_timing.intervals,
         "update_waits_s": np.asarray(session.update_waits),
     }
 

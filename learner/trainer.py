@@ -34,7 +34,7 @@ import os
 import signal
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from multiprocessing.connection import Connection
 from typing import Any, Generic, TypeVar
 
@@ -53,6 +53,29 @@ def _die_with_parent() -> None:
         return
     with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+
+
+@contextlib.contextmanager
+def _main_module_hidden() -> Iterator[None]:
+    """While a trainer starts, hide the caller's main module from ``spawn``, which would import it again.
+
+    The trainer needs only this package; importing the caller's script in the child fails for a script read
+    from stdin or a notebook, and runs the script a second time when it lacks an ``if __name__ == "__main__"``
+    guard. ``spawn`` decides what to import when the process starts, so hiding ``__file__`` (and the
+    module spec) for that moment is enough.
+    """
+    main = sys.modules.get("__main__")
+    if main is None:
+        yield
+        return
+    saved = {name: main.__dict__[name] for name in ("__file__", "__spec__") if name in main.__dict__}
+    main.__dict__.pop("__file__", None)
+    main.__spec__ = None  # spawn reads the attribute, so it must exist
+    try:
+        yield
+    finally:
+        main.__dict__.pop("__spec__", None)
+        main.__dict__.update(saved)
 
 
 def serve(connection: Connection, cancelled: Any, parent_pid: int) -> None:
@@ -206,7 +229,8 @@ class ProcessUpdates(Generic[Result]):
         process = self._context.Process(
             target=serve, args=(child_end, self._cancelled, os.getpid()), name="icreate-trainer", daemon=True
         )
-        process.start()
+        with _main_module_hidden():
+            process.start()
         child_end.close()
         self._process, self._connection = process, parent_end
 

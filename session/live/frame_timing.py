@@ -81,6 +81,11 @@ class FrameTiming:
         self._last = None
 
     @property
+    def intervals(self) -> np.ndarray:
+        """The intervals so far, in seconds."""
+        return np.asarray(self._intervals, dtype=float)
+
+    @property
     def frames(self) -> int:
         """Frames shown (one more than the intervals of each run)."""
         return len(self._intervals)

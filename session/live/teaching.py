@@ -347,9 +347,13 @@ class LiveSession(PacedSession):
         return self.gate.on_hold
 
     def count_frame(self) -> None:
-        """A frame of the running screen was shown: timed (``frame_timing``) and counted in ``query_frames``
-        while the smiley is up."""
-        self.frame_timing.frame()
+        """A frame of the running screen was shown: timed (``frame_timing``) while the game runs or pauses
+        between episodes, and counted in ``query_frames`` while the smiley is up. The frame in which teaching
+        ends (the game stops, the final evaluation is set up) closes the run of intervals uncounted."""
+        if self.state in (SessionState.RUNNING, SessionState.BETWEEN_EPISODES):
+            self.frame_timing.frame()
+        else:
+            self.frame_timing.pause()
         if self.query_visible:
             self.counts.query_frames += 1
 
