@@ -57,6 +57,10 @@ ROOT = Path(__file__).resolve().parents[1]
 """The repository: ``app.pacing`` is run from here."""
 _BLOCKS = itertools.count()
 
+RUNNING_EXCESS_PP = 0.2
+"""Target: late frames of the running screen, percentage points above the bare paced loop."""
+RUNNING_LONGEST_S = 0.05
+"""Target: the longest frame interval of the running screen."""
 MISS_FACTOR = 1.5
 """A frame misses when its interval is over this many frame budgets."""
 TARGET_EXCESS_PP = 0.5
@@ -260,6 +264,22 @@ def main() -> None:
             f"  {task:>11}: longest frame interval {1e3 * np.max(intervals):.1f} ms "
             f"(budget {1e3 * budget:.1f} ms); waits for an update: {waits.size}, longest {longest_wait}, "
             f"total {np.sum(waits):.2f} s of {sum(len(a['intervals']) for a in mine) * budget:.0f} s"
+        )
+    print(
+        "\nthe running screen only (what each session stores as its frame timing: the game and the pauses between"
+        f" episodes, training included, the final evaluation's card not), against the targets (<= {RUNNING_EXCESS_PP}"
+        f" pp over the bare loop, no frame longer than {1e3 * RUNNING_LONGEST_S:.0f} ms)"
+    )
+    bare_share = bare_misses / bare_frames if bare_frames else 0.0
+    for task in tasks:
+        running = _pooled([a for a in app_blocks if a["task"] == task], "running_intervals")
+        stats = frame_stats(running, budget)
+        excess = 100 * (stats["over_1.5x"] - bare_share)
+        longest = float(np.max(running)) if running.size else 0.0
+        met = excess <= RUNNING_EXCESS_PP and longest <= RUNNING_LONGEST_S
+        print(
+            f"  {task:>11}: {_pct(stats['over_1.5x'])} of {stats['frames']} late ({excess:+.2f} pp), longest "
+            f"{1e3 * longest:.1f} ms: {'met' if met else 'NOT met'}"
         )
     load = os.getloadavg()
     print(f"\nload average at the end {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}")

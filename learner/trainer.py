@@ -33,6 +33,7 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterator
 from multiprocessing.connection import Connection
@@ -110,6 +111,30 @@ def serve(connection: Connection, cancelled: Any, parent_pid: int) -> None:
             return
 
 
+class _Exchange:
+    """One update's round trip, run by a thread of its own: send the job (pickling it), then wait for the reply.
+
+    The frame loop never blocks on the pipe: a job of several MB fills the pipe and ``send`` waits until
+    the trainer reads it, which it does only when it is not importing torch or training.
+    """
+
+    def __init__(self, connection: Connection, message: tuple) -> None:
+        self.done = threading.Event()
+        self.reply: tuple[str, Any] | None = None
+        self._thread = threading.Thread(target=self._run, args=(connection, message), name="icreate-trainer-io")
+        self._thread.daemon = True
+        self._thread.start()
+
+    def _run(self, connection: Connection, message: tuple) -> None:
+        try:
+            connection.send(message)
+            self.reply = connection.recv()
+        except (EOFError, OSError) as error:  # the trainer died, or its pipe was closed on purpose
+            self.reply = ("lost", str(error))
+        finally:
+            self.done.set()
+
+
 class ProcessUpdates(Generic[Result]):
     """One trainer process, the update it trains (if any), the cancel flag of all updates and the last fault."""
 
@@ -121,7 +146,7 @@ class ProcessUpdates(Generic[Result]):
         self._process: multiprocessing.process.BaseProcess | None = None
         self._connection: Connection | None = None
         self._pending_since: float | None = None
-        self._reply: tuple[str, Any] | None = None
+        self._exchange: _Exchange | None = None
         self._fault: str | None = None
         self.faults = 0
         """Faults of the trainer so far (each ended one update)."""
@@ -135,10 +160,8 @@ class ProcessUpdates(Generic[Result]):
     @property
     def training(self) -> bool:
         """An update is still training (no reply yet, and the trainer neither died nor hung)."""
-        if self._pending_since is None:
-            return False
-        self._poll(0.0)
-        return self._pending_since is not None and self._reply is None
+        self._check()
+        return self._exchange is not None and not self._exchange.done.is_set()
 
     def stop(self) -> bool:
         """True once ``cancel`` was called (an update running in this process asks it too)."""
@@ -149,29 +172,27 @@ class ProcessUpdates(Generic[Result]):
         self._cancelled.set()
 
     def start(self, train: Callable[..., Result], trainees: tuple, *args) -> None:
-        """Send ``train(*trainees, *args)`` to the trainer (started first if there is none); return at once.
+        """Hand ``train(*trainees, *args)`` to the trainer (started first if there is none); return at once.
 
-        The trainees are pickled on the way, so the caller's originals stay untouched and go on deciding.
+        The job is pickled on its way by the exchange's thread: the caller must not change the trainees or
+        the arguments in place afterwards (the agent replaces its networks when an update comes back, and D
+        only appends beyond its view), and goes on deciding with its originals.
         """
         self.prepare()
         assert self._connection is not None
-        self._reply = None
         self._pending_since = self._clock()
-        try:
-            self._connection.send((train, (*trainees, *args)))
-        except (BrokenPipeError, OSError) as error:
-            self._trainer_failed(f"the trainer process could not be reached ({error})")
+        self._exchange = _Exchange(self._connection, (train, (*trainees, *args)))
 
     def collect(self) -> Result | None:
         """The finished update's result, once (None while it trains, when none was started, it was cancelled
         or the trainer failed: then ``take_fault`` says why). An error of the update is raised here."""
-        if self._pending_since is None:
+        self._check()
+        exchange = self._exchange
+        if exchange is None or not exchange.done.is_set():
             return None
-        self._poll(0.0)
-        if self._reply is None:
-            return None
-        kind, value = self._reply
-        self._reply = None
+        assert exchange.reply is not None
+        kind, value = exchange.reply
+        self._exchange = None
         self._pending_since = None
         if kind == "cancelled":
             return None
@@ -181,12 +202,11 @@ class ProcessUpdates(Generic[Result]):
 
     def wait(self, timeout: float | None = None) -> None:
         """Block until the update under way has come back or failed, at most ``timeout`` seconds."""
-        if self._pending_since is None:
-            return
         deadline = None if timeout is None else self._clock() + timeout
-        while self._pending_since is not None and self._reply is None:
+        while self._exchange is not None and not self._exchange.done.is_set():
             left = 0.05 if deadline is None else min(0.05, max(0.0, deadline - self._clock()))
-            self._poll(left)
+            self._exchange.done.wait(left)
+            self._check()
             if deadline is not None and self._clock() >= deadline:
                 return
 
@@ -234,34 +254,27 @@ class ProcessUpdates(Generic[Result]):
         child_end.close()
         self._process, self._connection = process, parent_end
 
-    def _poll(self, timeout: float) -> None:
-        """Take the trainer's reply if one is there; notice a dead or hung trainer."""
-        if self._reply is not None or self._connection is None or self._pending_since is None:
+    def _check(self) -> None:
+        """Notice a trainer that died during the update under way, or that has not answered in time."""
+        exchange = self._exchange
+        if exchange is None:
             return
-        try:
-            if self._connection.poll(timeout):
-                self._reply = self._connection.recv()
-                return
-        except (EOFError, OSError):
-            pass
-        else:
-            if self._process is not None and self._process.is_alive():
-                if self._clock() - self._pending_since > self._hang_after_s:
-                    self._trainer_failed(
-                        f"the trainer process did not finish an update within {self._hang_after_s:g} s"
-                    )
-                return
-        if self._process is not None:
-            self._process.join(0.2)  # its pipe closes a moment before it is reaped
-        code = None if self._process is None else self._process.exitcode
-        self._trainer_failed(f"the trainer process ended during an update (exit code {code})")
+        if exchange.done.is_set():
+            if exchange.reply is not None and exchange.reply[0] == "lost":
+                if self._process is not None:
+                    self._process.join(0.2)  # its pipe closes a moment before it is reaped
+                code = None if self._process is None else self._process.exitcode
+                self._trainer_failed(f"the trainer process ended during an update (exit code {code})")
+            return
+        if self._pending_since is not None and self._clock() - self._pending_since > self._hang_after_s:
+            self._trainer_failed(f"the trainer process did not finish an update within {self._hang_after_s:g} s")
 
     def _trainer_failed(self, what: str) -> None:
         """Drop the update and the trainer; the agent keeps its weights, the next update starts a new trainer."""
         self._fault = what
         self.faults += 1
         self._pending_since = None
-        self._reply = None
+        self._exchange = None  # its thread ends with an error when the pipe closes; its reply is not read
         process, connection = self._process, self._connection
         self._process = self._connection = None
         if connection is not None:
