@@ -494,7 +494,10 @@ class LiveSession(PacedSession):
         }
 
     def _store_frame_timing(self) -> None:
-        self.recorder.event("frame_timing", self.timing(), now=self.time)
+        """The ``frame_timing`` event, for a session paced on the wall clock (a stepped clock's frames are not
+        paced, and it waits for every update in place: its intervals say nothing of what a person would see)."""
+        if not self.plan.blocking_waits:
+            self.recorder.event("frame_timing", self.timing(), now=self.time)
 
     def summary(self) -> dict[str, Any]:
         """The session's counts, returns and timing, as stored with its end event."""

@@ -395,3 +395,10 @@ def test_a_trainer_that_dies_is_stored_as_a_fault_and_the_session_goes_on(make_s
     assert trainer.pid is not None  # with a new trainer whose update came back
     session.interrupt("the test is over")
     assert line_store.session(session.recorder.session_id).status == "interrupted"
+
+
+def test_a_stepped_session_stores_no_frame_timing(make_session, line_store, run_until):
+    session = make_session("PL", minutes=0.02, blocking_waits=True, evaluation_episodes=0)
+    run_until(session, lambda s: s.count_frame() or s.over)
+    assert session.plan.trainer == "thread" and line_store.session(session.recorder.session_id).status == "completed"
+    assert line_store.events(kind="frame_timing") == ()
