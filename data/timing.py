@@ -58,9 +58,10 @@ def session_timings(store: StudyStore) -> tuple[SessionTiming, ...]:
     """Every session with a stored ``frame_timing`` (the last one it stored), in session order."""
     faults = Counter(e.session_id for e in store.events(kind="trainer_fault") if e.session_id is not None)
     last = {e.session_id: e for e in store.events(kind="frame_timing") if e.session_id is not None}
+    sessions = {s.session_id: s for s in store.sessions()}
     timings = []
     for session_id in sorted(last):
-        event, session = last[session_id], store.session(session_id)
+        event, session = last[session_id], sessions[session_id]
         p = event.payload
         timings.append(
             SessionTiming(

@@ -58,13 +58,18 @@ def add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--out", type=Path, default=Path("runs/simulate"), help="output folder (resumable)")
     parser.add_argument("--store", type=Path, help="study store to add the runs to (default: OUT/runs.sqlite)")
-    parser.add_argument("--workers", type=positive_int, help="local worker processes (default: all cores)")
-    parser.add_argument("--ray-address", help="run on a Ray cluster at this address ('local' starts one)")
+    add_runner_arguments(parser)
     parser.add_argument(
         "--store-steps",
         action="store_true",
         help="keep every step in the study store, as a person's session (one process; no episodes.csv)",
     )
+
+
+def add_runner_arguments(parser: argparse.ArgumentParser) -> None:
+    """Where the runs of a sweep go: local worker processes, or a Ray cluster."""
+    parser.add_argument("--workers", type=positive_int, help="local worker processes (default: all cores)")
+    parser.add_argument("--ray-address", help="run on a Ray cluster at this address ('local' starts one)")
 
 
 def add_teacher_model_and_profile(parser: argparse.ArgumentParser) -> None:
@@ -213,8 +218,7 @@ def add_reproduce_arguments(parser: argparse.ArgumentParser) -> None:
     )
     add_teacher_model_and_profile(parser)
     parser.add_argument("--out", type=Path, default=Path("runs/reproduce"), help="output folder (resumable)")
-    parser.add_argument("--workers", type=positive_int, help="local worker processes (default: all cores)")
-    parser.add_argument("--ray-address", help="run on a Ray cluster at this address ('local' starts one)")
+    add_runner_arguments(parser)
     parser.add_argument(
         "--status",
         action="store_true",

@@ -22,7 +22,8 @@ The caller then executes ``result.action`` (line 26). ``end_episode()`` runs lin
 update in the middle of an episode without ending it (the session starts it on a
 time interval, in the place of line 32's update every b steps). With
 ``background=True`` an update trains a copy of the networks in a worker thread
-(``learner.background``) while ``step`` keeps deciding with the current weights;
+(``learner.background``), or in a trainer process after ``use_trainer_process``
+(``learner.trainer``), while ``step`` keeps deciding with the current weights;
 the trained weights are swapped in at the start of the first ``step`` after the
 update finished (per-step updates pause meanwhile). Updates never overlap.
 
@@ -42,7 +43,7 @@ import torch
 from common.checks import require_int
 from learner.background import BackgroundUpdates
 from learner.conditions import Condition, ModelKind, get_condition
-from learner.dataset import DatasetView, FeedbackDataset, SampleSource, draw_mask
+from learner.dataset import FeedbackDataset, SampleSource, draw_mask
 from learner.errors import FeedbackError, ObservationError, SettingsError
 from learner.feedback import Correction, Evaluation, Feedback, Hold, Unsure, as_feedback_tuple
 from learner.grace import grace_period
@@ -55,33 +56,8 @@ from learner.records import EpisodeSummary, EpisodeTallies, Prediction, StepResu
 from learner.settings import LearnerSettings, default_architecture, make_settings
 from learner.threads import torch_threads
 from learner.trainer import HANG_AFTER_S, ProcessUpdates
-from learner.training import BoundedUpdate, UpdateReport, bounded_update
+from learner.training import BoundedUpdate, TrainedUpdate, UpdateReport, bounded_update
 from learner.uncertainty import ensemble_mean, epistemic_uncertainty, normalised_head_weights
-
-_TrainedModels = tuple[EnsembleNetwork, StackedAdam, StackedAdam, UpdateReport, InferenceSnapshot]
-
-
-def trained_update(
-    net: EnsembleNetwork,
-    policy_optimizer: StackedAdam,
-    mistake_optimizer: StackedAdam,
-    data: DatasetView,
-    rng: np.random.Generator,
-    job: BoundedUpdate,
-    frame_weights: tuple | None,
-    *,
-    stop=None,
-) -> _TrainedModels:
-    """The bounded update of lines 36-37 (``learner.training.bounded_update``) and the decision snapshot of its
-    weights: what a background update hands back to the agent (a module-level function, so it can train in a
-    trainer process as well as in a thread)."""
-    net, policy_optimizer, mistake_optimizer, report = bounded_update(
-        net, policy_optimizer, mistake_optimizer, data, rng, job, stop=stop
-    )
-    return net, policy_optimizer, mistake_optimizer, report, InferenceSnapshot(net, frame_weights=frame_weights)
-
-
-"""What an update hands back: the trained network, its two optimisers, its report and the snapshot to decide with."""
 
 
 class Agent:
@@ -156,8 +132,9 @@ class Agent:
         self._counts = EpisodeTallies()
         self._recent_epistemic: deque[float] = deque(maxlen=s.query_rate_window)
         self._recent_aleatoric: deque[float] = deque(maxlen=s.query_rate_window)
-        self._background: BackgroundUpdates[_TrainedModels] | ProcessUpdates[_TrainedModels] = BackgroundUpdates()
-        """The worker thread of background updates, and the cancel flag every update asks (``cancel_update``)."""
+        self._background: BackgroundUpdates[TrainedUpdate] | ProcessUpdates[TrainedUpdate] = BackgroundUpdates()
+        """Where background updates train (a worker thread, or a trainer process after ``use_trainer_process``),
+        and the cancel flag every update asks (``cancel_update``)."""
         self.last_update: UpdateReport | None = None
 
     # ----------------------------------------------------------------- helpers
@@ -414,15 +391,13 @@ class Agent:
             self._weights,
             s.mistake_targets == "out_of_bag",
             s.mistake_from_passive,
+            self._snapshot.frame_weights,  # the encoder is fixed: every snapshot shares its weights
         )
         models = (self._net, self._policy_optimizer, self._mistake_optimizer)
-        frame_weights = self._snapshot.frame_weights  # the encoder is fixed: every snapshot shares its weights
         if background:
-            self._background.start(trained_update, models, data, rng, job, frame_weights)
+            self._background.start(bounded_update, models, data, rng, job)
         else:
-            *_, self.last_update, self._snapshot = trained_update(
-                *models, data, rng, job, frame_weights, stop=self._background.stop
-            )
+            *_, self.last_update, self._snapshot = bounded_update(*models, data, rng, job, stop=self._background.stop)
 
     def wait(self, timeout: float | None = None) -> bool:
         """Block until a background update has finished (at most ``timeout`` seconds) and swap its weights in.

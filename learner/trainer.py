@@ -8,7 +8,7 @@ miss their deadlines while it trains. ``ProcessUpdates`` has the same interface 
 agent's process sends the networks, their optimisers, the view of D, the update's
 own random stream and its plain settings, keeps deciding with its current weights,
 and swaps the trained networks in between two decisions when they come back. The
-computation is the same function (``learner.agent.trained_update``), so an update
+computation is the same function (``learner.training.bounded_update``), so an update
 gives the same weights in the process as in a thread.
 
 Faults. If the trainer dies (killed, out of memory, a crash) or does not answer

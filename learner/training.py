@@ -45,7 +45,7 @@ from learner.conditions import ModelKind
 from learner.dataset import DatasetView, SampleSource, head_bags
 from learner.errors import UpdateCancelled
 from learner.labels import binary_cross_entropy, categorical_cross_entropy, feedback_labels, mistake_targets
-from learner.network import EnsembleNetwork
+from learner.network import EnsembleNetwork, InferenceSnapshot
 from learner.optim import StackedAdam
 from learner.threads import torch_threads
 
@@ -280,6 +280,12 @@ class BoundedUpdate:
     """The ensemble's head weights of Eq. (3), for A's targets."""
     out_of_bag: bool
     from_passive: bool
+    frame_weights: tuple | None = None
+    """The fixed frame encoder's weights (pixels), which every decision snapshot shares; None otherwise."""
+
+
+TrainedUpdate = tuple[EnsembleNetwork, StackedAdam, StackedAdam, UpdateReport, InferenceSnapshot]
+"""What an update hands back: the trained network, its two optimisers, its report and the snapshot to decide with."""
 
 
 def bounded_update(
@@ -291,9 +297,11 @@ def bounded_update(
     job: BoundedUpdate,
     *,
     stop: StopCheck | None = None,
-) -> tuple[EnsembleNetwork, StackedAdam, StackedAdam, UpdateReport]:
+) -> TrainedUpdate:
     """Lines 36-37 of Algorithm 3: ``job.policy_steps`` gradient steps of pi, then ``job.mistake_steps`` of A
-    (Eq. 6-7), on ``torch_threads`` threads; returns the trained networks, their optimisers and the report."""
+    (Eq. 6-7), on ``torch_threads`` threads; returns the trained networks, their optimisers, the report and the
+    NumPy snapshot the agent decides with (built here, off the frame loop). A module-level function of plain
+    inputs, so it trains the same in a worker thread or in a trainer process."""
     plan = UpdatePlan(job.batch_size, job.model, job.device, stop=stop)
     with torch_threads(job.torch_threads):
         policy_loss = policy_update(net, policy_optimizer, data, rng, steps=job.policy_steps, plan=plan)
@@ -311,4 +319,4 @@ def bounded_update(
                 from_passive=job.from_passive,
             )
     report = UpdateReport(job.policy_steps, job.mistake_steps, policy_loss, mistake_loss, data.size)
-    return net, policy_optimizer, mistake_optimizer, report
+    return net, policy_optimizer, mistake_optimizer, report, InferenceSnapshot(net, frame_weights=job.frame_weights)

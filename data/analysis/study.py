@@ -294,6 +294,7 @@ def load_study(
     measures = apply_exclusions(scores)
     used = analysed_sessions(measures)
     ids = [int(s) for s in used["session_id"]]
+    analysed_ids = set(participants.loc[participants["analysed"], "participant_id"])
     return StudyData(
         store_path=str(store.path),
         study_name=config.name if config else None,
@@ -314,11 +315,7 @@ def load_study(
         metadata=MappingProxyType(store.metadata()),
         demographics=form_answers(answers, texts, participants, DEMOGRAPHICS_INSTRUMENT, demographic_items),
         rankings=rankings_from_orders(texts, participants, RANKING_INSTRUMENT),
-        flagged_timing=tuple(
-            t
-            for t in flagged_sessions(store)
-            if t.participant_id in set(participants.loc[participants["analysed"], "participant_id"])
-        ),
+        flagged_timing=tuple(t for t in flagged_sessions(store) if t.participant_id in analysed_ids),
         abandoned_evaluations=tuple(
             sorted({int(e.session_id) for e in store.events(kind="evaluation_abandoned") if e.session_id in ids})
         ),

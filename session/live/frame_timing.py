@@ -85,11 +85,6 @@ class FrameTiming:
         """The intervals so far, in seconds."""
         return np.asarray(self._intervals, dtype=float)
 
-    @property
-    def frames(self) -> int:
-        """Frames shown (one more than the intervals of each run)."""
-        return len(self._intervals)
-
     def summary(self, budget: FrameBudget = STUDY_BUDGET) -> dict[str, Any]:
         """The figures stored with the session (``frame_timing`` event)."""
         intervals = np.asarray(self._intervals, dtype=float)

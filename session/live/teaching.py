@@ -46,6 +46,12 @@ signal to the app) and give up when it says so. An ``interrupt`` after a
 stop request leaves at once: the background update and the final evaluation are
 abandoned instead of waited for.
 
+On the wall clock the agent's updates train in a trainer process (``TeachingPlan.trainer``,
+``learner.trainer``); a trainer that dies or hangs costs one update and is stored as a
+``trainer_fault`` event. The running screen reports every frame it shows (``count_frame``), and a
+wall-clock session stores its ``frame_timing`` (``session.live.frame_timing``) when it ends or is
+interrupted.
+
 States: running -> between_episodes -> running ... -> finishing -> evaluating -> finished
 (or interrupted).
 """
